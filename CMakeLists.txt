@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.16)
+project(fpps VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FPPS_WITH_OPENCL "Build the OpenCL backend" ON)
+option(FPPS_WITH_PCL "Use PCL when found (parity tests, PCL baseline in benchmarks)" ON)
+option(FPPS_REQUIRE_PCL "Fail configuration when PCL is missing (CI)" OFF)
+option(FPPS_BUILD_TESTS "Build the tests" ON)
+option(FPPS_NATIVE "Optimise for this machine's CPU (-march=native)" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(flann CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+find_package(Threads REQUIRED)
+find_package(OpenMP COMPONENTS CXX)
+
+# Host float arithmetic must not be contracted into FMAs: the kernels run with
+# FP_CONTRACT OFF and both sides must compute bit-identical distances.
+add_compile_options(-Wall -Wextra -ffp-contract=off)
+if(FPPS_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+if(FPPS_WITH_PCL)
+  set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)  # PCL's registration needs no VTK; VTK's config breaks generation
+  find_package(PCL 1.13 QUIET COMPONENTS common kdtree search registration)
+endif()
+if(FPPS_REQUIRE_PCL AND NOT PCL_FOUND)
+  message(FATAL_ERROR "FPPS_REQUIRE_PCL is ON but PCL 1.13 was not found (apt-get install libpcl-dev)")
+endif()
+message(STATUS "fpps: PCL parity and baseline: ${PCL_FOUND}")
+
+add_subdirectory(src)
+if(FPPS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,59 @@
+#pragma once
+// The per-iteration work of ICP behind one interface: transform the source by
+// T, find each point's exact nearest target point, keep those within the
+// maximum distance and accumulate their moments. Backends are policies (as
+// small_gicp's reductions); the loop, the estimation and the convergence tests
+// are shared by all of them.
+#include <Eigen/Core>
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fpps/moments.h"
+#include "fpps/point_cloud.h"
+
+namespace fpps {
+
+struct BackendOptions {
+  std::string device;               // OpenCL: platform/device name or substring ("" = FPPS_OPENCL_DEVICE or first)
+  std::string binary;               // prebuilt program (e.g. an .xclbin); "" = build from source
+  std::string kernel_dir;           // load kernel sources from here instead of the embedded copies
+  std::string variant;              // OpenCL kernel structure: "ndrange" (default) or "task" (FPGA-style)
+  std::size_t work_group_size = 0;  // 0 = chosen per device
+  std::size_t rows_per_item = 0;    // source points per work-item; 0 = chosen per device
+  int threads = 1;                  // CPU threads for the FLANN backend (1, as PCL 1.13)
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual std::string name() const = 0;
+  // Prepares the hardware (contexts, programs). Called once; align() calls it
+  // when the user did not.
+  virtual void initialize() {}
+  // Clouds hold finite points only; each is prepared (tree build, upload)
+  // once per call, not per iteration.
+  virtual void setTarget(const PointCloud& target) = 0;
+  virtual void setSource(const PointCloud& source) = 0;
+  // Moments of the correspondences (s = T*source_i, its nearest target t)
+  // with |t - s|^2 <= max_squared_distance.
+  virtual Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) = 0;
+  // The same correspondences one by one, in source order (for tests and tools).
+  virtual Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) = 0;
+  // A line describing what runs (device name, variant), for reports.
+  virtual std::string description() const { return name(); }
+};
+
+// The names this build knows ("flann", "opencl", ...).
+std::vector<std::string> availableBackends();
+// FPPS_BACKEND if set, otherwise "flann".
+std::string defaultBackendName();
+// Throws std::invalid_argument naming the available backends for an unknown name.
+std::unique_ptr<Backend> makeBackend(const std::string& name, const BackendOptions& options = {});
+
+// The largest float f with f <= threshold: comparing a float squared distance
+// with it is exactly PCL's double comparison.
+float floatThreshold(double threshold);
+
+}  // namespace fpps

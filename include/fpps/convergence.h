@@ -1,0 +1,47 @@
+#pragma once
+// PCL 1.13's DefaultConvergenceCriteria, as IterativeClosestPoint configures it.
+#include <Eigen/Core>
+#include <string>
+
+namespace fpps {
+
+enum class StopReason {
+  NotStarted,
+  NotConverged,              // still iterating
+  MaxIterations,             // the iteration cap was reached (counts as converged, as in PCL)
+  Transformation,            // the increment was below the translation and rotation thresholds
+  AbsoluteMse,               // the MSE changed by less than 1e-12
+  RelativeMse,               // the MSE changed by less than the Euclidean fitness epsilon (relative)
+  NotEnoughCorrespondences,  // fewer than 3 correspondences: not converged
+  Degenerate,                // correspondences (nearly) collinear: rotation undetermined, not converged
+};
+
+std::string toString(StopReason r);
+// True for the reasons PCL reports as hasConverged() == true.
+bool isConverged(StopReason r);
+
+struct ConvergenceCriteria {
+  int max_iterations = 10;
+  double translation_threshold = 0.0;               // compared with |dt|^2 (PCL's transformation epsilon)
+  double rotation_threshold = 1.0;                  // compared with cos(angle) of the increment
+  double relative_mse = -1.79769313486231570e+308;  // off by default, as PCL
+  double absolute_mse = 1e-12;                      // always on in PCL
+
+  // PCL 1.13 IterativeClosestPoint's mapping of its parameters.
+  static ConvergenceCriteria fromIcpParameters(int max_iterations, double transformation_epsilon,
+                                               double rotation_epsilon, double euclidean_fitness_epsilon);
+};
+
+class ConvergenceCheck {
+ public:
+  explicit ConvergenceCheck(const ConvergenceCriteria& c) : c_(c) {}
+  // After `iteration` updates (1-based) with increment `delta` estimated from
+  // correspondences whose mean squared distance (before the update) was `mse`.
+  StopReason update(int iteration, const Eigen::Matrix4d& delta, double mse);
+
+ private:
+  ConvergenceCriteria c_;
+  double previous_mse_ = 1.79769313486231570e+308;  // DBL_MAX: neither MSE test fires first
+};
+
+}  // namespace fpps

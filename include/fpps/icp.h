@@ -1,0 +1,115 @@
+#pragma once
+// fpps::IterativeClosestPoint: point-to-point ICP with PCL 1.13's API names and
+// semantics, its per-iteration work done by a selectable backend.
+//
+// Deliberate differences from PCL 1.13, each tested:
+//  - The previous-iteration MSE is reset at every align(); PCL keeps it
+//    between calls, so its first iteration of a second align() compares with
+//    a stale value.
+//  - Non-finite source and target points are skipped (PCL 1.13 does not check).
+//  - Degenerate correspondences (rank < 2, rotation undetermined) stop the
+//    loop with StopReason::Degenerate and hasConverged() == false.
+//  - Clouds that are empty (after dropping non-finite points) and invalid
+//    parameters throw std::invalid_argument naming the problem.
+#include <Eigen/Core>
+#include <cfloat>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fpps/backend.h"
+#include "fpps/convergence.h"
+#include "fpps/point_cloud.h"
+
+namespace fpps {
+
+class IterativeClosestPoint {
+ public:
+  // Backend named by FPPS_BACKEND, else "flann".
+  IterativeClosestPoint();
+  explicit IterativeClosestPoint(const std::string& backend, const BackendOptions& options = {});
+  explicit IterativeClosestPoint(std::unique_ptr<Backend> backend);
+  ~IterativeClosestPoint();
+  IterativeClosestPoint(IterativeClosestPoint&&) noexcept;
+  IterativeClosestPoint& operator=(IterativeClosestPoint&&) noexcept;
+
+  // Prepares the backend (OpenCL context and kernels, ...). Optional: align()
+  // does it when needed. The overload loads a prebuilt program (.xclbin).
+  void hardwareInitialize();
+  void hardwareInitialize(const std::string& binary_path);
+
+  // The initial guess, applied once to the source before the first search.
+  void setTransformationMatrix(const Eigen::Matrix4f& guess) { guess_ = guess; }
+
+  void setInputSource(const PointCloud& cloud);
+  void setInputSource(const std::vector<Eigen::Vector3f>& points) { setInputSource(PointCloud(points)); }
+  void setInputSource(const float* xyz, std::size_t n, std::size_t stride = 3) {
+    setInputSource(PointCloud::fromBuffer(xyz, n, stride));
+  }
+  void setInputTarget(const PointCloud& cloud);
+  void setInputTarget(const std::vector<Eigen::Vector3f>& points) { setInputTarget(PointCloud(points)); }
+  void setInputTarget(const float* xyz, std::size_t n, std::size_t stride = 3) {
+    setInputTarget(PointCloud::fromBuffer(xyz, n, stride));
+  }
+
+  // Correspondences with distance > d are rejected (d > 0; default: none).
+  void setMaxCorrespondenceDistance(double d);
+  void setMaxIterationCount(int n);  // >= 1; default 10
+  void setMaximumIterations(int n) { setMaxIterationCount(n); }
+  // Converged when |dt|^2 <= e and cos(angle) >= the rotation threshold.
+  void setTransformationEpsilon(double e);
+  // A cosine; 0 (default) means 1 - transformation epsilon, as PCL 1.13.
+  void setTransformationRotationEpsilon(double c);
+  // Relative MSE change below which ICP stops (default: off).
+  void setEuclideanFitnessEpsilon(double e);
+
+  double getMaxCorrespondenceDistance() const { return max_distance_; }
+  int getMaximumIterations() const { return max_iterations_; }
+  double getTransformationEpsilon() const { return transformation_epsilon_; }
+
+  // Runs ICP; returns the final transform T = D_k ... D_1 * guess.
+  Eigen::Matrix4f align();
+  // As PCL: `output` receives the source moved by the final transform.
+  Eigen::Matrix4f align(PointCloud& output);
+  Eigen::Matrix4f align(PointCloud& output, const Eigen::Matrix4f& guess);
+
+  Eigen::Matrix4f getFinalTransformation() const { return final_.cast<float>(); }
+  Eigen::Matrix4f getLastIncrementalTransformation() const { return last_increment_.cast<float>(); }
+  bool hasConverged() const { return isConverged(reason_); }
+  StopReason getStopReason() const { return reason_; }
+  int getIterations() const { return iterations_; }
+  // Mean squared nearest-neighbour distance over all finite source points
+  // moved by the final transform, counting those with d^2 <= max_range (PCL).
+  double getFitnessScore(double max_range = DBL_MAX);
+  // Inlier correspondences at the final transform, with source indices into
+  // the cloud given to setInputSource.
+  Correspondences getCorrespondences();
+  // Number of non-finite points dropped from the last source / target.
+  std::size_t getSkippedSourcePoints() const { return skipped_source_; }
+  std::size_t getSkippedTargetPoints() const { return skipped_target_; }
+
+  Backend& backend() { return *backend_; }
+
+ private:
+  void prepare();
+
+  std::unique_ptr<Backend> backend_;
+  bool initialized_ = false;
+  PointCloud source_, target_;  // as given (for output)
+  std::vector<std::size_t> source_kept_;
+  bool source_dirty_ = false, target_dirty_ = false, have_source_ = false, have_target_ = false;
+  std::size_t skipped_source_ = 0, skipped_target_ = 0;
+  PointCloud finite_source_, finite_target_;
+
+  Eigen::Matrix4f guess_ = Eigen::Matrix4f::Identity();
+  double max_distance_ = 1.34078079299425964e+154;  // sqrt(DBL_MAX), PCL's default
+  int max_iterations_ = 10;
+  double transformation_epsilon_ = 0.0, rotation_epsilon_ = 0.0;
+  double euclidean_fitness_epsilon_ = -DBL_MAX;
+
+  Eigen::Matrix4d final_ = Eigen::Matrix4d::Identity(), last_increment_ = Eigen::Matrix4d::Identity();
+  StopReason reason_ = StopReason::NotStarted;
+  int iterations_ = 0;
+};
+
+}  // namespace fpps

@@ -1,0 +1,35 @@
+#pragma once
+// Point-cloud files: KITTI .bin (float32 x y z reflectance), PCD (ascii,
+// binary, binary_compressed) and PLY (ascii, binary little-endian).
+// Every reader checks sizes against the bytes present before allocating and
+// throws fpps::IoError naming the file and the problem.
+#include <Eigen/Core>
+#include <stdexcept>
+#include <string>
+
+#include "fpps/point_cloud.h"
+
+namespace fpps {
+
+class IoError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Chooses the format by extension (.bin, .pcd, .ply; case-insensitive).
+PointCloud readCloud(const std::string& path);
+void writeCloud(const std::string& path, const PointCloud& cloud);
+
+// Parsers over bytes already in memory; `name` appears in error messages.
+PointCloud parseKittiBin(const std::string& bytes, const std::string& name);
+PointCloud parsePcd(const std::string& bytes, const std::string& name);
+PointCloud parsePly(const std::string& bytes, const std::string& name);
+
+// A 4x4 or 3x4 row-major matrix of whitespace-separated numbers.
+Eigen::Matrix4f readMatrix(const std::string& path);
+Eigen::Matrix4f parseMatrix(const std::string& text, const std::string& name);
+
+// The whole file; IoError if missing, a directory, unreadable or over max_bytes.
+std::string readFileBytes(const std::string& path, std::size_t max_bytes = std::size_t(1) << 32);
+
+}  // namespace fpps

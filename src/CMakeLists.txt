@@ -1,0 +1,38 @@
+# The library, laid out as the pipeline: io -> cloud -> backend -> estimation
+# -> convergence -> registration.
+add_library(fpps
+  io/file_bytes.cpp io/text_lines.cpp io/kitti_bin.cpp io/pcd.cpp io/lzf.cpp io/ply.cpp io/cloud_io.cpp
+  cloud/point_cloud.cpp cloud/sampling.cpp cloud/synthetic.cpp
+  backend/moments.cpp backend/registry.cpp backend/flann_backend.cpp
+  estimation/umeyama.cpp
+  convergence/convergence.cpp
+  registration/icp.cpp)
+add_library(fpps::fpps ALIAS fpps)
+target_include_directories(fpps PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(fpps PUBLIC Eigen3::Eigen PRIVATE flann::flann_cpp Threads::Threads)
+if(OpenMP_CXX_FOUND)
+  target_link_libraries(fpps PRIVATE OpenMP::OpenMP_CXX)  # FLANN's multi-threaded queries
+endif()
+set_target_properties(fpps PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+if(FPPS_WITH_OPENCL)
+  add_subdirectory(backend/opencl)
+endif()
+
+add_executable(fpps_cli cli/main.cpp cli/icp_flags.cpp cli/align_command.cpp cli/devices_command.cpp)
+set_target_properties(fpps_cli PROPERTIES OUTPUT_NAME fpps RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_link_libraries(fpps_cli PRIVATE fpps CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+include(GNUInstallDirs)
+install(TARGETS fpps fpps_cli EXPORT fppsTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/fpps DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT fppsTargets NAMESPACE fpps:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fpps)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/fppsConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/fppsConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fpps)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/fppsConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/fppsConfig.cmake ${PROJECT_BINARY_DIR}/fppsConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fpps)

@@ -1,0 +1,31 @@
+#pragma once
+#include <flann/flann.hpp>
+
+#include "fpps/backend.h"
+
+namespace fpps {
+
+// The CPU reference: FLANN's exact k-d tree configured as PCL 1.13 configures
+// it (KDTreeSingleIndex, leaf size 15, eps 0, sorted).
+class FlannBackend : public Backend {
+ public:
+  explicit FlannBackend(const BackendOptions& options);
+  std::string name() const override { return "flann"; }
+  std::string description() const override;
+  void setTarget(const PointCloud& target) override;
+  void setSource(const PointCloud& source) override;
+  Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) override;
+  Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
+
+ private:
+  // Transforms the source by T and fills nearest_/distances_ for every point.
+  void search(const Eigen::Matrix4f& T);
+
+  int threads_;
+  PointCloud target_, source_, moved_;
+  std::unique_ptr<flann::Index<flann::L2_Simple<float>>> index_;
+  std::vector<std::size_t> nearest_;
+  std::vector<float> distances_;
+};
+
+}  // namespace fpps

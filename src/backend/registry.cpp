@@ -1,0 +1,45 @@
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+
+#include "flann_backend.h"
+#include "fpps/backend.h"
+#ifdef FPPS_HAVE_OPENCL
+#include "opencl/opencl_backend.h"
+#endif
+
+namespace fpps {
+
+std::vector<std::string> availableBackends() {
+  std::vector<std::string> names{"flann"};
+#ifdef FPPS_HAVE_OPENCL
+  names.push_back("opencl");
+#endif
+  return names;
+}
+
+std::string defaultBackendName() {
+  const char* env = std::getenv("FPPS_BACKEND");
+  return (env && *env) ? env : "flann";
+}
+
+std::unique_ptr<Backend> makeBackend(const std::string& name, const BackendOptions& options) {
+  if (name == "flann") return std::make_unique<FlannBackend>(options);
+#ifdef FPPS_HAVE_OPENCL
+  if (name == "opencl") return std::make_unique<OpenClBackend>(options);
+#endif
+  std::string list;
+  for (const auto& n : availableBackends()) list += (list.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("fpps: unknown or unavailable backend '" + name + "' (available: " + list + ")");
+}
+
+float floatThreshold(double threshold) {
+  if (std::isnan(threshold)) throw std::invalid_argument("fpps: distance threshold is NaN");
+  if (threshold >= double(std::numeric_limits<float>::max())) return std::numeric_limits<float>::infinity();
+  float f = static_cast<float>(threshold);
+  if (double(f) > threshold) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
+}
+
+}  // namespace fpps

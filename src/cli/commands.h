@@ -1,0 +1,35 @@
+#pragma once
+// The verbs of the fpps command-line tool. Each registers its options on a
+// CLI11 subcommand and returns the process exit code when run.
+#include <CLI/CLI.hpp>
+#include <functional>
+
+#include "fpps/backend.h"
+#include "fpps/icp.h"
+
+namespace fpps::cli {
+
+using Runner = std::function<int()>;
+struct Verb {
+  CLI::App* command;
+  Runner run;
+};
+
+// ICP parameters shared by align, odometry and bench (paper defaults).
+struct IcpFlags {
+  int max_iterations = 50;
+  double max_distance = 1.0;
+  double transformation_epsilon = 1e-5;
+  std::string backend = defaultBackendName();
+  BackendOptions options;
+  void add(CLI::App& app);
+  void apply(IterativeClosestPoint& icp) const;
+};
+
+Verb addAlign(CLI::App& app);
+Verb addDevices(CLI::App& app);
+
+// Milliseconds since `start` on the steady clock.
+double millisecondsSince(std::chrono::steady_clock::time_point start);
+
+}  // namespace fpps::cli

@@ -1,0 +1,30 @@
+// fpps: point-cloud registration on OpenCL devices, FPGAs and the CPU.
+#include <iostream>
+
+#include "commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"fpps: ICP point-cloud registration (PCL-compatible) on OpenCL devices and the CPU"};
+  app.require_subcommand(0, 1);
+  const std::vector<fpps::cli::Verb> verbs = {fpps::cli::addAlign(app), fpps::cli::addDevices(app)};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;  // usage error
+  }
+  try {
+    const auto chosen = app.get_subcommands();
+    for (const auto& v : verbs)
+      if (!chosen.empty() && v.command == chosen[0]) return v.run();
+    return verbs[0].run();  // no verb: the built-in demo
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "fpps: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "fpps: error: " << e.what() << "\n";
+    return 1;
+  }
+}

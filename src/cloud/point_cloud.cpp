@@ -1,0 +1,80 @@
+#include "fpps/point_cloud.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "fpps/transform_point.h"
+
+namespace fpps {
+
+PointCloud::PointCloud(const std::vector<Eigen::Vector3f>& points) {
+  reserve(points.size());
+  for (const auto& p : points) push_back(p);
+}
+
+PointCloud PointCloud::fromBuffer(const float* data, std::size_t n, std::size_t stride) {
+  if (stride < 3) throw std::invalid_argument("fpps: a point buffer needs at least 3 floats per point");
+  if (n > 0 && data == nullptr) throw std::invalid_argument("fpps: null point buffer");
+  PointCloud cloud;
+  cloud.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) cloud.push_back(data[i * stride], data[i * stride + 1], data[i * stride + 2]);
+  return cloud;
+}
+
+void PointCloud::push_back(float x, float y, float z) {
+  xyzw_.push_back(x);
+  xyzw_.push_back(y);
+  xyzw_.push_back(z);
+  xyzw_.push_back(1.0f);
+}
+
+bool PointCloud::isFinite(std::size_t i) const {
+  return std::isfinite(xyzw_[4 * i]) && std::isfinite(xyzw_[4 * i + 1]) && std::isfinite(xyzw_[4 * i + 2]);
+}
+
+std::size_t PointCloud::countNonFinite() const {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < size(); ++i) n += isFinite(i) ? 0 : 1;
+  return n;
+}
+
+PointCloud finitePoints(const PointCloud& cloud, std::vector<std::size_t>* kept) {
+  PointCloud out;
+  out.reserve(cloud.size());
+  if (kept) kept->clear();
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.isFinite(i)) continue;
+    out.push_back(cloud.point(i));
+    if (kept) kept->push_back(i);
+  }
+  return out;
+}
+
+PointCloud transformed(const PointCloud& cloud, const Eigen::Matrix4f& T) {
+  const RowMajorTransform m = toRowMajor(T);
+  PointCloud out;
+  out.reserve(cloud.size());
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const float* p = cloud.data() + 4 * i;
+    if (!cloud.isFinite(i)) {
+      out.push_back(p[0], p[1], p[2]);
+      continue;
+    }
+    float q[3];
+    transformPoint(m, p, q);
+    out.push_back(q[0], q[1], q[2]);
+  }
+  return out;
+}
+
+PointCloud subset(const PointCloud& cloud, const std::vector<std::size_t>& indices) {
+  PointCloud out;
+  out.reserve(indices.size());
+  for (std::size_t i : indices) {
+    if (i >= cloud.size()) throw std::out_of_range("fpps: subset index out of range");
+    out.push_back(cloud.point(i));
+  }
+  return out;
+}
+
+}  // namespace fpps

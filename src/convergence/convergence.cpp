@@ -1,0 +1,63 @@
+#include "fpps/convergence.h"
+
+#include <cmath>
+
+namespace fpps {
+
+std::string toString(StopReason r) {
+  switch (r) {
+    case StopReason::NotStarted:
+      return "not started";
+    case StopReason::NotConverged:
+      return "not converged";
+    case StopReason::MaxIterations:
+      return "maximum iterations reached";
+    case StopReason::Transformation:
+      return "transformation epsilon reached";
+    case StopReason::AbsoluteMse:
+      return "absolute MSE change below 1e-12";
+    case StopReason::RelativeMse:
+      return "relative MSE change below euclidean fitness epsilon";
+    case StopReason::NotEnoughCorrespondences:
+      return "fewer than 3 correspondences";
+    case StopReason::Degenerate:
+      return "degenerate correspondences (collinear or coincident)";
+  }
+  return "unknown";
+}
+
+bool isConverged(StopReason r) {
+  return r == StopReason::MaxIterations || r == StopReason::Transformation || r == StopReason::AbsoluteMse ||
+         r == StopReason::RelativeMse;
+}
+
+ConvergenceCriteria ConvergenceCriteria::fromIcpParameters(int max_iterations, double transformation_epsilon,
+                                                           double rotation_epsilon, double euclidean_fitness_epsilon) {
+  ConvergenceCriteria c;
+  c.max_iterations = max_iterations;
+  c.translation_threshold = transformation_epsilon;
+  // PCL 1.13 (icp.hpp L159-162): a rotation epsilon of 0 means 1 - transformation epsilon.
+  c.rotation_threshold = rotation_epsilon > 0 ? rotation_epsilon : 1.0 - transformation_epsilon;
+  c.relative_mse = euclidean_fitness_epsilon;
+  return c;
+}
+
+StopReason ConvergenceCheck::update(int iteration, const Eigen::Matrix4d& delta, double mse) {
+  if (iteration >= c_.max_iterations) return StopReason::MaxIterations;
+
+  const double cos_angle = 0.5 * (delta(0, 0) + delta(1, 1) + delta(2, 2) - 1.0);
+  const double translation_sq = delta.topRightCorner<3, 1>().squaredNorm();
+  if (cos_angle >= c_.rotation_threshold && translation_sq <= c_.translation_threshold)
+    return StopReason::Transformation;
+
+  const double change = std::fabs(mse - previous_mse_);
+  StopReason r = StopReason::NotConverged;
+  if (change < c_.absolute_mse)
+    r = StopReason::AbsoluteMse;
+  else if (change / previous_mse_ < c_.relative_mse)
+    r = StopReason::RelativeMse;
+  previous_mse_ = mse;
+  return r;
+}
+
+}  // namespace fpps

@@ -1,0 +1,149 @@
+#include "fpps/icp.h"
+
+#include <cmath>
+#include <stdexcept>
+
+#include "fpps/estimation.h"
+
+namespace fpps {
+
+IterativeClosestPoint::IterativeClosestPoint() : IterativeClosestPoint(defaultBackendName()) {}
+IterativeClosestPoint::IterativeClosestPoint(const std::string& backend, const BackendOptions& options)
+    : IterativeClosestPoint(makeBackend(backend, options)) {}
+IterativeClosestPoint::IterativeClosestPoint(std::unique_ptr<Backend> backend) : backend_(std::move(backend)) {
+  if (!backend_) throw std::invalid_argument("fpps: null backend");
+}
+IterativeClosestPoint::~IterativeClosestPoint() = default;
+IterativeClosestPoint::IterativeClosestPoint(IterativeClosestPoint&&) noexcept = default;
+IterativeClosestPoint& IterativeClosestPoint::operator=(IterativeClosestPoint&&) noexcept = default;
+
+void IterativeClosestPoint::hardwareInitialize() {
+  if (initialized_) return;
+  backend_->initialize();
+  initialized_ = true;
+}
+
+void IterativeClosestPoint::hardwareInitialize(const std::string& binary_path) {
+  BackendOptions options;
+  options.binary = binary_path;
+  backend_ = makeBackend(backend_->name(), options);
+  initialized_ = false;
+  source_dirty_ = have_source_;
+  target_dirty_ = have_target_;
+  hardwareInitialize();
+}
+
+void IterativeClosestPoint::setInputSource(const PointCloud& cloud) {
+  source_ = cloud;
+  finite_source_ = finitePoints(cloud, &source_kept_);
+  skipped_source_ = cloud.size() - finite_source_.size();
+  have_source_ = source_dirty_ = true;
+}
+
+void IterativeClosestPoint::setInputTarget(const PointCloud& cloud) {
+  target_ = cloud;
+  finite_target_ = finitePoints(cloud);
+  skipped_target_ = cloud.size() - finite_target_.size();
+  have_target_ = target_dirty_ = true;
+}
+
+void IterativeClosestPoint::setMaxCorrespondenceDistance(double d) {
+  if (!(d > 0))
+    throw std::invalid_argument("fpps: max correspondence distance must be positive (got " + std::to_string(d) + ")");
+  max_distance_ = d;
+}
+
+void IterativeClosestPoint::setMaxIterationCount(int n) {
+  if (n < 1)
+    throw std::invalid_argument("fpps: max iteration count must be at least 1 (got " + std::to_string(n) + ")");
+  max_iterations_ = n;
+}
+
+void IterativeClosestPoint::setTransformationEpsilon(double e) {
+  if (!(e >= 0)) throw std::invalid_argument("fpps: transformation epsilon must be >= 0");
+  transformation_epsilon_ = e;
+}
+
+void IterativeClosestPoint::setTransformationRotationEpsilon(double c) {
+  if (!(c >= 0 && c <= 1)) throw std::invalid_argument("fpps: rotation epsilon is a cosine in [0, 1]");
+  rotation_epsilon_ = c;
+}
+
+void IterativeClosestPoint::setEuclideanFitnessEpsilon(double e) {
+  if (std::isnan(e)) throw std::invalid_argument("fpps: euclidean fitness epsilon is NaN");
+  euclidean_fitness_epsilon_ = e;
+}
+
+void IterativeClosestPoint::prepare() {
+  if (!have_source_ || finite_source_.empty())
+    throw std::invalid_argument(have_source_ ? "fpps: source cloud has no finite points (" +
+                                                   std::to_string(source_.size()) + " given)"
+                                             : "fpps: no source cloud set");
+  if (!have_target_ || finite_target_.empty())
+    throw std::invalid_argument(have_target_ ? "fpps: target cloud has no finite points (" +
+                                                   std::to_string(target_.size()) + " given)"
+                                             : "fpps: no target cloud set");
+  hardwareInitialize();
+  if (target_dirty_) backend_->setTarget(finite_target_);
+  if (source_dirty_) backend_->setSource(finite_source_);
+  target_dirty_ = source_dirty_ = false;
+}
+
+Eigen::Matrix4f IterativeClosestPoint::align() {
+  if (!guess_.allFinite()) throw std::invalid_argument("fpps: initial transformation has non-finite entries");
+  prepare();
+  const double max_sq = max_distance_ * max_distance_;
+  ConvergenceCheck convergence(ConvergenceCriteria::fromIcpParameters(max_iterations_, transformation_epsilon_,
+                                                                      rotation_epsilon_, euclidean_fitness_epsilon_));
+
+  final_ = guess_.cast<double>();
+  last_increment_.setIdentity();
+  iterations_ = 0;
+  reason_ = StopReason::NotConverged;
+  while (reason_ == StopReason::NotConverged) {
+    // Transform, associate, accumulate: s = T p, t = NN(s), kept iff |t - s|^2 <= d_max^2.
+    const Moments m = backend_->accumulate(final_.cast<float>(), max_sq);
+    if (m.count < 3) {
+      reason_ = StopReason::NotEnoughCorrespondences;
+      break;
+    }
+    // Solve: D = argmin sum |t - (R s + t0)|^2 (Umeyama), then T <- D T.
+    const RigidEstimate d = estimateRigidTransform(m);
+    if (d.degenerate) {
+      reason_ = StopReason::Degenerate;
+      break;
+    }
+    final_ = d.transform * final_;
+    last_increment_ = d.transform;
+    ++iterations_;
+    // Converge on the increment and on the change of the (pre-update) MSE.
+    reason_ = convergence.update(iterations_, d.transform, m.meanSquaredDistance());
+  }
+  return getFinalTransformation();
+}
+
+Eigen::Matrix4f IterativeClosestPoint::align(PointCloud& output) {
+  const Eigen::Matrix4f T = align();
+  output = transformed(source_, T);
+  return T;
+}
+
+Eigen::Matrix4f IterativeClosestPoint::align(PointCloud& output, const Eigen::Matrix4f& guess) {
+  setTransformationMatrix(guess);
+  return align(output);
+}
+
+double IterativeClosestPoint::getFitnessScore(double max_range) {
+  prepare();
+  const Moments m = backend_->accumulate(final_.cast<float>(), max_range);
+  return m.count ? m.meanSquaredDistance() : DBL_MAX;
+}
+
+Correspondences IterativeClosestPoint::getCorrespondences() {
+  prepare();
+  Correspondences c = backend_->correspondences(final_.cast<float>(), max_distance_ * max_distance_);
+  for (auto& x : c) x.source_index = static_cast<std::uint32_t>(source_kept_[x.source_index]);
+  return c;
+}
+
+}  // namespace fpps

@@ -1,0 +1,37 @@
+#pragma once
+// Runs the fpps command line and captures its output and exit status.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fpps::test {
+
+struct CliResult {
+  int status = -1;
+  std::string out, err;
+};
+
+inline std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline CliResult runCli(const std::string& args) {
+  static int counter = 0;
+  const std::string base = ::testing::TempDir() + "fpps_cli_" + std::to_string(++counter);
+  const std::string cmd = std::string(FPPS_CLI_PATH) + " " + args + " >" + base + ".out 2>" + base + ".err";
+  const int raw = std::system(cmd.c_str());
+  CliResult r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
+  r.out = slurp(base + ".out");
+  r.err = slurp(base + ".err");
+  return r;
+}
+
+}  // namespace fpps::test

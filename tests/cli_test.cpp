@@ -1,0 +1,80 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_helpers.h"
+#include "fpps/backend.h"
+#include "test_data.h"
+
+namespace fpps {
+namespace {
+
+using test::runCli;
+
+TEST(Cli, DemoRecoversTheSyntheticMotion) {
+  const auto r = runCli("align --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_LT(j["translation_error_m"].get<double>(), 0.05);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  const auto plain = runCli("");
+  EXPECT_EQ(plain.status, 0) << plain.err;
+  EXPECT_NE(plain.out.find("recovered motion"), std::string::npos);
+}
+
+TEST(Cli, AlignJsonHasTheDocumentedFields) {
+  const std::string a = test::dataDir() + "/pcl/bun0.pcd", b = test::dataDir() + "/pcl/bun4.pcd";
+  FPPS_REQUIRE_FILE(a);
+  for (const auto& backend : availableBackends()) {
+    const auto r = runCli("align --source " + b + " --target " + a + " --backend " + backend + " --json --repeat 3");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);  // exactly one JSON object
+    for (const char* key : {"backend", "source_points", "target_points", "converged", "iterations", "fitness",
+                            "time_ms", "init_ms", "transformation"})
+      EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j["backend"], backend);
+    EXPECT_EQ(j["source_points"], 361);
+    EXPECT_EQ(j["target_points"], 397);
+    EXPECT_EQ(j["transformation"].size(), 16u);
+  }
+}
+
+TEST(Cli, SamplingInitAndOutputFiles) {
+  const std::string a = test::dataDir() + "/pcl/bun0.pcd", b = test::dataDir() + "/pcl/bun4.pcd";
+  FPPS_REQUIRE_FILE(a);
+  const std::string init = ::testing::TempDir() + "fpps_init.txt", out = ::testing::TempDir() + "fpps_out.ply";
+  std::ofstream(init) << "1 0 0 0\n0 1 0 0\n0 0 1 0\n";
+  const auto r = runCli("align --source " + b + " --target " + a + " --sample 100 --seed 3 --init " + init +
+                        " --output " + out + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["source_points"], 100);
+  EXPECT_NE(test::slurp(out).find("element vertex 100"), std::string::npos);
+}
+
+TEST(Cli, ErrorsAreOneClearLineAndNonZero) {
+  const auto missing = runCli("align --source /nonexistent.bin --target /nonexistent.bin");
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.err.find("/nonexistent.bin"), std::string::npos) << missing.err;
+
+  const std::string bad = ::testing::TempDir() + "fpps_bad.bin";
+  std::ofstream(bad) << "12345";
+  const auto malformed = runCli("align --source " + bad + " --target " + bad);
+  EXPECT_EQ(malformed.status, 1);
+  EXPECT_NE(malformed.err.find("not a multiple of 16"), std::string::npos) << malformed.err;
+
+  EXPECT_EQ(runCli("align --max-iterations -3").status, 2);
+  EXPECT_EQ(runCli("align --no-such-flag").status, 2);
+  EXPECT_EQ(runCli("align --source " + bad).status, 2);
+  const auto backend = runCli("align --backend nosuch");
+  EXPECT_EQ(backend.status, 1);
+  EXPECT_NE(backend.err.find("available"), std::string::npos) << backend.err;
+}
+
+TEST(Cli, DevicesListsEveryBackend) {
+  const auto r = runCli("devices");
+  ASSERT_EQ(r.status, 0) << r.err;
+  for (const auto& b : availableBackends()) EXPECT_NE(r.out.find(b), std::string::npos) << b;
+}
+
+}  // namespace
+}  // namespace fpps

@@ -1,0 +1,62 @@
+#include "fpps/convergence.h"
+
+#include <gtest/gtest.h>
+
+#include "fpps/synthetic.h"
+
+namespace fpps {
+namespace {
+
+Eigen::Matrix4d motion(double angle, double tx) {
+  return rigidMotion(angle, 0, 0, {tx, 0, 0}).cast<double>();
+}
+
+ConvergenceCriteria paper() {
+  return ConvergenceCriteria::fromIcpParameters(50, 1e-5, 0.0, -1.79769313486231570e+308);
+}
+
+TEST(Convergence, Pcl113MapsRotationEpsilonZeroToOneMinusTransformationEpsilon) {
+  EXPECT_DOUBLE_EQ(paper().rotation_threshold, 1.0 - 1e-5);
+  EXPECT_DOUBLE_EQ(ConvergenceCriteria::fromIcpParameters(10, 1e-5, 0.9999, 0).rotation_threshold, 0.9999);
+  EXPECT_DOUBLE_EQ(paper().translation_threshold, 1e-5);
+}
+
+TEST(Convergence, StopsAtTheIterationCapFirst) {
+  ConvergenceCheck c(paper());
+  EXPECT_EQ(c.update(49, motion(0.1, 1.0), 1.0), StopReason::NotConverged);
+  EXPECT_EQ(c.update(50, motion(0.1, 1.0), 0.5), StopReason::MaxIterations);
+  EXPECT_TRUE(isConverged(StopReason::MaxIterations));
+}
+
+TEST(Convergence, TransformationTestComparesSquaredTranslationAndRotationCosine) {
+  // |t|^2 = 9e-6 <= 1e-5 and a tiny rotation: converged.
+  EXPECT_EQ(ConvergenceCheck(paper()).update(1, motion(1e-4, 3e-3), 1.0), StopReason::Transformation);
+  // |t| = 3.2 mm: |t|^2 = 1.024e-5 > 1e-5 (the threshold is on the square, not on |t|).
+  EXPECT_EQ(ConvergenceCheck(paper()).update(1, motion(0, 3.2e-3), 1.0), StopReason::NotConverged);
+  // Small translation but 0.3 degrees: cos = 0.999986 < 0.99999.
+  EXPECT_EQ(ConvergenceCheck(paper()).update(1, motion(0.3 * M_PI / 180, 0), 1.0), StopReason::NotConverged);
+}
+
+TEST(Convergence, AbsoluteMseTestIsAlwaysOnButNeverOnTheFirstIteration) {
+  ConvergenceCheck c(paper());
+  EXPECT_EQ(c.update(1, motion(0.1, 1), 0.25), StopReason::NotConverged);
+  EXPECT_EQ(c.update(2, motion(0.1, 1), 0.25 + 1e-13), StopReason::AbsoluteMse);
+}
+
+TEST(Convergence, RelativeMseTestIsOffUnlessSet) {
+  ConvergenceCheck off(paper());
+  EXPECT_EQ(off.update(1, motion(0.1, 1), 1.0), StopReason::NotConverged);
+  EXPECT_EQ(off.update(2, motion(0.1, 1), 0.9999), StopReason::NotConverged);
+  ConvergenceCheck on(ConvergenceCriteria::fromIcpParameters(50, 1e-5, 0, 1e-3));
+  EXPECT_EQ(on.update(1, motion(0.1, 1), 1.0), StopReason::NotConverged);
+  EXPECT_EQ(on.update(2, motion(0.1, 1), 0.9995), StopReason::RelativeMse);
+}
+
+TEST(Convergence, NotConvergedReasons) {
+  EXPECT_FALSE(isConverged(StopReason::NotEnoughCorrespondences));
+  EXPECT_FALSE(isConverged(StopReason::Degenerate));
+  EXPECT_FALSE(isConverged(StopReason::NotStarted));
+}
+
+}  // namespace
+}  // namespace fpps

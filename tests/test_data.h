@@ -1,0 +1,46 @@
+#pragma once
+// Locating ../shared/data (or FPPS_DATA_DIR). A test that needs real data and
+// does not find it says so: it is skipped with the path, and it fails when
+// FPPS_REQUIRE_DATA=1 (as in CI), so a missing data set never passes silently.
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "fpps/io.h"
+#include "fpps/point_cloud.h"
+
+namespace fpps::test {
+
+inline std::string dataDir() {
+  const char* env = std::getenv("FPPS_DATA_DIR");
+  return (env && *env) ? env : FPPS_DEFAULT_DATA_DIR;
+}
+
+inline bool exists(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+inline bool dataRequired() {
+  const char* env = std::getenv("FPPS_REQUIRE_DATA");
+  return env && std::string(env) == "1";
+}
+
+inline std::string kittiScan(const std::string& seq, int frame) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%06d.bin", frame);
+  return dataDir() + "/kitti/sequences/" + seq + "/velodyne/" + name;
+}
+
+}  // namespace fpps::test
+
+// Skips (or fails under FPPS_REQUIRE_DATA=1) when `path` is missing.
+#define FPPS_REQUIRE_FILE(path)                                                    \
+  do {                                                                             \
+    if (!::fpps::test::exists(path)) {                                             \
+      if (::fpps::test::dataRequired()) FAIL() << "test data missing: " << (path); \
+      GTEST_SKIP() << "test data missing: " << (path) << " (set FPPS_DATA_DIR)";   \
+    }                                                                              \
+  } while (0)
