@@ -3,7 +3,7 @@
 add_library(fpps
   io/file_bytes.cpp io/text_lines.cpp io/kitti_bin.cpp io/pcd.cpp io/lzf.cpp io/ply.cpp io/cloud_io.cpp
   cloud/point_cloud.cpp cloud/sampling.cpp cloud/synthetic.cpp
-  backend/moments.cpp backend/registry.cpp backend/flann_backend.cpp
+  backend/moments.cpp backend/fixed_point_moments.cpp backend/registry.cpp backend/flann_backend.cpp
   estimation/umeyama.cpp
   convergence/convergence.cpp
   registration/icp.cpp)
@@ -17,7 +17,7 @@ endif()
 set_target_properties(fpps PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(FPPS_WITH_OPENCL)
-  add_subdirectory(backend/opencl)
+  include(backend/opencl/opencl.cmake)
 endif()
 
 add_executable(fpps_cli cli/main.cpp cli/icp_flags.cpp cli/align_command.cpp cli/devices_command.cpp)

@@ -18,6 +18,7 @@ std::string FlannBackend::description() const {
 
 void FlannBackend::setTarget(const PointCloud& target) {
   if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
+  bounds_.setTarget(target);
   target_ = target;
   index_ =
       std::make_unique<flann::Index<flann::L2_Simple<float>>>(asMatrix(target_), flann::KDTreeSingleIndexParams(15));
@@ -25,6 +26,7 @@ void FlannBackend::setTarget(const PointCloud& target) {
 }
 
 void FlannBackend::setSource(const PointCloud& source) {
+  bounds_.setSource(source);
   source_ = source;
 }
 
@@ -44,10 +46,12 @@ void FlannBackend::search(const Eigen::Matrix4f& T) {
 Moments FlannBackend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {
   search(T);
   const float limit = floatThreshold(max_squared_distance);
-  Moments m;
+  const FixedPointScales scales = bounds_.scales(T, max_squared_distance);
+  FixedPointSums sums{};
   for (std::size_t i = 0; i < moved_.size(); ++i)
-    if (distances_[i] <= limit) m.add(moved_.data() + 4 * i, target_.data() + 4 * nearest_[i], distances_[i]);
-  return m;
+    if (distances_[i] <= limit)
+      addFixedPoint(sums, scales, moved_.data() + 4 * i, target_.data() + 4 * nearest_[i], distances_[i]);
+  return toMoments(sums, scales);
 }
 
 Correspondences FlannBackend::correspondences(const Eigen::Matrix4f& T, double max_squared_distance) {

@@ -2,6 +2,7 @@
 #include <flann/flann.hpp>
 
 #include "fpps/backend.h"
+#include "fpps/fixed_point_moments.h"
 
 namespace fpps {
 
@@ -22,6 +23,7 @@ class FlannBackend : public Backend {
   void search(const Eigen::Matrix4f& T);
 
   int threads_;
+  MomentBounds bounds_;
   PointCloud target_, source_, moved_;
   std::unique_ptr<flann::Index<flann::L2_Simple<float>>> index_;
   std::vector<std::size_t> nearest_;

@@ -22,7 +22,8 @@ RigidEstimate estimateRigidTransform(const Moments& m) {
   const double s0 = e.singular_values(0);
   e.degenerate = !(s0 > 0) || e.singular_values(1) <= 1e-12 * s0;
   e.transform.topLeftCorner<3, 3>() = R;
-  e.transform.topRightCorner<3, 1>() = mu_t - R * mu_s;
+  // In absolute coordinates: t = (mu_t + o) - R (mu_s + o).
+  e.transform.topRightCorner<3, 1>() = mu_t + m.origin - R * (mu_s + m.origin);
   return e;
 }
 

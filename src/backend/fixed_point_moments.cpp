@@ -1,0 +1,97 @@
+#include "fpps/fixed_point_moments.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+
+namespace fpps {
+namespace {
+// The largest power of two p with p * bound * n <= 2^62 (headroom for int64).
+float scaleFor(double bound, std::size_t n) {
+  const double total = std::max(bound, 1e-30) * double(std::max<std::size_t>(n, 1));
+  const int e = std::min(100, static_cast<int>(std::floor(62.0 - std::log2(total))));
+  return std::ldexp(1.0f, std::max(e, -120));
+}
+// Rounds to nearest, ties to even: what the kernel's convert_long_sat_rte does.
+std::int64_t fixed(float v) {
+  return static_cast<std::int64_t>(std::nearbyint(v));
+}
+}  // namespace
+
+FixedPointScales FixedPointScales::choose(const Eigen::Vector3f& origin, double radius, double max_squared,
+                                          std::size_t n) {
+  FixedPointScales k;
+  k.origin = origin;
+  k.linear = scaleFor(radius, n);
+  k.product = scaleFor(radius * radius, n);
+  k.squared = scaleFor(std::min(max_squared, 4 * radius * radius), n);
+  return k;
+}
+
+namespace {
+// Centroid (in double) and the largest distance from it.
+std::pair<Eigen::Vector3f, double> centroidAndRadius(const PointCloud& c, const char* what) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < c.size(); ++i) sum += c.point(i).cast<double>();
+  const Eigen::Vector3d centroid = c.empty() ? sum : Eigen::Vector3d(sum / double(c.size()));
+  double r2 = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) r2 = std::max(r2, (c.point(i).cast<double>() - centroid).squaredNorm());
+  const double radius = std::sqrt(r2);
+  if (!(radius <= 1e6))
+    throw std::invalid_argument(std::string("fpps: ") + what + " cloud spans " + std::to_string(radius) +
+                                " m from its centroid; float coordinates cannot resolve clouds over 1e6 m");
+  return {centroid.cast<float>(), radius};
+}
+}  // namespace
+
+void MomentBounds::setTarget(const PointCloud& target) {
+  std::tie(target_centroid_, target_radius_) = centroidAndRadius(target, "target");
+}
+
+void MomentBounds::setSource(const PointCloud& source) {
+  std::tie(source_centroid_, source_radius_) = centroidAndRadius(source, "source");
+  source_size_ = source.size();
+}
+
+FixedPointScales MomentBounds::scales(const Eigen::Matrix4f& T, double max_squared_distance) const {
+  // Inlier targets lie within target_radius_ of the origin; inlier sources
+  // within max distance of them, and never farther than the moved source cloud.
+  const Eigen::Vector3f moved_centroid = (T * source_centroid_.homogeneous()).head<3>();
+  const double source_reach = source_radius_ + (moved_centroid - target_centroid_).cast<double>().norm();
+  const double radius =
+      std::max(target_radius_, std::min(target_radius_ + std::sqrt(max_squared_distance), source_reach)) * 1.001 + 1e-3;
+  return FixedPointScales::choose(target_centroid_, radius, max_squared_distance, source_size_);
+}
+
+void addFixedPoint(FixedPointSums& sums, const FixedPointScales& k, const float* s, const float* t, float d2) {
+  const float sc[3] = {s[0] - k.origin[0], s[1] - k.origin[1], s[2] - k.origin[2]};
+  const float tc[3] = {t[0] - k.origin[0], t[1] - k.origin[1], t[2] - k.origin[2]};
+  sums[kCount] += 1;
+  for (int i = 0; i < 3; ++i) {
+    sums[kSource + i] += fixed(sc[i] * k.linear);
+    sums[kTarget + i] += fixed(tc[i] * k.linear);
+    for (int j = 0; j < 3; ++j) {
+      const float p = tc[i] * sc[j];
+      sums[kTargetSource + 3 * i + j] += fixed(p * k.product);
+    }
+  }
+  sums[kSquaredDistance] += fixed(d2 * k.squared);
+}
+
+Moments toMoments(const FixedPointSums& sums, const FixedPointScales& k) {
+  Moments m;
+  m.origin = k.origin.cast<double>();
+  m.count = static_cast<std::uint64_t>(sums[kCount]);
+  for (int i = 0; i < 3; ++i) {
+    m.sum_source[i] = double(sums[kSource + i]) / k.linear;
+    m.sum_target[i] = double(sums[kTarget + i]) / k.linear;
+    for (int j = 0; j < 3; ++j) m.sum_target_source(i, j) = double(sums[kTargetSource + 3 * i + j]) / k.product;
+  }
+  m.sum_squared_distance = double(sums[kSquaredDistance]) / k.squared;
+  return m;
+}
+
+}  // namespace fpps
