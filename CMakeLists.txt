@@ -54,3 +54,8 @@ if(FPPS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+option(FPPS_BUILD_BENCH "Build the benchmarks" ON)
+if(FPPS_BUILD_BENCH AND FPPS_WITH_OPENCL)
+  add_subdirectory(bench)
+endif()

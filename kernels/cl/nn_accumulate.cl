@@ -99,6 +99,7 @@ __kernel void nn_accumulate(__global const float4* restrict source, uint n_sourc
   for (uint b = 0; b < n_blocks; ++b) {
     const float16 X = vload16(b, tx), Y = vload16(b, ty), Z = vload16(b, tz);
     const int16 index = lane + (int)(16 * b);
+#pragma unroll /* keep every row's best distance and index in registers */
     for (int r = 0; r < FPPS_ROWS; ++r) {
       const float16 dx = X - sx[r], dy = Y - sy[r], dz = Z - sz[r];
       const float16 d = dx * dx + dy * dy + dz * dz;

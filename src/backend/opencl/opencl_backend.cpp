@@ -52,7 +52,7 @@ void OpenClBackend::initialize() {
   kernel_ = ocl::guarded("creating kernel nn_accumulate", [&] { return cl::Kernel(program_, "nn_accumulate"); });
   const std::size_t kernel_max = ocl::guarded(
       "querying the kernel", [&] { return kernel_.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(d.device); });
-  work_group_ = task_ ? 1 : options_.work_group_size ? options_.work_group_size : (d.is_cpu() ? 8 : 64);
+  work_group_ = task_ ? 1 : options_.work_group_size ? options_.work_group_size : (d.is_cpu() ? 4 : 64);
   if (work_group_ > kernel_max || work_group_ > d.max_work_group)
     throw ocl::Error("fpps: work-group size " + std::to_string(work_group_) + " exceeds what " + d.label() +
                      " allows for this kernel (" + std::to_string(std::min(kernel_max, d.max_work_group)) + ")");

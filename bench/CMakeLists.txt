@@ -1,0 +1,11 @@
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+# The native yardstick is built for this machine's vector units.
+add_library(fpps_native_bruteforce STATIC native_bruteforce.cpp)
+target_compile_options(fpps_native_bruteforce PRIVATE -O3 -march=native)
+target_link_libraries(fpps_native_bruteforce PUBLIC OpenMP::OpenMP_CXX)
+target_include_directories(fpps_native_bruteforce PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(fpps_kernel_bench kernel_bench.cpp)
+target_link_libraries(fpps_kernel_bench PRIVATE fpps fpps_native_bruteforce)
+target_include_directories(fpps_kernel_bench PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src/backend/opencl)
+set_target_properties(fpps_kernel_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

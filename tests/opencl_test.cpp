@@ -1,0 +1,188 @@
+// The OpenCL backend against the FLANN reference, on PoCL in CI (never
+// skipped: no OpenCL device is a failure).
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <fstream>
+#include <random>
+
+#include "backend/opencl/cl_runtime.h"
+#include "backend/opencl/opencl_backend.h"
+#include "fpps/icp.h"
+#include "fpps/io.h"
+#include "fpps/opencl_devices.h"
+#include "fpps/sampling.h"
+#include "fpps/synthetic.h"
+#include "test_data.h"
+
+namespace fpps {
+namespace {
+
+PointCloud randomCloud(std::size_t n, float extent, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-extent, extent);
+  PointCloud c;
+  for (std::size_t i = 0; i < n; ++i) c.push_back(u(rng), u(rng), u(rng));
+  return c;
+}
+
+BackendOptions variant(const std::string& v, std::size_t wg = 0, std::size_t rows = 0) {
+  BackendOptions o;
+  o.variant = v;
+  o.work_group_size = wg;
+  o.rows_per_item = rows;
+  return o;
+}
+
+// Same source indices; same targets, or an exact distance tie.
+void expectSameCorrespondences(Backend& a, Backend& b, const PointCloud& target, const Eigen::Matrix4f& T,
+                               double max_sq) {
+  const Correspondences ca = a.correspondences(T, max_sq), cb = b.correspondences(T, max_sq);
+  ASSERT_EQ(ca.size(), cb.size());
+  std::size_t ties = 0;
+  for (std::size_t i = 0; i < ca.size(); ++i) {
+    ASSERT_EQ(ca[i].source_index, cb[i].source_index);
+    ASSERT_EQ(ca[i].squared_distance, cb[i].squared_distance) << "source " << ca[i].source_index;
+    if (ca[i].target_index != cb[i].target_index) {
+      ++ties;  // equidistant targets: brute force keeps the lowest index, FLANN its traversal's first
+      EXPECT_LT(cb[i].target_index, ca[i].target_index) << "brute force must keep the lowest index";
+      (void)target;
+    }
+  }
+  EXPECT_LE(ties, ca.size() / 100 + 1);
+}
+
+struct Pair {
+  PointCloud source, target;
+  Eigen::Matrix4f T;
+};
+
+Pair kittiPair() {
+  return {randomSample(readCloud(test::kittiScan("07", 1)), 4096, 1), readCloud(test::kittiScan("07", 0)),
+          rigidMotion(0.004, 0, 0, {0.1, 0, 0})};
+}
+
+TEST(OpenCl, ADeviceIsPresentAndUsable) {
+  const auto devices = ocl::listDevices();
+  ASSERT_FALSE(devices.empty()) << "no OpenCL device: CI installs PoCL (pocl-opencl-icd)";
+  EXPECT_NE(describeOpenClDevices().find("runs fpps kernels: yes"), std::string::npos) << describeOpenClDevices();
+}
+
+TEST(OpenCl, CorrespondencesEqualFlannOnRandomClouds) {
+  const PointCloud target = randomCloud(5000, 5, 1), source = randomCloud(777, 5, 2);
+  auto flann = makeBackend("flann");
+  OpenClBackend cl({});
+  for (Backend* b : {flann.get(), static_cast<Backend*>(&cl)}) {
+    b->setTarget(target);
+    b->setSource(source);
+  }
+  for (double r : {0.05, 0.3, 1e300}) expectSameCorrespondences(cl, *flann, target, rigidMotion(0.1, 0.2, 0.3, {0.1, 0, 0}), r);
+}
+
+TEST(OpenCl, CorrespondencesEqualFlannOnBunnyAndKitti) {
+  const std::string a = test::dataDir() + "/pcl/bun0.pcd";
+  FPPS_REQUIRE_FILE(a);
+  FPPS_REQUIRE_FILE(test::kittiScan("07", 1));
+  const Pair bunny{readCloud(test::dataDir() + "/pcl/bun4.pcd"), readCloud(a), Eigen::Matrix4f::Identity()};
+  for (const Pair& p : {bunny, kittiPair()}) {
+    auto flann = makeBackend("flann");
+    OpenClBackend cl({});
+    for (Backend* b : {flann.get(), static_cast<Backend*>(&cl)}) {
+      b->setTarget(p.target);
+      b->setSource(p.source);
+    }
+    expectSameCorrespondences(cl, *flann, p.target, p.T, 1.0);
+  }
+}
+
+TEST(OpenCl, MomentsAreBitIdenticalAcrossVariantsWorkGroupsRowsAndRuns) {
+  const PointCloud target = sampleStreetScene(3000, 2, 1), source = sampleStreetScene(500, 2, 2);
+  const Eigen::Matrix4f T = rigidMotion(0.02, 0, 0, {0.2, -0.1, 0});
+  auto moments = [&](const BackendOptions& o) {
+    OpenClBackend cl(o);
+    cl.setTarget(target);
+    cl.setSource(source);
+    return cl.accumulate(T, 1.0);
+  };
+  auto flann = makeBackend("flann");
+  flann->setTarget(target);
+  flann->setSource(source);
+  const Moments ref = flann->accumulate(T, 1.0);
+  for (const auto& o : {variant("ndrange"), variant("ndrange", 1, 1), variant("ndrange", 32, 3), variant("ndrange", 4, 16),
+                        variant("task")}) {
+    const Moments m = moments(o), again = moments(o);
+    EXPECT_EQ(m.count, ref.count);
+    EXPECT_EQ(m.sum_source, ref.sum_source);
+    EXPECT_EQ(m.sum_target, ref.sum_target);
+    EXPECT_EQ(m.sum_target_source, ref.sum_target_source);
+    EXPECT_EQ(m.sum_squared_distance, ref.sum_squared_distance);
+    EXPECT_EQ(again.sum_target_source, m.sum_target_source);
+  }
+}
+
+TEST(OpenCl, IcpEqualsFlannOnKitti) {
+  FPPS_REQUIRE_FILE(test::kittiScan("07", 1));
+  const Pair p = kittiPair();
+  Eigen::Matrix4f T[2];
+  int iterations[2];
+  const char* names[2] = {"flann", "opencl"};
+  for (int k = 0; k < 2; ++k) {
+    IterativeClosestPoint icp(names[k]);
+    icp.setMaximumIterations(50);
+    icp.setMaxCorrespondenceDistance(1.0);
+    icp.setTransformationEpsilon(1e-5);
+    icp.setInputSource(p.source);
+    icp.setInputTarget(p.target);
+    T[k] = icp.align();
+    iterations[k] = icp.getIterations();
+  }
+  EXPECT_EQ(iterations[0], iterations[1]);
+  EXPECT_LT((T[0].topRightCorner<3, 1>() - T[1].topRightCorner<3, 1>()).norm(), 1e-5);
+  const Eigen::Matrix3d dR = (T[0].topLeftCorner<3, 3>().transpose() * T[1].topLeftCorner<3, 3>()).cast<double>();
+  EXPECT_LT(Eigen::AngleAxisd(dR).angle() * 180 / M_PI, 1e-4);
+}
+
+TEST(OpenCl, ErrorPathsNameTheProblem) {
+  BackendOptions nosuch;
+  nosuch.device = "no-such-device-xyz";
+  try {
+    OpenClBackend(nosuch).initialize();
+    FAIL();
+  } catch (const ocl::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no OpenCL device matches 'no-such-device-xyz'"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("found:"), std::string::npos) << e.what();
+  }
+  const std::string dir = ::testing::TempDir() + "fpps_broken_kernels";
+  std::system(("mkdir -p " + dir).c_str());
+  std::ofstream(dir + "/nn_accumulate.cl") << "__kernel void nn_accumulate(__global float* x) { x[0] = undeclared_thing; }\n";
+  BackendOptions broken;
+  broken.kernel_dir = dir;
+  try {
+    OpenClBackend(broken).initialize();
+    FAIL();
+  } catch (const ocl::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("build log"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("undeclared_thing"), std::string::npos) << e.what();
+  }
+  OpenClBackend cl({});
+  EXPECT_THROW(cl.setTarget(PointCloud()), std::invalid_argument);
+  EXPECT_THROW(cl.setSource(PointCloud()), std::invalid_argument);
+  EXPECT_THROW(OpenClBackend(variant("systolic")), std::invalid_argument);
+  BackendOptions huge_wg;
+  huge_wg.work_group_size = 1u << 20;
+  EXPECT_THROW(OpenClBackend(huge_wg).initialize(), ocl::Error);
+}
+
+TEST(OpenCl, NoPlatformIsAClearError) {
+  // An empty vendor directory makes the ICD loader find no platform.
+  const std::string cmd = "OCL_ICD_VENDORS=/nonexistent-dir " + std::string(FPPS_CLI_PATH) +
+                          " align --backend opencl > /dev/null 2> " + ::testing::TempDir() + "fpps_noplat.err";
+  const int status = std::system(cmd.c_str());
+  EXPECT_NE(status, 0);
+  std::ifstream in(::testing::TempDir() + "fpps_noplat.err");
+  const std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(err.find("no OpenCL platform"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace fpps
