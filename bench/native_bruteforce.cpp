@@ -54,7 +54,8 @@ void nativeNearest(const SoaTarget& t, const float* q, std::size_t n, int* index
       for (int r = 0; r < R; ++r) {
         const __m512 dx = _mm512_sub_ps(X, _mm512_set1_ps(sx[r])), dy = _mm512_sub_ps(Y, _mm512_set1_ps(sy[r])),
                      dz = _mm512_sub_ps(Z, _mm512_set1_ps(sz[r]));
-        const __m512 d = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz));
+        const __m512 d =
+            _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(dx, dx), _mm512_mul_ps(dy, dy)), _mm512_mul_ps(dz, dz));
         const __mmask16 closer = _mm512_cmp_ps_mask(d, vbd[r], _CMP_LT_OQ);
         vbd[r] = _mm512_mask_mov_ps(vbd[r], closer, d);
         vbi[r] = _mm512_mask_mov_epi32(vbi[r], closer, idx);

@@ -1,8 +1,13 @@
-# cmake -DOUTPUT=file.cpp -DSOURCES="a.cl;b.cl" -P embed_kernels.cmake
-# Writes a C++ file whose embeddedKernel(name) returns each file's text.
+# cmake -DOUTPUT=file.cpp -DKERNEL_DIR=kernels/cl -P embed_kernels.cmake
+# Writes a C++ file whose embeddedKernel(name) returns each .cl file's text.
+file(GLOB SOURCES "${KERNEL_DIR}/*.cl")
 set(body "")
 foreach(src IN LISTS SOURCES)
   file(READ "${src}" text)
+  # Inline the shared header so the embedded text needs no include path.
+  get_filename_component(srcdir "${src}" DIRECTORY)
+  file(READ "${srcdir}/fpps_common.h" common)
+  string(REPLACE "#include \"fpps_common.h\"" "${common}" text "${text}")
   get_filename_component(name "${src}" NAME)
   string(APPEND body "  if (name == \"${name}\") return R\"fpps_cl(${text})fpps_cl\";\n")
 endforeach()

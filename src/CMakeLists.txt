@@ -10,6 +10,7 @@ add_library(fpps
 add_library(fpps::fpps ALIAS fpps)
 target_include_directories(fpps PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_include_directories(fpps PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/kernels/cl)
 target_link_libraries(fpps PUBLIC Eigen3::Eigen PRIVATE flann::flann_cpp Threads::Threads)
 if(OpenMP_CXX_FOUND)
   target_link_libraries(fpps PRIVATE OpenMP::OpenMP_CXX)  # FLANN's multi-threaded queries

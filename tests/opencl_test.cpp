@@ -76,7 +76,8 @@ TEST(OpenCl, CorrespondencesEqualFlannOnRandomClouds) {
     b->setTarget(target);
     b->setSource(source);
   }
-  for (double r : {0.05, 0.3, 1e300}) expectSameCorrespondences(cl, *flann, target, rigidMotion(0.1, 0.2, 0.3, {0.1, 0, 0}), r);
+  for (double r : {0.05, 0.3, 1e300})
+    expectSameCorrespondences(cl, *flann, target, rigidMotion(0.1, 0.2, 0.3, {0.1, 0, 0}), r);
 }
 
 TEST(OpenCl, CorrespondencesEqualFlannOnBunnyAndKitti) {
@@ -108,8 +109,8 @@ TEST(OpenCl, MomentsAreBitIdenticalAcrossVariantsWorkGroupsRowsAndRuns) {
   flann->setTarget(target);
   flann->setSource(source);
   const Moments ref = flann->accumulate(T, 1.0);
-  for (const auto& o : {variant("ndrange"), variant("ndrange", 1, 1), variant("ndrange", 32, 3), variant("ndrange", 4, 16),
-                        variant("task")}) {
+  for (const auto& o : {variant("ndrange"), variant("ndrange", 1, 1), variant("ndrange", 32, 3),
+                        variant("ndrange", 4, 16), variant("task")}) {
     const Moments m = moments(o), again = moments(o);
     EXPECT_EQ(m.count, ref.count);
     EXPECT_EQ(m.sum_source, ref.sum_source);
@@ -154,7 +155,8 @@ TEST(OpenCl, ErrorPathsNameTheProblem) {
   }
   const std::string dir = ::testing::TempDir() + "fpps_broken_kernels";
   std::system(("mkdir -p " + dir).c_str());
-  std::ofstream(dir + "/nn_accumulate.cl") << "__kernel void nn_accumulate(__global float* x) { x[0] = undeclared_thing; }\n";
+  std::ofstream(dir + "/nn_accumulate.cl")
+      << "__kernel void nn_accumulate(__global float* x) { x[0] = undeclared_thing; }\n";
   BackendOptions broken;
   broken.kernel_dir = dir;
   try {

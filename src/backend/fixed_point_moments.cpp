@@ -7,6 +7,8 @@
 #include <string>
 #include <tuple>
 
+#include "backend/kernel_math.h"
+
 namespace fpps {
 namespace {
 // The largest power of two p with p * bound * n <= 2^62 (headroom for int64).
@@ -14,10 +16,6 @@ float scaleFor(double bound, std::size_t n) {
   const double total = std::max(bound, 1e-30) * double(std::max<std::size_t>(n, 1));
   const int e = std::min(100, static_cast<int>(std::floor(62.0 - std::log2(total))));
   return std::ldexp(1.0f, std::max(e, -120));
-}
-// Rounds to nearest, ties to even: what the kernel's convert_long_sat_rte does.
-std::int64_t fixed(float v) {
-  return static_cast<std::int64_t>(std::nearbyint(v));
 }
 }  // namespace
 
@@ -67,18 +65,8 @@ FixedPointScales MomentBounds::scales(const Eigen::Matrix4f& T, double max_squar
 }
 
 void addFixedPoint(FixedPointSums& sums, const FixedPointScales& k, const float* s, const float* t, float d2) {
-  const float sc[3] = {s[0] - k.origin[0], s[1] - k.origin[1], s[2] - k.origin[2]};
-  const float tc[3] = {t[0] - k.origin[0], t[1] - k.origin[1], t[2] - k.origin[2]};
-  sums[kCount] += 1;
-  for (int i = 0; i < 3; ++i) {
-    sums[kSource + i] += fixed(sc[i] * k.linear);
-    sums[kTarget + i] += fixed(tc[i] * k.linear);
-    for (int j = 0; j < 3; ++j) {
-      const float p = tc[i] * sc[j];
-      sums[kTargetSource + 3 * i + j] += fixed(p * k.product);
-    }
-  }
-  sums[kSquaredDistance] += fixed(d2 * k.squared);
+  const float scales[3] = {k.linear, k.product, k.squared};
+  kernel::fpps_add(sums.data(), s, t, d2, k.origin.data(), scales);
 }
 
 Moments toMoments(const FixedPointSums& sums, const FixedPointScales& k) {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "fpps/transform_point.h"
+#include "backend/kernel_math.h"
 
 namespace fpps {
 
@@ -51,7 +51,7 @@ PointCloud finitePoints(const PointCloud& cloud, std::vector<std::size_t>* kept)
 }
 
 PointCloud transformed(const PointCloud& cloud, const Eigen::Matrix4f& T) {
-  const RowMajorTransform m = toRowMajor(T);
+  const kernel::RowMajorTransform m = kernel::toRowMajor(T);
   PointCloud out;
   out.reserve(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
@@ -61,7 +61,7 @@ PointCloud transformed(const PointCloud& cloud, const Eigen::Matrix4f& T) {
       continue;
     }
     float q[3];
-    transformPoint(m, p, q);
+    kernel::fpps_move(m.data(), p, q);
     out.push_back(q[0], q[1], q[2]);
   }
   return out;

@@ -12,12 +12,16 @@ namespace {
 
 constexpr int kLanes = 16;  // target points per float16 block
 
-std::string kernelSource(const BackendOptions& o) {
-  std::string dir = o.kernel_dir;
-  if (dir.empty())
-    if (const char* env = std::getenv("FPPS_KERNEL_DIR")) dir = env;
-  if (!dir.empty()) return readFileBytes(dir + "/nn_accumulate.cl");
-  return embeddedKernel("nn_accumulate.cl");
+std::string kernelDir(const BackendOptions& o) {
+  if (!o.kernel_dir.empty()) return o.kernel_dir;
+  const char* env = std::getenv("FPPS_KERNEL_DIR");
+  return env ? env : "";
+}
+
+// The embedded text, or the file from the kernel directory (which is then
+// also the include path for fpps_common.h).
+std::string kernelSource(const std::string& dir, const std::string& name) {
+  return dir.empty() ? embeddedKernel(name) : readFileBytes(dir + "/" + name);
 }
 
 std::string megabytes(double bytes) {
@@ -45,9 +49,11 @@ void OpenClBackend::initialize() {
   // CPUs: several rows per work-item amortise each float16 target load and
   // give the vectoriser independent work; GPUs want many light work-items.
   rows_ = task_ ? 1 : options_.rows_per_item ? options_.rows_per_item : (d.is_cpu() ? 8 : 1);
+  const std::string dir = kernelDir(options_);
   std::string build = "-cl-std=CL1.2 -DFPPS_ROWS=" + std::to_string(rows_);
   if (task_) build += " -DFPPS_TASK=1";
-  program_ = options_.binary.empty() ? ocl::buildProgram(*session, kernelSource(options_), build)
+  if (!dir.empty()) build += " -I \"" + dir + "\"";
+  program_ = options_.binary.empty() ? ocl::buildProgram(*session, kernelSource(dir, "nn_accumulate.cl"), build)
                                      : ocl::loadBinaryProgram(*session, options_.binary, build);
   kernel_ = ocl::guarded("creating kernel nn_accumulate", [&] { return cl::Kernel(program_, "nn_accumulate"); });
   const std::size_t kernel_max = ocl::guarded(

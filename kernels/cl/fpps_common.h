@@ -1,0 +1,148 @@
+/* The arithmetic every fpps backend shares, written once in the common subset
+ * of OpenCL C and C++: the OpenCL kernels include it, and so does the host
+ * (src/backend), so a point is moved, a distance measured, a grid cell found
+ * and a moment rounded exactly the same way on every device. Keep it to plain
+ * scalars, arrays and pointers; no vector types, no host library calls. */
+#ifndef FPPS_COMMON_H
+#define FPPS_COMMON_H
+
+#ifdef __OPENCL_C_VERSION__
+#define FPPS_GLOBAL __global
+#define FPPS_FN static inline
+#define FPPS_FIXED(v) convert_long_sat_rte(v)
+#define FPPS_FLOOR(v) floor(v)
+typedef long fpps_i64;
+typedef uint fpps_u32;
+typedef ulong fpps_u64;
+#else
+#define FPPS_GLOBAL
+#define FPPS_FN inline
+#define FPPS_FIXED(v) static_cast<fpps_i64>(std::nearbyint(v)) /* bounds guarantee no overflow */
+#define FPPS_FLOOR(v) std::floor(v)
+typedef std::int64_t fpps_i64;
+typedef std::uint32_t fpps_u32;
+typedef std::uint64_t fpps_u64;
+#endif
+
+#define FPPS_SLOTS 17 /* count, sum s (3), sum t (3), sum t s^T (9, row-major), sum d^2 */
+#define FPPS_NO_INDEX 0x7fffffff
+
+/* q = T p for the top three rows of T, row-major in m[12]; left-to-right sums. */
+FPPS_FN void fpps_move(const float* m, const float* p, float* q) {
+  q[0] = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
+  q[1] = m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7];
+  q[2] = m[8] * p[0] + m[9] * p[1] + m[10] * p[2] + m[11];
+}
+
+/* |a - b|^2 as FLANN's L2_Simple sums it. */
+FPPS_FN float fpps_distance2(const float* a, float bx, float by, float bz) {
+  const float dx = a[0] - bx, dy = a[1] - by, dz = a[2] - bz;
+  return dx * dx + dy * dy + dz * dz;
+}
+
+/* Adds one correspondence to the 17 fixed-point sums. o: origin; k: scales
+ * (linear, product, squared), powers of two chosen so nothing overflows. */
+FPPS_FN void fpps_add(fpps_i64* acc, const float* s, const float* t, float d2, const float* o, const float* k) {
+  const float sc[3] = {s[0] - o[0], s[1] - o[1], s[2] - o[2]};
+  const float tc[3] = {t[0] - o[0], t[1] - o[1], t[2] - o[2]};
+  acc[0] += 1;
+  for (int i = 0; i < 3; ++i) {
+    acc[1 + i] += FPPS_FIXED(sc[i] * k[0]);
+    acc[4 + i] += FPPS_FIXED(tc[i] * k[0]);
+    for (int j = 0; j < 3; ++j) {
+      const float p = tc[i] * sc[j];
+      acc[7 + 3 * i + j] += FPPS_FIXED(p * k[1]);
+    }
+  }
+  acc[16] += FPPS_FIXED(d2 * k[2]);
+}
+
+/* Records the match of source point i (sorted target `at`, reported as
+ * `reported`) and adds it to acc if it is an inlier. */
+FPPS_FN void fpps_record(fpps_i64* acc, fpps_u32 i, const float* s, int at, int reported, float d2,
+                         FPPS_GLOBAL const float* tx, FPPS_GLOBAL const float* ty, FPPS_GLOBAL const float* tz,
+                         const float* o, const float* k, float max_d2, FPPS_GLOBAL int* best_index,
+                         FPPS_GLOBAL float* best_dist) {
+  best_index[i] = reported;
+  best_dist[i] = d2;
+  if (at != FPPS_NO_INDEX && d2 <= max_d2) {
+    const float t[3] = {tx[at], ty[at], tz[at]};
+    fpps_add(acc, s, t, d2, o, k);
+  }
+}
+
+/* ---- Uniform grid over the target (exact search within the max distance) ----
+ * Targets are sorted by cell; occupied cell c holds sorted points
+ * [cell_begin[c], cell_begin[c + 1]). A cell (ix, iy, iz) is found through a
+ * dense table over the bounding box (lookup[linear] = c or -1) or, when the box
+ * is too large, an open-addressing hash of 63-bit packed keys (lookup holds c
+ * at the probe slot whose keys entry matches). */
+#define FPPS_GRID_EMPTY_KEY 0xffffffffffffffffUL
+
+FPPS_FN int fpps_cell_coord(float x, float origin, float inv_cell) { return (int)FPPS_FLOOR((x - origin) * inv_cell); }
+
+FPPS_FN fpps_u64 fpps_cell_key(int ix, int iy, int iz) {
+  return ((fpps_u64)(fpps_u32)ix << 42) | ((fpps_u64)(fpps_u32)iy << 21) | (fpps_u64)(fpps_u32)iz;
+}
+
+FPPS_FN fpps_u32 fpps_hash(fpps_u64 key) {
+  key ^= key >> 31;
+  key *= 0x7fb5d329728ea185UL;
+  key ^= key >> 27;
+  return (fpps_u32)key;
+}
+
+/* The occupied-cell number of (ix, iy, iz), or -1. dims: cells per axis;
+ * hash_mask: 0 for the dense table, else table size - 1. */
+FPPS_FN int fpps_find_cell(int ix, int iy, int iz, const int* dims, fpps_u32 hash_mask, FPPS_GLOBAL const int* lookup,
+                           FPPS_GLOBAL const fpps_u64* keys) {
+  if (ix < 0 || iy < 0 || iz < 0 || ix >= dims[0] || iy >= dims[1] || iz >= dims[2]) return -1;
+  if (hash_mask == 0) return lookup[((fpps_u64)iz * (fpps_u64)dims[1] + (fpps_u64)iy) * (fpps_u64)dims[0] + (fpps_u64)ix];
+  const fpps_u64 key = fpps_cell_key(ix, iy, iz);
+  for (fpps_u32 slot = fpps_hash(key) & hash_mask;; slot = (slot + 1) & hash_mask) {
+    if (keys[slot] == key) return lookup[slot];
+    if (keys[slot] == FPPS_GRID_EMPTY_KEY) return -1;
+  }
+}
+
+/* The nearest target to s within the 27 cells around s's cell, ties to the
+ * lowest original index. Exact for every target within one cell size of s
+ * (the cell is chosen a little larger than the max distance). Cells whose
+ * box is farther than the current best (or max_d2) are skipped. */
+FPPS_FN void fpps_grid_nearest(const float* s, const float* origin, float cell, float inv_cell, const int* dims,
+                               fpps_u32 hash_mask, FPPS_GLOBAL const int* lookup, FPPS_GLOBAL const fpps_u64* keys,
+                               FPPS_GLOBAL const fpps_u32* cell_begin, FPPS_GLOBAL const float* tx,
+                               FPPS_GLOBAL const float* ty, FPPS_GLOBAL const float* tz,
+                               FPPS_GLOBAL const int* original, float max_d2, int* best, float* best_d2) {
+  int c[3];
+  float gap[3][3]; /* squared distance from s to the neighbour slab below, own (0), above */
+  for (int a = 0; a < 3; ++a) {
+    c[a] = fpps_cell_coord(s[a], origin[a], inv_cell);
+    const float lo = s[a] - (origin[a] + (float)c[a] * cell), hi = (origin[a] + (float)(c[a] + 1) * cell) - s[a];
+    gap[a][0] = lo > 0 ? lo * lo : 0;
+    gap[a][1] = 0;
+    gap[a][2] = hi > 0 ? hi * hi : 0;
+  }
+  *best = FPPS_NO_INDEX;
+  *best_d2 = INFINITY;
+  int best_original = FPPS_NO_INDEX;
+  for (int n = 0; n < 27; ++n) {
+    /* n = 0 is the query's own cell: nearest first, so later cells prune. */
+    const int m = (n + 13) % 27, ox = m % 3, oy = (m / 3) % 3, oz = m / 9;
+    const float bound = gap[0][ox] + gap[1][oy] + gap[2][oz];
+    if (bound > max_d2 || bound > *best_d2) continue;
+    const int cell_id = fpps_find_cell(c[0] + ox - 1, c[1] + oy - 1, c[2] + oz - 1, dims, hash_mask, lookup, keys);
+    if (cell_id < 0) continue;
+    const fpps_u32 end = cell_begin[cell_id + 1];
+    for (fpps_u32 j = cell_begin[cell_id]; j < end; ++j) {
+      const float d = fpps_distance2(s, tx[j], ty[j], tz[j]);
+      if (d < *best_d2 || (d == *best_d2 && original[j] < best_original)) {
+        *best_d2 = d;
+        *best = (int)j;
+        best_original = original[j];
+      }
+    }
+  }
+}
+
+#endif /* FPPS_COMMON_H */

@@ -1,0 +1,20 @@
+#pragma once
+// The host's view of kernels/cl/fpps_common.h: the very arithmetic the
+// OpenCL kernels run, compiled as C++ (with contraction off) for the host.
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <cstdint>
+
+namespace fpps::kernel {
+#include "fpps_common.h"
+
+using RowMajorTransform = std::array<float, 12>;  // rows 0..2 of T
+
+inline RowMajorTransform toRowMajor(const Eigen::Matrix4f& T) {
+  RowMajorTransform m{};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c) m[4 * r + c] = T(r, c);
+  return m;
+}
+}  // namespace fpps::kernel
