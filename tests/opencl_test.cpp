@@ -26,9 +26,10 @@ PointCloud randomCloud(std::size_t n, float extent, unsigned seed) {
   return c;
 }
 
-BackendOptions variant(const std::string& v, std::size_t wg = 0, std::size_t rows = 0) {
+BackendOptions variant(const std::string& v, std::size_t wg = 0, std::size_t rows = 0, const std::string& search = "") {
   BackendOptions o;
   o.variant = v;
+  o.search = search;
   o.work_group_size = wg;
   o.rows_per_item = rows;
   return o;
@@ -68,16 +69,29 @@ TEST(OpenCl, ADeviceIsPresentAndUsable) {
   EXPECT_NE(describeOpenClDevices().find("runs fpps kernels: yes"), std::string::npos) << describeOpenClDevices();
 }
 
-TEST(OpenCl, CorrespondencesEqualFlannOnRandomClouds) {
-  const PointCloud target = randomCloud(5000, 5, 1), source = randomCloud(777, 5, 2);
-  auto flann = makeBackend("flann");
-  OpenClBackend cl({});
-  for (Backend* b : {flann.get(), static_cast<Backend*>(&cl)}) {
-    b->setTarget(target);
-    b->setSource(source);
+// Every search and kernel structure, on uniform and clustered clouds, for
+// radii below and above the point spacing (and none at all).
+TEST(OpenCl, CorrespondencesEqualFlannOnRandomAndClusteredClouds) {
+  PointCloud clustered = randomCloud(2000, 0.2f, 3);
+  const PointCloud spread = randomCloud(2000, 5, 4);
+  for (std::size_t i = 0; i < spread.size(); ++i) clustered.push_back(spread.point(i));
+  for (const PointCloud& target : {randomCloud(5000, 5, 1), clustered}) {
+    const PointCloud source = randomCloud(777, 5, 2);
+    auto flann = makeBackend("flann");
+    flann->setTarget(target);
+    flann->setSource(source);
+    for (const auto& o : {variant("ndrange", 0, 0, "grid"), variant("task", 0, 0, "grid"),
+                          variant("ndrange", 0, 0, "brute"), variant("task", 0, 0, "brute")}) {
+      OpenClBackend cl(o);
+      cl.setTarget(target);
+      cl.setSource(source);
+      for (double r : {0.0001, 0.0025, 0.09, 4.0, 1e300}) {
+        SCOPED_TRACE(o.search + "/" + o.variant + " r^2=" + std::to_string(r));
+        expectSameCorrespondences(cl, *flann, target, rigidMotion(0.1, 0.2, 0.3, {0.1, 0, 0}), r);
+      }
+      EXPECT_EQ(cl.lastSearch(), "brute") << "no finite distance: brute force";
+    }
   }
-  for (double r : {0.05, 0.3, 1e300})
-    expectSameCorrespondences(cl, *flann, target, rigidMotion(0.1, 0.2, 0.3, {0.1, 0, 0}), r);
 }
 
 TEST(OpenCl, CorrespondencesEqualFlannOnBunnyAndKitti) {
@@ -87,12 +101,15 @@ TEST(OpenCl, CorrespondencesEqualFlannOnBunnyAndKitti) {
   const Pair bunny{readCloud(test::dataDir() + "/pcl/bun4.pcd"), readCloud(a), Eigen::Matrix4f::Identity()};
   for (const Pair& p : {bunny, kittiPair()}) {
     auto flann = makeBackend("flann");
-    OpenClBackend cl({});
-    for (Backend* b : {flann.get(), static_cast<Backend*>(&cl)}) {
-      b->setTarget(p.target);
-      b->setSource(p.source);
+    flann->setTarget(p.target);
+    flann->setSource(p.source);
+    for (const char* search : {"grid", "brute"}) {
+      OpenClBackend cl(variant("", 0, 0, search));
+      cl.setTarget(p.target);
+      cl.setSource(p.source);
+      for (double r : {0.25, 1.0, 4.0}) expectSameCorrespondences(cl, *flann, p.target, p.T, r);
+      EXPECT_EQ(cl.lastSearch(), search);
     }
-    expectSameCorrespondences(cl, *flann, p.target, p.T, 1.0);
   }
 }
 
@@ -109,8 +126,9 @@ TEST(OpenCl, MomentsAreBitIdenticalAcrossVariantsWorkGroupsRowsAndRuns) {
   flann->setTarget(target);
   flann->setSource(source);
   const Moments ref = flann->accumulate(T, 1.0);
-  for (const auto& o : {variant("ndrange"), variant("ndrange", 1, 1), variant("ndrange", 32, 3),
-                        variant("ndrange", 4, 16), variant("task")}) {
+  for (const auto& o :
+       {variant("ndrange"), variant("ndrange", 1, 1), variant("ndrange", 32, 3), variant("ndrange", 4, 16),
+        variant("task"), variant("ndrange", 2, 5, "brute"), variant("task", 0, 0, "brute")}) {
     const Moments m = moments(o), again = moments(o);
     EXPECT_EQ(m.count, ref.count);
     EXPECT_EQ(m.sum_source, ref.sum_source);
@@ -124,11 +142,11 @@ TEST(OpenCl, MomentsAreBitIdenticalAcrossVariantsWorkGroupsRowsAndRuns) {
 TEST(OpenCl, IcpEqualsFlannOnKitti) {
   FPPS_REQUIRE_FILE(test::kittiScan("07", 1));
   const Pair p = kittiPair();
-  Eigen::Matrix4f T[2];
-  int iterations[2];
-  const char* names[2] = {"flann", "opencl"};
-  for (int k = 0; k < 2; ++k) {
-    IterativeClosestPoint icp(names[k]);
+  Eigen::Matrix4f T[3];
+  int iterations[3];
+  const char* names[3] = {"flann", "opencl", "opencl"};
+  for (int k = 0; k < 3; ++k) {
+    IterativeClosestPoint icp(names[k], variant("", 0, 0, k == 2 ? "brute" : "grid"));
     icp.setMaximumIterations(50);
     icp.setMaxCorrespondenceDistance(1.0);
     icp.setTransformationEpsilon(1e-5);
@@ -137,10 +155,13 @@ TEST(OpenCl, IcpEqualsFlannOnKitti) {
     T[k] = icp.align();
     iterations[k] = icp.getIterations();
   }
-  EXPECT_EQ(iterations[0], iterations[1]);
-  EXPECT_LT((T[0].topRightCorner<3, 1>() - T[1].topRightCorner<3, 1>()).norm(), 1e-5);
-  const Eigen::Matrix3d dR = (T[0].topLeftCorner<3, 3>().transpose() * T[1].topLeftCorner<3, 3>()).cast<double>();
-  EXPECT_LT(Eigen::AngleAxisd(dR).angle() * 180 / M_PI, 1e-4);
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_EQ(iterations[0], iterations[k]);
+    EXPECT_LT((T[0].topRightCorner<3, 1>() - T[k].topRightCorner<3, 1>()).norm(), 1e-5);
+    const Eigen::Matrix3d dR = (T[0].topLeftCorner<3, 3>().transpose() * T[k].topLeftCorner<3, 3>()).cast<double>();
+    EXPECT_LT(Eigen::AngleAxisd(dR).angle() * 180 / M_PI, 1e-4);
+  }
+  EXPECT_EQ(T[1], T[2]) << "grid and brute force find the same correspondences: identical results";
 }
 
 TEST(OpenCl, ErrorPathsNameTheProblem) {
@@ -159,6 +180,7 @@ TEST(OpenCl, ErrorPathsNameTheProblem) {
       << "__kernel void nn_accumulate(__global float* x) { x[0] = undeclared_thing; }\n";
   BackendOptions broken;
   broken.kernel_dir = dir;
+  broken.search = "brute";
   try {
     OpenClBackend(broken).initialize();
     FAIL();
@@ -170,6 +192,7 @@ TEST(OpenCl, ErrorPathsNameTheProblem) {
   EXPECT_THROW(cl.setTarget(PointCloud()), std::invalid_argument);
   EXPECT_THROW(cl.setSource(PointCloud()), std::invalid_argument);
   EXPECT_THROW(OpenClBackend(variant("systolic")), std::invalid_argument);
+  EXPECT_THROW(OpenClBackend(variant("", 0, 0, "kdtree")), std::invalid_argument);
   BackendOptions huge_wg;
   huge_wg.work_group_size = 1u << 20;
   EXPECT_THROW(OpenClBackend(huge_wg).initialize(), ocl::Error);

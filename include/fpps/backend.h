@@ -22,7 +22,8 @@ struct BackendOptions {
   std::string variant;              // OpenCL kernel structure: "ndrange" (default) or "task" (FPGA-style)
   std::size_t work_group_size = 0;  // 0 = chosen per device
   std::size_t rows_per_item = 0;    // source points per work-item; 0 = chosen per device
-  int threads = 1;                  // CPU threads for the FLANN backend (1, as PCL 1.13)
+  int threads = 0;                  // CPU threads: 0 = the backend's default (flann: 1, as PCL 1.13; cpu: all cores)
+  std::string search;               // opencl: "grid" (default; exact within the max distance) or "brute"
 };
 
 class Backend {

@@ -78,8 +78,16 @@ FPPS_FN void fpps_record(fpps_i64* acc, fpps_u32 i, const float* s, int at, int 
  * is too large, an open-addressing hash of 63-bit packed keys (lookup holds c
  * at the probe slot whose keys entry matches). */
 #define FPPS_GRID_EMPTY_KEY 0xffffffffffffffffUL
+#ifndef __OPENCL_C_VERSION__
+constexpr fpps_u64 FPPS_GRID_EMPTY_KEY_VALUE = FPPS_GRID_EMPTY_KEY;
+#endif
 
-FPPS_FN int fpps_cell_coord(float x, float origin, float inv_cell) { return (int)FPPS_FLOOR((x - origin) * inv_cell); }
+/* Cell coordinate along one axis, clamped so far-away points stay representable
+ * (any value outside [0, dims) has no cell). */
+FPPS_FN int fpps_cell_coord(float x, float origin, float inv_cell) {
+  const float v = FPPS_FLOOR((x - origin) * inv_cell);
+  return v < -2.0f ? -2 : (v > 4194304.0f ? 4194304 : (int)v);
+}
 
 FPPS_FN fpps_u64 fpps_cell_key(int ix, int iy, int iz) {
   return ((fpps_u64)(fpps_u32)ix << 42) | ((fpps_u64)(fpps_u32)iy << 21) | (fpps_u64)(fpps_u32)iz;
@@ -105,43 +113,68 @@ FPPS_FN int fpps_find_cell(int ix, int iy, int iz, const int* dims, fpps_u32 has
   }
 }
 
-/* The nearest target to s within the 27 cells around s's cell, ties to the
- * lowest original index. Exact for every target within one cell size of s
- * (the cell is chosen a little larger than the max distance). Cells whose
- * box is farther than the current best (or max_d2) are skipped. */
-FPPS_FN void fpps_grid_nearest(const float* s, const float* origin, float cell, float inv_cell, const int* dims,
-                               fpps_u32 hash_mask, FPPS_GLOBAL const int* lookup, FPPS_GLOBAL const fpps_u64* keys,
-                               FPPS_GLOBAL const fpps_u32* cell_begin, FPPS_GLOBAL const float* tx,
-                               FPPS_GLOBAL const float* ty, FPPS_GLOBAL const float* tz,
-                               FPPS_GLOBAL const int* original, float max_d2, int* best, float* best_d2) {
+#ifdef __OPENCL_C_VERSION__
+#define FPPS_SIMD_MIN
+#else
+#define FPPS_SIMD_MIN _Pragma("omp simd reduction(min : dmin)")
+#endif
+
+/* The nearest target to s among the cells within `reach` cells of s's own
+ * cell ((2 reach + 1)^3 cells), ties to the lowest original index. With
+ * reach * cell a little larger than the max distance this is exact for every
+ * target within the max distance. The own cell is searched first; a cell
+ * whose box is farther than the best so far (or than max_d2) is skipped; a
+ * cell is scanned for its minimum first (a vectorisable loop) and searched for
+ * the index only when that minimum can win. `hint` (a sorted target index or
+ * FPPS_NO_INDEX), typically the previous iteration's match, gives an upper
+ * bound that prunes from the start; any hint leaves the result unchanged.
+ * `scanned`, when not null, accumulates the candidates examined. */
+FPPS_FN void fpps_grid_nearest(const float* s, const float* origin, float cell, float inv_cell, int reach,
+                               const int* dims, fpps_u32 hash_mask, FPPS_GLOBAL const int* lookup,
+                               FPPS_GLOBAL const fpps_u64* keys, FPPS_GLOBAL const fpps_u32* cell_begin,
+                               FPPS_GLOBAL const float* tx, FPPS_GLOBAL const float* ty, FPPS_GLOBAL const float* tz,
+                               FPPS_GLOBAL const int* original, float max_d2, int hint, int* best,
+                               float* best_d2, fpps_u32* scanned) {
   int c[3];
-  float gap[3][3]; /* squared distance from s to the neighbour slab below, own (0), above */
+  float lo[3], hi[3]; /* distance from s to its own cell's lower and upper faces */
   for (int a = 0; a < 3; ++a) {
     c[a] = fpps_cell_coord(s[a], origin[a], inv_cell);
-    const float lo = s[a] - (origin[a] + (float)c[a] * cell), hi = (origin[a] + (float)(c[a] + 1) * cell) - s[a];
-    gap[a][0] = lo > 0 ? lo * lo : 0;
-    gap[a][1] = 0;
-    gap[a][2] = hi > 0 ? hi * hi : 0;
+    lo[a] = s[a] - (origin[a] + (float)c[a] * cell);
+    hi[a] = (origin[a] + (float)(c[a] + 1) * cell) - s[a];
   }
   *best = FPPS_NO_INDEX;
-  *best_d2 = INFINITY;
+  *best_d2 = hint == FPPS_NO_INDEX ? INFINITY : fpps_distance2(s, tx[hint], ty[hint], tz[hint]);
   int best_original = FPPS_NO_INDEX;
-  for (int n = 0; n < 27; ++n) {
-    /* n = 0 is the query's own cell: nearest first, so later cells prune. */
-    const int m = (n + 13) % 27, ox = m % 3, oy = (m / 3) % 3, oz = m / 9;
-    const float bound = gap[0][ox] + gap[1][oy] + gap[2][oz];
-    if (bound > max_d2 || bound > *best_d2) continue;
-    const int cell_id = fpps_find_cell(c[0] + ox - 1, c[1] + oy - 1, c[2] + oz - 1, dims, hash_mask, lookup, keys);
-    if (cell_id < 0) continue;
-    const fpps_u32 end = cell_begin[cell_id + 1];
-    for (fpps_u32 j = cell_begin[cell_id]; j < end; ++j) {
-      const float d = fpps_distance2(s, tx[j], ty[j], tz[j]);
-      if (d < *best_d2 || (d == *best_d2 && original[j] < best_original)) {
-        *best_d2 = d;
-        *best = (int)j;
-        best_original = original[j];
-      }
+  const int side = 2 * reach + 1, cells = side * side * side, own = (cells - 1) / 2;
+  for (int n = 0; n < cells; ++n) {
+    const int m = n == 0 ? own : (n <= own ? n - 1 : n); /* own cell first, then the rest in order */
+    const int o[3] = {m % side - reach, (m / side) % side - reach, m / (side * side) - reach};
+    float bound = 0;
+    for (int a = 0; a < 3; ++a) {
+      const float gap = o[a] < 0 ? lo[a] + (float)(-o[a] - 1) * cell : (o[a] > 0 ? hi[a] + (float)(o[a] - 1) * cell : 0.0f);
+      bound += gap > 0 ? gap * gap : 0.0f;
     }
+    if (bound > max_d2 || bound > *best_d2) continue;
+    const int id = fpps_find_cell(c[0] + o[0], c[1] + o[1], c[2] + o[2], dims, hash_mask, lookup, keys);
+    if (id < 0) continue;
+    const fpps_u32 begin = cell_begin[id], end = cell_begin[id + 1];
+    if (scanned) *scanned += end - begin; /* statistics: candidates examined */
+    float dmin = INFINITY;
+    FPPS_SIMD_MIN
+    for (fpps_u32 j = begin; j < end; ++j) {
+      const float d = fpps_distance2(s, tx[j], ty[j], tz[j]);
+      dmin = d < dmin ? d : dmin;
+    }
+    if (dmin > *best_d2) continue;
+    for (fpps_u32 j = begin; j < end; ++j) /* sorted by original index within a cell: the first is the lowest */
+      if (fpps_distance2(s, tx[j], ty[j], tz[j]) == dmin) {
+        if (dmin < *best_d2 || original[j] < best_original) { /* the hint's own distance ties: take it */
+          *best_d2 = dmin;
+          *best = (int)j;
+          best_original = original[j];
+        }
+        break;
+      }
   }
 }
 

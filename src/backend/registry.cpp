@@ -3,7 +3,8 @@
 #include <limits>
 #include <stdexcept>
 
-#include "flann_backend.h"
+#include "backend/cpu_grid_backend.h"
+#include "backend/flann_backend.h"
 #include "fpps/backend.h"
 #ifdef FPPS_HAVE_OPENCL
 #include "opencl/opencl_backend.h"
@@ -12,7 +13,7 @@
 namespace fpps {
 
 std::vector<std::string> availableBackends() {
-  std::vector<std::string> names{"flann"};
+  std::vector<std::string> names{"flann", "cpu"};
 #ifdef FPPS_HAVE_OPENCL
   names.push_back("opencl");
 #endif
@@ -26,6 +27,7 @@ std::string defaultBackendName() {
 
 std::unique_ptr<Backend> makeBackend(const std::string& name, const BackendOptions& options) {
   if (name == "flann") return std::make_unique<FlannBackend>(options);
+  if (name == "cpu") return std::make_unique<CpuGridBackend>(options);
 #ifdef FPPS_HAVE_OPENCL
   if (name == "opencl") return std::make_unique<OpenClBackend>(options);
 #endif

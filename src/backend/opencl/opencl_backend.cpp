@@ -1,16 +1,18 @@
 #include "opencl_backend.h"
 
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <limits>
 
+#include "backend/kernel_math.h"
 #include "embedded_kernels.h"
 #include "fpps/io.h"
 
 namespace fpps {
 namespace {
 
-constexpr int kLanes = 16;  // target points per float16 block
+constexpr int kLanes = 16;  // target points per float16 block (brute force)
 
 std::string kernelDir(const BackendOptions& o) {
   if (!o.kernel_dir.empty()) return o.kernel_dir;
@@ -18,14 +20,27 @@ std::string kernelDir(const BackendOptions& o) {
   return env ? env : "";
 }
 
-// The embedded text, or the file from the kernel directory (which is then
-// also the include path for fpps_common.h).
-std::string kernelSource(const std::string& dir, const std::string& name) {
-  return dir.empty() ? embeddedKernel(name) : readFileBytes(dir + "/" + name);
+std::string searchMode(const BackendOptions& o) {
+  std::string s = o.search;
+  if (s.empty())
+    if (const char* env = std::getenv("FPPS_SEARCH")) s = env;
+  if (s.empty()) s = "grid";
+  if (s != "grid" && s != "brute") throw std::invalid_argument("fpps: unknown search '" + s + "' (grid or brute)");
+  return s;
 }
 
 std::string megabytes(double bytes) {
   return std::to_string(static_cast<long long>(bytes / (1 << 20))) + " MiB";
+}
+
+template <typename T>
+cl::Buffer readWrite(const cl::Context& c, const std::vector<T>& v) {
+  return cl::Buffer(c, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(T), const_cast<T*>(v.data()));
+}
+
+template <typename T>
+cl::Buffer readOnly(const cl::Context& c, const std::vector<T>& v) {
+  return cl::Buffer(c, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(T), const_cast<T*>(v.data()));
 }
 
 }  // namespace
@@ -33,12 +48,17 @@ std::string megabytes(double bytes) {
 OpenClBackend::OpenClBackend(const BackendOptions& options) : options_(options) {
   if (!options_.variant.empty() && options_.variant != "ndrange" && options_.variant != "task")
     throw std::invalid_argument("fpps: unknown OpenCL kernel variant '" + options_.variant + "' (ndrange or task)");
+  options_.search = searchMode(options_);
 }
 
 std::string OpenClBackend::description() const {
   if (!session_) return "opencl (not initialized)";
-  return "opencl on " + session_->device.label() + " (" + (task_ ? "task" : "ndrange") + ", " + std::to_string(rows_) +
-         " rows/item, work-group " + std::to_string(work_group_) + ")";
+  std::string d = "opencl on " + session_->device.label() + " (" + options_.search + " search, " +
+                  (task_ ? "task" : "ndrange") + ", " + std::to_string(rows_) + " rows/item, work-group " +
+                  std::to_string(work_group_);
+  if (grid_) d += "; " + grid_->describe();
+  if (!fallback_reason_.empty()) d += "; " + fallback_reason_;
+  return d + ")";
 }
 
 void OpenClBackend::initialize() {
@@ -46,23 +66,39 @@ void OpenClBackend::initialize() {
   auto session = std::make_unique<ocl::Session>(ocl::selectDevice(options_.device));
   const ocl::Device& d = session->device;
   task_ = options_.variant == "task";
-  // CPUs: several rows per work-item amortise each float16 target load and
-  // give the vectoriser independent work; GPUs want many light work-items.
+  // CPUs: several rows per work-item amortise each target load and give the
+  // vectoriser independent work; GPUs want many light work-items.
   rows_ = task_ ? 1 : options_.rows_per_item ? options_.rows_per_item : (d.is_cpu() ? 8 : 1);
-  const std::string dir = kernelDir(options_);
-  std::string build = "-cl-std=CL1.2 -DFPPS_ROWS=" + std::to_string(rows_);
-  if (task_) build += " -DFPPS_TASK=1";
-  if (!dir.empty()) build += " -I \"" + dir + "\"";
-  program_ = options_.binary.empty() ? ocl::buildProgram(*session, kernelSource(dir, "nn_accumulate.cl"), build)
-                                     : ocl::loadBinaryProgram(*session, options_.binary, build);
-  kernel_ = ocl::guarded("creating kernel nn_accumulate", [&] { return cl::Kernel(program_, "nn_accumulate"); });
-  const std::size_t kernel_max = ocl::guarded(
-      "querying the kernel", [&] { return kernel_.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(d.device); });
   work_group_ = task_ ? 1 : options_.work_group_size ? options_.work_group_size : (d.is_cpu() ? 4 : 64);
-  if (work_group_ > kernel_max || work_group_ > d.max_work_group)
-    throw ocl::Error("fpps: work-group size " + std::to_string(work_group_) + " exceeds what " + d.label() +
-                     " allows for this kernel (" + std::to_string(std::min(kernel_max, d.max_work_group)) + ")");
+  if (work_group_ > d.max_work_group)
+    throw ocl::Error("fpps: work-group size " + std::to_string(work_group_) + " exceeds the maximum of " + d.label() +
+                     " (" + std::to_string(d.max_work_group) + ")");
+  const std::string dir = kernelDir(options_);
+  build_options_ = "-cl-std=CL1.2 -DFPPS_ROWS=" + std::to_string(rows_) + (task_ ? " -DFPPS_TASK=1" : "") +
+                   (dir.empty() ? "" : " -I \"" + dir + "\"");
   session_ = std::move(session);
+  // Build the default search's kernel now, so start-up cost and build errors come here.
+  kernel(options_.search == "grid" ? "grid_accumulate.cl" : "nn_accumulate.cl",
+         options_.search == "grid" ? "grid_accumulate" : "nn_accumulate");
+}
+
+cl::Kernel& OpenClBackend::kernel(const std::string& file, const std::string& name) {
+  auto it = built_.find(name);
+  if (it != built_.end()) return it->second.kernel;
+  const std::string dir = kernelDir(options_);
+  Built b;
+  b.program = !options_.binary.empty()
+                  ? ocl::loadBinaryProgram(*session_, options_.binary, build_options_)
+                  : ocl::buildProgram(*session_, dir.empty() ? embeddedKernel(file) : readFileBytes(dir + "/" + file),
+                                      build_options_);
+  b.kernel = ocl::guarded("creating kernel " + name, [&] { return cl::Kernel(b.program, name.c_str()); });
+  const std::size_t most = ocl::guarded("querying kernel " + name, [&] {
+    return b.kernel.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(session_->device.device);
+  });
+  if (work_group_ > most)
+    throw ocl::Error("fpps: work-group size " + std::to_string(work_group_) + " exceeds what " +
+                     session_->device.label() + " allows for " + name + " (" + std::to_string(most) + ")");
+  return built_.emplace(name, std::move(b)).first->second.kernel;
 }
 
 cl::Buffer OpenClBackend::upload(const void* data, std::size_t bytes, const char* what) {
@@ -71,7 +107,8 @@ cl::Buffer OpenClBackend::upload(const void* data, std::size_t bytes, const char
     throw ocl::Error(std::string("fpps: the ") + what + " needs a " + megabytes(double(bytes)) + " buffer; " +
                      d.label() + " allows at most " + megabytes(double(d.max_allocation)) + " per buffer");
   return ocl::guarded(std::string("uploading the ") + what, [&] {
-    return cl::Buffer(session_->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, bytes, const_cast<void*>(data));
+    return cl::Buffer(session_->context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, std::max<std::size_t>(bytes, 4),
+                      const_cast<void*>(data));
   });
 }
 
@@ -81,17 +118,10 @@ void OpenClBackend::setTarget(const PointCloud& target) {
     throw std::invalid_argument("fpps: target cloud too large for 32-bit indices");
   initialize();
   bounds_.setTarget(target);
-  // Structure of arrays padded to whole float16 blocks; padding at infinity never wins.
-  n_blocks_ = (target.size() + kLanes - 1) / kLanes;
-  std::vector<float> xyz[3];
-  for (auto& v : xyz) v.assign(n_blocks_ * kLanes, std::numeric_limits<float>::infinity());
-  for (std::size_t i = 0; i < target.size(); ++i)
-    for (int k = 0; k < 3; ++k) xyz[k][i] = target.data()[4 * i + k];
-  const std::size_t bytes = xyz[0].size() * sizeof(float);
-  tx_ = upload(xyz[0].data(), bytes, "target x coordinates");
-  ty_ = upload(xyz[1].data(), bytes, "target y coordinates");
-  tz_ = upload(xyz[2].data(), bytes, "target z coordinates");
-  n_target_ = target.size();
+  target_ = target;
+  brute_x_ = brute_y_ = brute_z_ = cl::Buffer();
+  grid_.reset();
+  resetHints();  // they refer to positions in the old target
 }
 
 void OpenClBackend::setSource(const PointCloud& source) {
@@ -108,32 +138,102 @@ void OpenClBackend::setSource(const PointCloud& source) {
     best_dist_ = cl::Buffer(session_->context, CL_MEM_WRITE_ONLY, n_source_ * sizeof(cl_float));
     return 0;
   });
+  resetHints();
+}
+
+void OpenClBackend::resetHints() {
+  if (!n_source_) return;
+  const std::vector<cl_int> none(n_source_, FPPS_NO_INDEX);
+  hints_ = ocl::guarded("allocating the hint buffer", [&] { return readWrite(session_->context, none); });
+}
+
+void OpenClBackend::prepareBrute() {
+  if (brute_x_()) return;
+  // Structure of arrays padded to whole float16 blocks; padding at infinity never wins.
+  n_blocks_ = (target_.size() + kLanes - 1) / kLanes;
+  std::vector<float> xyz[3];
+  for (auto& v : xyz) v.assign(n_blocks_ * kLanes, std::numeric_limits<float>::infinity());
+  for (std::size_t i = 0; i < target_.size(); ++i)
+    for (int k = 0; k < 3; ++k) xyz[k][i] = target_.data()[4 * i + k];
+  const std::size_t bytes = xyz[0].size() * sizeof(float);
+  brute_x_ = upload(xyz[0].data(), bytes, "target x coordinates");
+  brute_y_ = upload(xyz[1].data(), bytes, "target y coordinates");
+  brute_z_ = upload(xyz[2].data(), bytes, "target z coordinates");
+}
+
+void OpenClBackend::prepareGrid(double radius) {
+  if (grid_ && grid_->radius == radius) return;
+  grid_ = std::make_unique<TargetGrid>(buildTargetGrid(target_, radius));
+  const TargetGrid& g = *grid_;
+  if (g.bytes() > session_->device.max_allocation)
+    throw std::length_error("fpps: grid of " + megabytes(double(g.bytes())) + " exceeds the device's buffer limit");
+  ocl::guarded("uploading the target grid", [&] {
+    const cl::Context& c = session_->context;
+    grid_lookup_ = readOnly(c, g.lookup);
+    grid_keys_ = readOnly(c, g.keys);
+    grid_begin_ = readOnly(c, g.cell_begin);
+    grid_x_ = readOnly(c, g.x);
+    grid_y_ = readOnly(c, g.y);
+    grid_z_ = readOnly(c, g.z);
+    grid_original_ = readOnly(c, g.original);
+    return 0;
+  });
+  resetHints();  // they refer to sorted positions of the old grid
+}
+
+bool OpenClBackend::useGrid(double max_squared_distance) {
+  if (options_.search != "grid") return false;
+  if (!std::isfinite(max_squared_distance) || max_squared_distance >= 1e300) {
+    fallback_reason_ = "no finite max distance: brute-force fallback";
+    return false;
+  }
+  try {
+    prepareGrid(std::sqrt(max_squared_distance));
+    return true;
+  } catch (const std::length_error& e) {
+    fallback_reason_ = std::string(e.what()) + ": brute-force fallback";
+    grid_.reset();
+    return false;
+  }
 }
 
 FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared_distance) {
-  if (!n_source_ || !n_target_) throw std::logic_error("fpps: opencl backend needs a source and a target");
+  if (!n_source_ || target_.empty()) throw std::logic_error("fpps: opencl backend needs a source and a target");
   const auto start = std::chrono::steady_clock::now();
   const FixedPointScales k = bounds_.scales(T, max_squared_distance);
+  const bool grid = useGrid(max_squared_distance);
+  if (!grid) prepareBrute();
+  last_search_ = grid ? "grid" : "brute";
+  cl::Kernel& kn = grid ? kernel("grid_accumulate.cl", "grid_accumulate") : kernel("nn_accumulate.cl", "nn_accumulate");
   const auto row = [&](int r) { return cl_float4{{T(r, 0), T(r, 1), T(r, 2), T(r, 3)}}; };
   const cl_float4 origin{{k.origin.x(), k.origin.y(), k.origin.z(), 0.0f}};
   const cl_float4 scales{{k.linear, k.product, k.squared, floatThreshold(max_squared_distance)}};
-  ocl::guarded("running nn_accumulate", [&] {
+  ocl::guarded("running the " + last_search_ + " kernel", [&] {
     int a = 0;
-    kernel_.setArg(a++, source_);
-    kernel_.setArg(a++, cl_uint(n_source_));
-    kernel_.setArg(a++, tx_);
-    kernel_.setArg(a++, ty_);
-    kernel_.setArg(a++, tz_);
-    kernel_.setArg(a++, cl_uint(n_blocks_));
-    for (int r = 0; r < 3; ++r) kernel_.setArg(a++, row(r));
-    kernel_.setArg(a++, origin);
-    kernel_.setArg(a++, scales);
-    kernel_.setArg(a++, partials_);
-    kernel_.setArg(a++, best_index_);
-    kernel_.setArg(a++, best_dist_);
+    kn.setArg(a++, source_);
+    kn.setArg(a++, cl_uint(n_source_));
+    if (grid) {
+      const TargetGrid& g = *grid_;
+      kn.setArg(a++, cl_float4{{g.origin[0], g.origin[1], g.origin[2], g.cell}});
+      kn.setArg(a++, g.inv_cell);
+      kn.setArg(a++, cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.hash_mask)}});
+      kn.setArg(a++, cl_int(g.reach));
+      for (cl::Buffer* b : {&grid_lookup_, &grid_keys_, &grid_begin_, &grid_x_, &grid_y_, &grid_z_, &grid_original_})
+        kn.setArg(a++, *b);
+    } else {
+      for (cl::Buffer* b : {&brute_x_, &brute_y_, &brute_z_}) kn.setArg(a++, *b);
+      kn.setArg(a++, cl_uint(n_blocks_));
+    }
+    for (int r = 0; r < 3; ++r) kn.setArg(a++, row(r));
+    kn.setArg(a++, origin);
+    kn.setArg(a++, scales);
+    kn.setArg(a++, partials_);
+    if (grid) kn.setArg(a++, hints_);
+    kn.setArg(a++, best_index_);
+    kn.setArg(a++, best_dist_);
     const std::size_t global = (items_ + work_group_ - 1) / work_group_ * work_group_;
     cl::Event done;
-    session_->queue.enqueueNDRangeKernel(kernel_, cl::NullRange, cl::NDRange(global), cl::NDRange(work_group_), nullptr,
+    session_->queue.enqueueNDRangeKernel(kn, cl::NullRange, cl::NDRange(global), cl::NDRange(work_group_), nullptr,
                                          &done);
     session_->queue.enqueueReadBuffer(partials_, CL_TRUE, 0, partials_host_.size() * sizeof(cl_long),
                                       partials_host_.data());
@@ -165,7 +265,7 @@ Correspondences OpenClBackend::correspondences(const Eigen::Matrix4f& T, double 
   const float limit = floatThreshold(max_squared_distance);
   Correspondences out;
   for (std::size_t i = 0; i < n_source_; ++i)
-    if (index[i] >= 0 && std::size_t(index[i]) < n_target_ && dist[i] <= limit)
+    if (index[i] >= 0 && std::size_t(index[i]) < target_.size() && dist[i] <= limit)
       out.push_back({std::uint32_t(i), std::uint32_t(index[i]), dist[i]});
   return out;
 }

@@ -1,16 +1,21 @@
 #pragma once
+#include <map>
 #include <memory>
 
+#include "backend/target_grid.h"
 #include "cl_runtime.h"
 #include "fpps/backend.h"
 #include "fpps/fixed_point_moments.h"
 
 namespace fpps {
 
-// The fused transform -> brute-force nearest neighbour -> accumulate kernel
-// (kernels/cl/nn_accumulate.cl) on any OpenCL device. The clouds go to the
-// device once per setTarget/setSource; per iteration only the transform and
-// the scales go down (as kernel arguments) and the partial sums come back.
+// The fused transform -> exact nearest neighbour -> accumulate pipeline on any
+// OpenCL device, with two searches: "grid" (kernels/cl/grid_accumulate.cl,
+// exact within the max distance; the default) and "brute"
+// (kernels/cl/nn_accumulate.cl). Clouds go to the device once per
+// setTarget/setSource (the grid once per target and distance); per iteration
+// only the transform and scales go down, as kernel arguments, and the
+// partial sums come back.
 class OpenClBackend : public Backend {
  public:
   explicit OpenClBackend(const BackendOptions& options);
@@ -22,27 +27,40 @@ class OpenClBackend : public Backend {
   Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) override;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
 
-  // Of the last accumulate/correspondences call: device time of the kernel
-  // (profiling events) and wall time from argument setting to read-back.
+  // Of the last call: device time of the kernel (profiling events), wall time
+  // from argument setting to read-back, and the search that ran.
   double lastKernelMs() const { return kernel_ms_; }
   double lastCallMs() const { return call_ms_; }
-  std::size_t workGroupSize() const { return work_group_; }
-  std::size_t rowsPerItem() const { return rows_; }
-  bool taskVariant() const { return task_; }
+  const std::string& lastSearch() const { return last_search_; }
+  const TargetGrid* grid() const { return grid_.get(); }
 
  private:
-  FixedPointScales run(const Eigen::Matrix4f& T, double max_squared_distance);
+  struct Built {
+    cl::Program program;
+    cl::Kernel kernel;
+  };
+  cl::Kernel& kernel(const std::string& file, const std::string& name);
   cl::Buffer upload(const void* data, std::size_t bytes, const char* what);
+  bool useGrid(double max_squared_distance);
+  void resetHints();
+  void prepareBrute();
+  void prepareGrid(double radius);
+  FixedPointScales run(const Eigen::Matrix4f& T, double max_squared_distance);
 
   BackendOptions options_;
   std::unique_ptr<ocl::Session> session_;
-  cl::Program program_;
-  cl::Kernel kernel_;
+  std::map<std::string, Built> built_;
+  std::string build_options_;
   bool task_ = false;
   std::size_t rows_ = 0, work_group_ = 0, items_ = 0;
   MomentBounds bounds_;
-  std::size_t n_source_ = 0, n_target_ = 0, n_blocks_ = 0;
-  cl::Buffer source_, tx_, ty_, tz_, partials_, best_index_, best_dist_;
+  PointCloud target_;
+  std::size_t n_source_ = 0, n_blocks_ = 0;
+  cl::Buffer source_, partials_, best_index_, best_dist_, hints_;
+  cl::Buffer brute_x_, brute_y_, brute_z_;  // padded SoA, when brute force has run
+  std::unique_ptr<TargetGrid> grid_;
+  cl::Buffer grid_lookup_, grid_keys_, grid_begin_, grid_x_, grid_y_, grid_z_, grid_original_;
+  std::string fallback_reason_, last_search_;
   std::vector<cl_long> partials_host_;
   double kernel_ms_ = 0, call_ms_ = 0;
 };

@@ -1,0 +1,61 @@
+/* Exact grid search, fused like nn_accumulate.cl: transform each source point,
+ * find its nearest target within the max distance among the grid cells around
+ * it (fpps_grid_nearest: the same correspondences as brute force, ties to the
+ * lowest original index), and accumulate the inliers' fixed-point moments.
+ *   default     NDRange: FPPS_ROWS source points per work-item, own partials.
+ *   FPPS_TASK   single-work-item task for HLS: one loop over all sources.
+ * Each work-item starts from its point's previous match (`hints`, a sorted
+ * target index), an upper bound that prunes cells without changing results. */
+#pragma OPENCL FP_CONTRACT OFF
+#include "fpps_common.h"
+
+#if defined(__xilinx__) && !defined(FPPS_TASK)
+#define FPPS_TASK 1
+#endif
+#if defined(__xilinx__)
+#define FPPS_TASK_ATTR __attribute__((reqd_work_group_size(1, 1, 1)))
+#else
+#define FPPS_TASK_ATTR
+#endif
+#ifndef FPPS_ROWS
+#define FPPS_ROWS 8
+#endif
+
+/* grid_origin: xyz and cell size; grid_dims: cells per axis and hash mask;
+ * reach: cells searched each side; inv_cell: 1 / cell. */
+__kernel FPPS_TASK_ATTR void grid_accumulate(
+    __global const float4* restrict source, uint n_source, float4 grid_origin, float inv_cell, int4 grid_dims,
+    int reach, __global const int* restrict lookup, __global const ulong* restrict keys,
+    __global const uint* restrict cell_begin, __global const float* restrict tx, __global const float* restrict ty,
+    __global const float* restrict tz, __global const int* restrict original, float4 r0, float4 r1, float4 r2,
+    float4 origin, float4 scales, __global long* restrict partials, __global int* restrict hints,
+    __global int* restrict best_index, __global float* restrict best_dist) {
+  const float m[12] = {r0.x, r0.y, r0.z, r0.w, r1.x, r1.y, r1.z, r1.w, r2.x, r2.y, r2.z, r2.w};
+  const float o[3] = {origin.x, origin.y, origin.z}, k[3] = {scales.x, scales.y, scales.z};
+  const float g[3] = {grid_origin.x, grid_origin.y, grid_origin.z};
+  const int dims[3] = {grid_dims.x, grid_dims.y, grid_dims.z};
+  const uint hash_mask = (uint)grid_dims.w;
+#ifdef FPPS_TASK
+  const uint item = 0, first = 0, last = n_source;
+#else
+  const uint item = get_global_id(0), first = item * FPPS_ROWS;
+  if (first >= n_source) return; /* padding work-items of the last group */
+  const uint last = min(first + FPPS_ROWS, n_source);
+#endif
+  fpps_i64 acc[FPPS_SLOTS];
+  for (int j = 0; j < FPPS_SLOTS; ++j) acc[j] = 0;
+  for (uint i = first; i < last; ++i) {
+    const float4 p = source[i];
+    const float pp[3] = {p.x, p.y, p.z};
+    float s[3];
+    fpps_move(m, pp, s);
+    int best;
+    float d2;
+    fpps_grid_nearest(s, g, grid_origin.w, inv_cell, reach, dims, hash_mask, lookup, keys, cell_begin, tx, ty, tz,
+                      original, scales.w, hints[i], &best, &d2, 0);
+    hints[i] = best;
+    fpps_record(acc, i, s, best, best == FPPS_NO_INDEX ? best : original[best], d2, tx, ty, tz, o, k, scales.w,
+                best_index, best_dist);
+  }
+  for (int j = 0; j < FPPS_SLOTS; ++j) partials[item * FPPS_SLOTS + j] = acc[j];
+}

@@ -1,0 +1,115 @@
+#include "backend/cpu_grid_backend.h"
+
+#include <cmath>
+#include <thread>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "backend/kernel_math.h"
+
+namespace fpps {
+
+CpuGridBackend::CpuGridBackend(const BackendOptions& options)
+    : threads_(options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()))) {}
+
+std::string CpuGridBackend::description() const {
+  std::string d = "cpu (exact grid search, " + std::to_string(threads_) + " threads";
+  if (grid_) d += "; " + grid_->describe();
+  if (!fallback_reason_.empty()) d += "; " + fallback_reason_;
+  return d + ")";
+}
+
+void CpuGridBackend::setTarget(const PointCloud& target) {
+  if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
+  bounds_.setTarget(target);
+  target_ = target;
+  grid_.reset();
+  flann_.reset();
+}
+
+void CpuGridBackend::setSource(const PointCloud& source) {
+  bounds_.setSource(source);
+  source_ = source;
+  hints_.assign(source.size(), FPPS_NO_INDEX);
+  if (flann_) flann_->setSource(source);
+}
+
+Backend& CpuGridBackend::fallback() {
+  if (!flann_) {
+    flann_ = std::make_unique<FlannBackend>(BackendOptions{});
+    flann_->setTarget(target_);
+    flann_->setSource(source_);
+  }
+  return *flann_;
+}
+
+FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squared_distance,
+                                      const FixedPointScales& k) {
+  const TargetGrid& g = *grid_;
+  const kernel::RowMajorTransform m = kernel::toRowMajor(T);
+  const float limit = floatThreshold(max_squared_distance), scales[3] = {k.linear, k.product, k.squared};
+  const long n = long(source_.size());
+  nearest_.assign(std::size_t(n), FPPS_NO_INDEX);
+  distances_.assign(std::size_t(n), 0.0f);
+  FixedPointSums total{};
+#pragma omp parallel num_threads(threads_)
+  {
+    FixedPointSums acc{};  // integer partial sums: any split gives the same total
+#pragma omp for schedule(dynamic, 64)
+    for (long i = 0; i < n; ++i) {
+      float s[3];
+      kernel::fpps_move(m.data(), source_.data() + 4 * i, s);
+      int best;
+      float d2;
+      kernel::fpps_grid_nearest(s, g.origin, g.cell, g.inv_cell, g.reach, g.dims, g.hash_mask, g.lookup.data(),
+                                g.keys.data(), g.cell_begin.data(), g.x.data(), g.y.data(), g.z.data(),
+                                g.original.data(), limit, hints_[std::size_t(i)], &best, &d2, nullptr);
+      hints_[std::size_t(i)] = best;  // an upper bound for the next call: prunes, never changes results
+      kernel::fpps_record(acc.data(), std::uint32_t(i), s, best, best == FPPS_NO_INDEX ? best : g.original[best], d2,
+                          g.x.data(), g.y.data(), g.z.data(), k.origin.data(), scales, limit, nearest_.data(),
+                          distances_.data());
+    }
+#pragma omp critical
+    for (int j = 0; j < kMomentSlots; ++j) total[j] += acc[j];
+  }
+  return total;
+}
+
+bool CpuGridBackend::gridUsable(double max_squared_distance) {
+  if (!std::isfinite(max_squared_distance) || max_squared_distance >= 1e300) {
+    fallback_reason_ = "no finite max distance: FLANN fallback";
+    return false;
+  }
+  const double r = std::sqrt(max_squared_distance);
+  if (grid_ && grid_->radius == r) return true;
+  try {
+    grid_ = std::make_unique<TargetGrid>(buildTargetGrid(target_, r));
+    hints_.assign(source_.size(), FPPS_NO_INDEX);
+    return true;
+  } catch (const std::length_error& e) {
+    fallback_reason_ = std::string(e.what()) + ": FLANN fallback";
+    grid_.reset();
+    return false;
+  }
+}
+
+Moments CpuGridBackend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {
+  if (!gridUsable(max_squared_distance)) return fallback().accumulate(T, max_squared_distance);
+  const FixedPointScales k = bounds_.scales(T, max_squared_distance);
+  return toMoments(search(T, max_squared_distance, k), k);
+}
+
+Correspondences CpuGridBackend::correspondences(const Eigen::Matrix4f& T, double max_squared_distance) {
+  if (!gridUsable(max_squared_distance)) return fallback().correspondences(T, max_squared_distance);
+  const FixedPointScales k = bounds_.scales(T, max_squared_distance);
+  search(T, max_squared_distance, k);
+  const float limit = floatThreshold(max_squared_distance);
+  Correspondences out;
+  for (std::size_t i = 0; i < nearest_.size(); ++i)
+    if (nearest_[i] != FPPS_NO_INDEX && distances_[i] <= limit)
+      out.push_back({std::uint32_t(i), std::uint32_t(nearest_[i]), distances_[i]});
+  return out;
+}
+
+}  // namespace fpps

@@ -1,0 +1,46 @@
+#pragma once
+#include <memory>
+
+#include "backend/flann_backend.h"
+#include "backend/target_grid.h"
+#include "fpps/backend.h"
+#include "fpps/fixed_point_moments.h"
+
+namespace fpps {
+
+// "cpu": the exact grid search on the host's cores (OpenMP), the fastest
+// choice without an OpenCL device. Same arithmetic and integer sums as the
+// kernels, so its results equal every other backend's. Without a finite max
+// correspondence distance the grid cannot be exact: it falls back to the
+// FLANN tree and says so in description().
+class CpuGridBackend : public Backend {
+ public:
+  explicit CpuGridBackend(const BackendOptions& options);
+  std::string name() const override { return "cpu"; }
+  std::string description() const override;
+  void setTarget(const PointCloud& target) override;
+  void setSource(const PointCloud& source) override;
+  Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) override;
+  Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
+  const TargetGrid* grid() const { return grid_.get(); }
+
+ private:
+  // Searches every source point; fills nearest_/distances_ (original indices).
+  FixedPointSums search(const Eigen::Matrix4f& T, double max_squared_distance, const FixedPointScales& k);
+  Backend& fallback();
+  // Builds the grid for this distance if needed; false (with the reason kept
+  // for description()) when it cannot be exact or would be too large.
+  bool gridUsable(double max_squared_distance);
+
+  int threads_;
+  PointCloud target_, source_;
+  MomentBounds bounds_;
+  std::unique_ptr<TargetGrid> grid_;
+  std::unique_ptr<FlannBackend> flann_;
+  std::string fallback_reason_;
+  std::vector<int> hints_;  // each source point's last match (sorted index)
+  std::vector<int> nearest_;
+  std::vector<float> distances_;
+};
+
+}  // namespace fpps

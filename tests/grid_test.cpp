@@ -1,0 +1,111 @@
+// The exact grid search (shared by the cpu backend and the OpenCL grid
+// kernel): its structure, its hashed mode, its guards and fallbacks.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <random>
+
+#include "backend/cpu_grid_backend.h"
+#include "backend/target_grid.h"
+#include "fpps/synthetic.h"
+
+namespace fpps {
+namespace {
+
+PointCloud randomCloud(std::size_t n, float extent, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-extent, extent);
+  PointCloud c;
+  for (std::size_t i = 0; i < n; ++i) c.push_back(u(rng), u(rng), u(rng));
+  return c;
+}
+
+void expectSameAsFlann(Backend& b, const PointCloud& target, const PointCloud& source, double max_sq) {
+  auto flann = makeBackend("flann");
+  flann->setTarget(target);
+  flann->setSource(source);
+  b.setTarget(target);
+  b.setSource(source);
+  const Eigen::Matrix4f T = rigidMotion(0.05, 0.01, 0, {0.05, 0, 0});
+  const Correspondences a = b.correspondences(T, max_sq), ref = flann->correspondences(T, max_sq);
+  ASSERT_EQ(a.size(), ref.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].source_index, ref[i].source_index);
+    EXPECT_EQ(a[i].squared_distance, ref[i].squared_distance);
+  }
+}
+
+TEST(Grid, CellsPartitionTheTargetInStableOrder) {
+  const PointCloud t = sampleStreetScene(5000, 1, 1);
+  const TargetGrid g = buildTargetGrid(t, 0.5);
+  EXPECT_EQ(g.hash_mask, 0u);
+  EXPECT_EQ(g.cell_begin.back(), t.size());
+  EXPECT_GT(g.cell, 0.5f);
+  EXPECT_LT(g.cell, 0.5001f);
+  std::vector<int> seen(t.size(), 0);
+  for (std::size_t c = 0; c + 1 < g.cell_begin.size(); ++c)
+    for (std::uint32_t j = g.cell_begin[c]; j < g.cell_begin[c + 1]; ++j) {
+      ++seen[std::size_t(g.original[j])];
+      EXPECT_EQ(g.x[j], t.point(std::size_t(g.original[j])).x());
+      if (j > g.cell_begin[c]) EXPECT_LT(g.original[j - 1], g.original[j]) << "stable within a cell";
+    }
+  for (int s : seen) EXPECT_EQ(s, 1);
+  EXPECT_GE(buildTargetGrid(t, 1.0, 2).cell, 0.5f);
+  EXPECT_THROW(buildTargetGrid(t, 0.0), std::invalid_argument);
+  EXPECT_THROW(buildTargetGrid(t, std::numeric_limits<double>::infinity()), std::invalid_argument);
+  EXPECT_THROW(buildTargetGrid(PointCloud(), 1.0), std::invalid_argument);
+}
+
+TEST(Grid, HashedGridForHugeSparseBoxesIsStillExact) {
+  // 3000 points over a 2 km box with r = 0.5 m: ~6.4e10 cells, far over the dense limit.
+  PointCloud target = randomCloud(3000, 1000, 5);
+  const TargetGrid g = buildTargetGrid(target, 0.5);
+  EXPECT_NE(g.hash_mask, 0u);
+  EXPECT_LT(g.bytes(), std::size_t(1) << 20);
+  // Sources near targets so that correspondences exist.
+  PointCloud source;
+  const PointCloud jitter = randomCloud(500, 0.3f, 6);
+  for (std::size_t i = 0; i < 500; ++i) source.push_back(target.point(i * 6) + jitter.point(i));
+  CpuGridBackend cpu({});
+  expectSameAsFlann(cpu, target, source, 0.25);
+  EXPECT_NE(cpu.description().find("hashed"), std::string::npos) << cpu.description();
+}
+
+TEST(Grid, TinyRadiiOverHugeBoxesStayBoundedInMemory) {
+  // 1 mm over 10 km: the cell is widened to what float coordinates resolve
+  // (1e-6 of the extent), the table is hashed, memory stays O(points).
+  PointCloud target = randomCloud(2000, 5000, 7);
+  const TargetGrid g = buildTargetGrid(target, 0.001);
+  EXPECT_NE(g.hash_mask, 0u);
+  EXPECT_LT(g.bytes(), 200u * target.size());
+  CpuGridBackend cpu({});
+  expectSameAsFlann(cpu, target, randomCloud(100, 5000, 8), 1e-6);
+}
+
+TEST(Grid, NoFiniteMaxDistanceFallsBack) {
+  CpuGridBackend cpu({});
+  expectSameAsFlann(cpu, randomCloud(3000, 5, 9), randomCloud(300, 5, 10), 1e300);
+  EXPECT_NE(cpu.description().find("no finite max distance"), std::string::npos) << cpu.description();
+}
+
+TEST(Grid, ResultsDoNotDependOnThreadCount) {
+  const PointCloud target = sampleStreetScene(20000, 3, 1), source = sampleStreetScene(2000, 3, 2);
+  Moments m[3];
+  int threads[3] = {1, 2, 7};
+  for (int k = 0; k < 3; ++k) {
+    BackendOptions o;
+    o.threads = threads[k];
+    CpuGridBackend cpu(o);
+    cpu.setTarget(target);
+    cpu.setSource(source);
+    m[k] = cpu.accumulate(rigidMotion(0.01, 0, 0, {0.1, 0, 0}), 1.0);
+  }
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_EQ(m[k].count, m[0].count);
+    EXPECT_EQ(m[k].sum_target_source, m[0].sum_target_source);
+    EXPECT_EQ(m[k].sum_squared_distance, m[0].sum_squared_distance);
+  }
+}
+
+}  // namespace
+}  // namespace fpps
