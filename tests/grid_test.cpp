@@ -8,17 +8,12 @@
 #include "backend/cpu_grid_backend.h"
 #include "backend/target_grid.h"
 #include "fpps/synthetic.h"
+#include "test_data.h"
 
 namespace fpps {
 namespace {
 
-PointCloud randomCloud(std::size_t n, float extent, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(-extent, extent);
-  PointCloud c;
-  for (std::size_t i = 0; i < n; ++i) c.push_back(u(rng), u(rng), u(rng));
-  return c;
-}
+using test::randomCloud;
 
 void expectSameAsFlann(Backend& b, const PointCloud& target, const PointCloud& source, double max_sq) {
   auto flann = makeBackend("flann");

@@ -18,13 +18,7 @@
 namespace fpps {
 namespace {
 
-PointCloud randomCloud(std::size_t n, float extent, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(-extent, extent);
-  PointCloud c;
-  for (std::size_t i = 0; i < n; ++i) c.push_back(u(rng), u(rng), u(rng));
-  return c;
-}
+using test::randomCloud;
 
 BackendOptions variant(const std::string& v, std::size_t wg = 0, std::size_t rows = 0, const std::string& search = "") {
   BackendOptions o;

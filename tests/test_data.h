@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 
 #include <cstdlib>
+#include <random>
 #include <string>
 
 #include "fpps/io.h"
@@ -32,6 +33,15 @@ inline std::string kittiScan(const std::string& seq, int frame) {
   char name[32];
   std::snprintf(name, sizeof name, "%06d.bin", frame);
   return dataDir() + "/kitti/sequences/" + seq + "/velodyne/" + name;
+}
+
+// n points uniform in [-extent, extent]^3.
+inline PointCloud randomCloud(std::size_t n, float extent, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-extent, extent);
+  PointCloud c;
+  for (std::size_t i = 0; i < n; ++i) c.push_back(u(rng), u(rng), u(rng));
+  return c;
 }
 
 }  // namespace fpps::test

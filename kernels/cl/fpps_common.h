@@ -24,6 +24,27 @@ typedef std::uint32_t fpps_u32;
 typedef std::uint64_t fpps_u64;
 #endif
 
+#ifdef __OPENCL_C_VERSION__
+/* Kernel structure: v++ (__xilinx__) builds the single-work-item task
+ * variant with Xilinx's HLS attributes; everywhere else they expand to
+ * nothing, so PoCL and GPUs can run (and CI can test) the task variant too. */
+#if defined(__xilinx__) && !defined(FPPS_TASK)
+#define FPPS_TASK 1
+#endif
+#if defined(__xilinx__)
+#define FPPS_TASK_ATTR __attribute__((reqd_work_group_size(1, 1, 1)))
+#define FPPS_PIPELINE __attribute__((xcl_pipeline_loop(1)))
+#define FPPS_PARTITION __attribute__((xcl_array_partition(complete, 1)))
+#else
+#define FPPS_TASK_ATTR
+#define FPPS_PIPELINE
+#define FPPS_PARTITION
+#endif
+#ifndef FPPS_ROWS
+#define FPPS_ROWS 8 /* source points per NDRange work-item */
+#endif
+#endif
+
 #define FPPS_SLOTS 17 /* count, sum s (3), sum t (3), sum t s^T (9, row-major), sum d^2 */
 #define FPPS_NO_INDEX 0x7fffffff
 

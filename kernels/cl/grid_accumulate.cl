@@ -9,17 +9,6 @@
 #pragma OPENCL FP_CONTRACT OFF
 #include "fpps_common.h"
 
-#if defined(__xilinx__) && !defined(FPPS_TASK)
-#define FPPS_TASK 1
-#endif
-#if defined(__xilinx__)
-#define FPPS_TASK_ATTR __attribute__((reqd_work_group_size(1, 1, 1)))
-#else
-#define FPPS_TASK_ATTR
-#endif
-#ifndef FPPS_ROWS
-#define FPPS_ROWS 8
-#endif
 
 /* grid_origin: xyz and cell size; grid_dims: cells per axis and hash mask;
  * reach: cells searched each side; inv_cell: 1 / cell. */

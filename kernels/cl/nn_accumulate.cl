@@ -18,21 +18,6 @@
 #pragma OPENCL FP_CONTRACT OFF
 #include "fpps_common.h"
 
-#if defined(__xilinx__) && !defined(FPPS_TASK)
-#define FPPS_TASK 1
-#endif
-#if defined(__xilinx__)
-#define FPPS_TASK_ATTR __attribute__((reqd_work_group_size(1, 1, 1)))
-#define FPPS_PIPELINE __attribute__((xcl_pipeline_loop(1)))
-#define FPPS_PARTITION __attribute__((xcl_array_partition(complete, 1)))
-#else
-#define FPPS_TASK_ATTR
-#define FPPS_PIPELINE
-#define FPPS_PARTITION
-#endif
-#ifndef FPPS_ROWS
-#define FPPS_ROWS 8
-#endif
 #ifndef FPPS_PE
 #define FPPS_PE 16
 #endif

@@ -77,21 +77,11 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
 }
 
 bool CpuGridBackend::gridUsable(double max_squared_distance) {
-  if (!std::isfinite(max_squared_distance) || max_squared_distance >= 1e300) {
-    fallback_reason_ = "no finite max distance: FLANN fallback";
-    return false;
-  }
-  const double r = std::sqrt(max_squared_distance);
-  if (grid_ && grid_->radius == r) return true;
-  try {
-    grid_ = std::make_unique<TargetGrid>(buildTargetGrid(target_, r));
-    hints_.assign(source_.size(), FPPS_NO_INDEX);
-    return true;
-  } catch (const std::length_error& e) {
-    fallback_reason_ = std::string(e.what()) + ": FLANN fallback";
-    grid_.reset();
-    return false;
-  }
+  std::string why;
+  const GridState state = ensureGrid(grid_, target_, max_squared_distance, why);
+  if (state == GridState::Rebuilt) hints_.assign(source_.size(), FPPS_NO_INDEX);
+  if (state == GridState::Unusable) fallback_reason_ = why + ": FLANN fallback";
+  return state != GridState::Unusable;
 }
 
 Moments CpuGridBackend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {

@@ -117,4 +117,22 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
   return g;
 }
 
+GridState ensureGrid(std::unique_ptr<TargetGrid>& grid, const PointCloud& target, double max_squared_distance,
+                     std::string& why) {
+  if (!std::isfinite(max_squared_distance) || max_squared_distance >= 1e300) {
+    why = "no finite max distance";
+    return GridState::Unusable;
+  }
+  const double r = std::sqrt(max_squared_distance);
+  if (grid && grid->radius == r) return GridState::Reused;
+  try {
+    grid = std::make_unique<TargetGrid>(buildTargetGrid(target, r));
+    return GridState::Rebuilt;
+  } catch (const std::length_error& e) {
+    why = e.what();
+    grid.reset();
+    return GridState::Unusable;
+  }
+}
+
 }  // namespace fpps

@@ -7,6 +7,7 @@
 // an open-addressing hash. Shared by the OpenCL grid kernel and the native
 // "cpu" backend; the search itself is fpps_grid_nearest in fpps_common.h.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -42,5 +43,13 @@ constexpr std::size_t kGridMemoryLimit = std::size_t(2) << 30;
 // std::length_error when the grid would exceed the memory limit or the
 // 2^21-cells-per-axis key range (callers fall back to brute force).
 TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = 1);
+
+// Keeps `grid` fit for an exact search within sqrt(max_squared_distance) of
+// `target`: Reused, Rebuilt (callers reset what refers to sorted positions),
+// or Unusable with `why` set (no finite distance, or too large: callers fall
+// back to another search and report `why`).
+enum class GridState { Reused, Rebuilt, Unusable };
+GridState ensureGrid(std::unique_ptr<TargetGrid>& grid, const PointCloud& target, double max_squared_distance,
+                     std::string& why);
 
 }  // namespace fpps

@@ -161,9 +161,7 @@ void OpenClBackend::prepareBrute() {
   brute_z_ = upload(xyz[2].data(), bytes, "target z coordinates");
 }
 
-void OpenClBackend::prepareGrid(double radius) {
-  if (grid_ && grid_->radius == radius) return;
-  grid_ = std::make_unique<TargetGrid>(buildTargetGrid(target_, radius));
+void OpenClBackend::uploadGrid() {
   const TargetGrid& g = *grid_;
   if (g.bytes() > session_->device.max_allocation)
     throw std::length_error("fpps: grid of " + megabytes(double(g.bytes())) + " exceeds the device's buffer limit");
@@ -183,18 +181,17 @@ void OpenClBackend::prepareGrid(double radius) {
 
 bool OpenClBackend::useGrid(double max_squared_distance) {
   if (options_.search != "grid") return false;
-  if (!std::isfinite(max_squared_distance) || max_squared_distance >= 1e300) {
-    fallback_reason_ = "no finite max distance: brute-force fallback";
-    return false;
-  }
-  try {
-    prepareGrid(std::sqrt(max_squared_distance));
-    return true;
-  } catch (const std::length_error& e) {
-    fallback_reason_ = std::string(e.what()) + ": brute-force fallback";
-    grid_.reset();
-    return false;
-  }
+  std::string why;
+  GridState state = ensureGrid(grid_, target_, max_squared_distance, why);
+  if (state == GridState::Rebuilt) try {
+      uploadGrid();
+    } catch (const std::length_error& e) {
+      why = e.what();
+      grid_.reset();
+      state = GridState::Unusable;
+    }
+  if (state == GridState::Unusable) fallback_reason_ = why + ": brute-force fallback";
+  return state != GridState::Unusable;
 }
 
 FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared_distance) {

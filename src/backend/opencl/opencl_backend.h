@@ -44,7 +44,7 @@ class OpenClBackend : public Backend {
   bool useGrid(double max_squared_distance);
   void resetHints();
   void prepareBrute();
-  void prepareGrid(double radius);
+  void uploadGrid();
   FixedPointScales run(const Eigen::Matrix4f& T, double max_squared_distance);
 
   BackendOptions options_;
