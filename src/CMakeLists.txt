@@ -1,12 +1,13 @@
 # The library, laid out as the pipeline: io -> cloud -> backend -> estimation
 # -> convergence -> registration.
 add_library(fpps
-  io/file_bytes.cpp io/text_lines.cpp io/kitti_bin.cpp io/pcd.cpp io/lzf.cpp io/ply.cpp io/cloud_io.cpp
-  cloud/point_cloud.cpp cloud/sampling.cpp cloud/synthetic.cpp
+  io/file_bytes.cpp io/text_lines.cpp io/kitti_bin.cpp io/pcd.cpp io/lzf.cpp io/ply.cpp io/cloud_io.cpp io/sequence_io.cpp
+  cloud/point_cloud.cpp cloud/sampling.cpp cloud/synthetic.cpp cloud/synthetic_lidar.cpp
   backend/moments.cpp backend/fixed_point_moments.cpp backend/registry.cpp backend/flann_backend.cpp backend/target_grid.cpp backend/cpu_grid_backend.cpp
   estimation/umeyama.cpp
   convergence/convergence.cpp
-  registration/icp.cpp)
+  registration/icp.cpp registration/odometry.cpp
+  evaluation/trajectory_metrics.cpp)
 add_library(fpps::fpps ALIAS fpps)
 target_include_directories(fpps PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
@@ -21,7 +22,8 @@ if(FPPS_WITH_OPENCL)
   include(backend/opencl/opencl.cmake)
 endif()
 
-add_executable(fpps_cli cli/main.cpp cli/icp_flags.cpp cli/align_command.cpp cli/devices_command.cpp)
+add_executable(fpps_cli cli/main.cpp cli/icp_flags.cpp cli/align_command.cpp cli/devices_command.cpp
+  cli/synth_command.cpp cli/odometry_command.cpp cli/eval_command.cpp)
 set_target_properties(fpps_cli PROPERTIES OUTPUT_NAME fpps RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(fpps_cli PRIVATE fpps CLI11::CLI11 nlohmann_json::nlohmann_json)
 

@@ -17,9 +17,16 @@ TEST(Cli, DemoRecoversTheSyntheticMotion) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_LT(j["translation_error_m"].get<double>(), 0.05);
   EXPECT_TRUE(j["converged"].get<bool>());
-  const auto plain = runCli("");
+  const auto plain = runCli("align");
   EXPECT_EQ(plain.status, 0) << plain.err;
   EXPECT_NE(plain.out.find("recovered motion"), std::string::npos);
+}
+
+TEST(Cli, MainJobIsOdometryOnASyntheticSequence) {
+  const auto r = runCli("");  // the README's main job
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("99 frame pairs"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("KITTI metric"), std::string::npos) << r.out;
 }
 
 TEST(Cli, AlignJsonHasTheDocumentedFields) {

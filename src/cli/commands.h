@@ -6,6 +6,7 @@
 
 #include "fpps/backend.h"
 #include "fpps/icp.h"
+#include "fpps/sequence.h"
 
 namespace fpps::cli {
 
@@ -28,6 +29,12 @@ struct IcpFlags {
 
 Verb addAlign(CLI::App& app);
 Verb addDevices(CLI::App& app);
+Verb addSynth(CLI::App& app);
+Verb addOdometry(CLI::App& app);
+Verb addEval(CLI::App& app);
+
+// KITTI metric, ATE and mean RPE of `est` against `gt`, as lines of text.
+void printAccuracy(const Trajectory& est, const Trajectory& gt, std::ostream& out);
 
 // Milliseconds since `start` on the steady clock.
 double millisecondsSince(std::chrono::steady_clock::time_point start);

@@ -6,7 +6,9 @@
 int main(int argc, char** argv) {
   CLI::App app{"fpps: ICP point-cloud registration (PCL-compatible) on OpenCL devices and the CPU"};
   app.require_subcommand(0, 1);
-  const std::vector<fpps::cli::Verb> verbs = {fpps::cli::addAlign(app), fpps::cli::addDevices(app)};
+  const std::vector<fpps::cli::Verb> verbs = {fpps::cli::addOdometry(app), fpps::cli::addAlign(app),
+                                              fpps::cli::addDevices(app), fpps::cli::addSynth(app),
+                                              fpps::cli::addEval(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -19,7 +21,7 @@ int main(int argc, char** argv) {
     const auto chosen = app.get_subcommands();
     for (const auto& v : verbs)
       if (!chosen.empty() && v.command == chosen[0]) return v.run();
-    return verbs[0].run();  // no verb: the built-in demo
+    return verbs[0].run();  // no verb: the main job, odometry on a synthetic sequence
   } catch (const CLI::ParseError& e) {
     std::cerr << "fpps: " << e.what() << "\n";
     return 2;

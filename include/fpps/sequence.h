@@ -1,0 +1,45 @@
+#pragma once
+// Sequences of scans: KITTI odometry's layout (sequences/NN/velodyne/*.bin,
+// calib.txt with Tr, times.txt, poses/NN.txt two levels up) or a plain
+// folder of .bin/.pcd/.ply scans; and the pose files that go with them.
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace fpps {
+
+using Pose = Eigen::Matrix4d;
+using Trajectory = std::vector<Pose>;
+
+struct Sequence {
+  std::string name;                                           // "07", or the folder's name
+  std::vector<std::string> scans;                             // in frame order
+  Eigen::Matrix4d velo_to_cam = Eigen::Matrix4d::Identity();  // calib.txt's Tr (identity if absent)
+  std::vector<double> times;                                  // seconds, when times.txt exists
+  std::optional<Trajectory> ground_truth;                     // camera-frame poses (KITTI), when poses/NN.txt exists
+
+  // Motion of the Velodyne from frame j to frame i, i.e. the transform that
+  // maps scan j's points into scan i's frame: inv(Tr) inv(P_i) P_j Tr.
+  Pose groundTruthMotion(std::size_t i, std::size_t j) const;
+};
+
+// Reads a KITTI sequence directory (with velodyne/) or a folder of scans.
+// Throws IoError naming what is missing or malformed.
+Sequence readSequence(const std::string& dir);
+// The sequence directories under a KITTI dataset root (root/sequences/NN),
+// or {dir} itself when it is a sequence or a folder of scans.
+std::vector<std::string> findSequences(const std::string& dir);
+
+// KITTI pose files: one 3x4 row-major matrix per line.
+Trajectory parseKittiPoses(const std::string& text, const std::string& name);
+Trajectory readKittiPoses(const std::string& path);
+void writeKittiPoses(const std::string& path, const Trajectory& poses);
+// TUM: "time tx ty tz qx qy qz qw" per line.
+void writeTumPoses(const std::string& path, const Trajectory& poses, const std::vector<double>& times);
+Trajectory readTumPoses(const std::string& path);
+// calib.txt's "Tr:" line (12 numbers); identity when the file has none.
+Eigen::Matrix4d parseKittiCalibTr(const std::string& text, const std::string& name);
+std::vector<double> parseTimes(const std::string& text, const std::string& name);
+
+}  // namespace fpps

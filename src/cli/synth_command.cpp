@@ -1,0 +1,26 @@
+// fpps synth: write a synthetic KITTI-layout LiDAR sequence.
+#include <iostream>
+
+#include "commands.h"
+#include "fpps/synthetic_lidar.h"
+
+namespace fpps::cli {
+
+Verb addSynth(CLI::App& app) {
+  auto out = std::make_shared<std::string>();
+  auto seq = std::make_shared<std::string>("00");
+  auto o = std::make_shared<SyntheticLidarOptions>();
+  CLI::App* cmd = app.add_subcommand("synth", "write a synthetic HDL-64E sequence in KITTI's layout");
+  cmd->add_option("--out", *out, "dataset root to write (sequences/NN/..., poses/NN.txt)")->required();
+  cmd->add_option("--frames", o->frames, "number of scans")->check(CLI::Range(std::size_t(1), std::size_t(100000)));
+  cmd->add_option("--seed", o->seed, "scene and noise seed");
+  cmd->add_option("--sequence", *seq, "sequence name (NN)");
+  return {cmd, [=]() {
+            const std::string dir = writeSyntheticKitti(*out, *seq, *o);
+            std::cout << "wrote " << o->frames << " scans to " << dir << " (ground truth in " << *out << "/poses/"
+                      << *seq << ".txt)\n";
+            return 0;
+          }};
+}
+
+}  // namespace fpps::cli
