@@ -23,9 +23,15 @@ if(FPPS_WITH_OPENCL)
 endif()
 
 add_executable(fpps_cli cli/main.cpp cli/icp_flags.cpp cli/align_command.cpp cli/devices_command.cpp
-  cli/synth_command.cpp cli/odometry_command.cpp cli/eval_command.cpp)
+  cli/synth_command.cpp cli/odometry_command.cpp cli/eval_command.cpp
+  cli/bench_command.cpp cli/pcl_baseline.cpp)
 set_target_properties(fpps_cli PROPERTIES OUTPUT_NAME fpps RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_link_libraries(fpps_cli PRIVATE fpps CLI11::CLI11 nlohmann_json::nlohmann_json)
+if(PCL_FOUND)  # PCL's own ICP as the bench baseline
+  target_compile_definitions(fpps_cli PRIVATE FPPS_WITH_PCL_BASELINE)
+  target_include_directories(fpps_cli SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(fpps_cli PRIVATE ${PCL_LIBRARIES})
+endif()
 
 include(GNUInstallDirs)
 install(TARGETS fpps fpps_cli EXPORT fppsTargets

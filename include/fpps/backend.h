@@ -37,6 +37,9 @@ class Backend {
   // once per call, not per iteration.
   virtual void setTarget(const PointCloud& target) = 0;
   virtual void setSource(const PointCloud& source) = 0;
+  // Builds what the search needs for this distance (a grid, ...) before the
+  // first iteration, so target preparation is timed as preparation.
+  virtual void prepareSearch(double /*max_squared_distance*/) {}
   // Moments of the correspondences (s = T*source_i, its nearest target t)
   // with |t - s|^2 <= max_squared_distance.
   virtual Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) = 0;

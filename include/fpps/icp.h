@@ -88,10 +88,14 @@ class IterativeClosestPoint {
   std::size_t getSkippedSourcePoints() const { return skipped_source_; }
   std::size_t getSkippedTargetPoints() const { return skipped_target_; }
 
+  // Milliseconds the last align() spent preparing the clouds (uploads, tree or
+  // grid builds) before its first iteration; 0 when nothing had changed.
+  double getLastPreparationMs() const { return preparation_ms_; }
+
   Backend& backend() { return *backend_; }
 
  private:
-  void prepare();
+  double prepare();  // returns the milliseconds it took
 
   std::unique_ptr<Backend> backend_;
   bool initialized_ = false;
@@ -110,6 +114,7 @@ class IterativeClosestPoint {
   Eigen::Matrix4d final_ = Eigen::Matrix4d::Identity(), last_increment_ = Eigen::Matrix4d::Identity();
   StopReason reason_ = StopReason::NotStarted;
   int iterations_ = 0;
+  double preparation_ms_ = 0;
 };
 
 }  // namespace fpps

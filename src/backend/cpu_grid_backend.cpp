@@ -84,6 +84,8 @@ bool CpuGridBackend::gridUsable(double max_squared_distance) {
   return state != GridState::Unusable;
 }
 
+void CpuGridBackend::prepareSearch(double max_squared_distance) { gridUsable(max_squared_distance); }
+
 Moments CpuGridBackend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {
   if (!gridUsable(max_squared_distance)) return fallback().accumulate(T, max_squared_distance);
   const FixedPointScales k = bounds_.scales(T, max_squared_distance);

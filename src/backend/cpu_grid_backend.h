@@ -20,6 +20,7 @@ class CpuGridBackend : public Backend {
   std::string description() const override;
   void setTarget(const PointCloud& target) override;
   void setSource(const PointCloud& source) override;
+  void prepareSearch(double max_squared_distance) override;
   Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) override;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
   const TargetGrid* grid() const { return grid_.get(); }

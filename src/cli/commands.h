@@ -32,6 +32,7 @@ Verb addDevices(CLI::App& app);
 Verb addSynth(CLI::App& app);
 Verb addOdometry(CLI::App& app);
 Verb addEval(CLI::App& app);
+Verb addBench(CLI::App& app);
 
 // KITTI metric, ATE and mean RPE of `est` against `gt`, as lines of text.
 void printAccuracy(const Trajectory& est, const Trajectory& gt, std::ostream& out);

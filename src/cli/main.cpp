@@ -8,7 +8,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(0, 1);
   const std::vector<fpps::cli::Verb> verbs = {fpps::cli::addOdometry(app), fpps::cli::addAlign(app),
                                               fpps::cli::addDevices(app), fpps::cli::addSynth(app),
-                                              fpps::cli::addEval(app)};
+                                              fpps::cli::addEval(app), fpps::cli::addBench(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

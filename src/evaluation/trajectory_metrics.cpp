@@ -26,9 +26,12 @@ std::vector<double> pathDistances(const Trajectory& gt) {
 }  // namespace
 
 double rotationAngleDeg(const Pose& T) {
-  // The devkit's formula: acos(clamp((trace(R) - 1) / 2)).
-  const double c = std::clamp(0.5 * (T(0, 0) + T(1, 1) + T(2, 2) - 1.0), -1.0, 1.0);
-  return std::acos(c) * 180.0 / M_PI;
+  // The devkit's acos((trace(R) - 1) / 2), written as atan2(sin, cos) with the
+  // sine from the skew part: the same angle, but well conditioned near zero,
+  // where acos turns float round-off in R into hundredths of a degree.
+  const double c = 0.5 * (T(0, 0) + T(1, 1) + T(2, 2) - 1.0);
+  const Eigen::Vector3d skew(T(2, 1) - T(1, 2), T(0, 2) - T(2, 0), T(1, 0) - T(0, 1));
+  return std::atan2(0.5 * skew.norm(), c) * 180.0 / M_PI;
 }
 
 std::vector<double> defaultSegmentLengths(const Trajectory& gt) {

@@ -1,5 +1,6 @@
 #include "fpps/icp.h"
 
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 
@@ -74,7 +75,7 @@ void IterativeClosestPoint::setEuclideanFitnessEpsilon(double e) {
   euclidean_fitness_epsilon_ = e;
 }
 
-void IterativeClosestPoint::prepare() {
+double IterativeClosestPoint::prepare() {
   if (!have_source_ || finite_source_.empty())
     throw std::invalid_argument(have_source_ ? "fpps: source cloud has no finite points (" +
                                                    std::to_string(source_.size()) + " given)"
@@ -84,14 +85,17 @@ void IterativeClosestPoint::prepare() {
                                                    std::to_string(target_.size()) + " given)"
                                              : "fpps: no target cloud set");
   hardwareInitialize();
+  const auto start = std::chrono::steady_clock::now();
   if (target_dirty_) backend_->setTarget(finite_target_);
   if (source_dirty_) backend_->setSource(finite_source_);
+  if (target_dirty_ || source_dirty_) backend_->prepareSearch(max_distance_ * max_distance_);
   target_dirty_ = source_dirty_ = false;
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
 Eigen::Matrix4f IterativeClosestPoint::align() {
   if (!guess_.allFinite()) throw std::invalid_argument("fpps: initial transformation has non-finite entries");
-  prepare();
+  preparation_ms_ = prepare();
   const double max_sq = max_distance_ * max_distance_;
   ConvergenceCheck convergence(ConvergenceCriteria::fromIcpParameters(max_iterations_, transformation_epsilon_,
                                                                       rotation_epsilon_, euclidean_fitness_epsilon_));

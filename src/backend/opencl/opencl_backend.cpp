@@ -194,6 +194,10 @@ bool OpenClBackend::useGrid(double max_squared_distance) {
   return state != GridState::Unusable;
 }
 
+void OpenClBackend::prepareSearch(double max_squared_distance) {
+  if (!useGrid(max_squared_distance)) prepareBrute();
+}
+
 FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared_distance) {
   if (!n_source_ || target_.empty()) throw std::logic_error("fpps: opencl backend needs a source and a target");
   const auto start = std::chrono::steady_clock::now();

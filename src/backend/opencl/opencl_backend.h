@@ -24,6 +24,7 @@ class OpenClBackend : public Backend {
   void initialize() override;
   void setTarget(const PointCloud& target) override;
   void setSource(const PointCloud& source) override;
+  void prepareSearch(double max_squared_distance) override;
   Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) override;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
 

@@ -1,0 +1,280 @@
+// fpps bench: the paper's evaluation, every engine side by side in one
+// process, interleaved pair by pair so machine drift hits all of them alike.
+#include <stdlib.h>
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+#include "bench_stats.h"
+#include "commands.h"
+#include "fpps/evaluation.h"
+#include "fpps/io.h"
+#include "fpps/sampling.h"
+#include "fpps/synthetic_lidar.h"
+#include "pcl_baseline.h"
+
+namespace fpps::cli {
+namespace {
+
+struct BenchFlags {
+  std::string dir, engines, frames, markdown, json, csv;
+  int repeats = 1;
+  bool full = false, constant_velocity = false;
+  std::size_t sample = 4096, synthetic_frames = 10;
+  IcpFlags icp;
+};
+
+struct Run {
+  double ms, prep_ms;
+  int iterations;
+  double rmse;
+  Eigen::Matrix4f T;
+};
+
+// One engine: PCL's ICP, or fpps on one backend (and OpenCL search).
+class Engine {
+ public:
+  Engine(const std::string& name, const IcpFlags& flags) : name_(name), flags_(flags) {
+    if (name == "pcl") return;
+    BackendOptions o = flags.options;
+    std::string backend = name;
+    if (name == "opencl-brute") {
+      backend = "opencl";
+      o.search = "brute";
+    } else if (name == "opencl") {
+      o.search = "grid";
+    }
+    icp_ = std::make_unique<IterativeClosestPoint>(backend, o);
+    flags.apply(*icp_);
+    icp_->hardwareInitialize();
+  }
+  const std::string& name() const { return name_; }
+  std::string description() const { return icp_ ? icp_->backend().description() : "PCL 1.13 IterativeClosestPoint"; }
+
+  Run run(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess) {
+    if (!icp_) {
+      const PclRun p = runPclIcp(source, target, guess, flags_.max_iterations, flags_.max_distance,
+                                 flags_.transformation_epsilon);
+      return {p.align_ms, p.prep_ms, p.iterations, p.rmse, p.transform};
+    }
+    icp_->setInputTarget(target);
+    icp_->setInputSource(source);
+    icp_->setTransformationMatrix(guess);
+    const auto t0 = std::chrono::steady_clock::now();
+    const Eigen::Matrix4f T = icp_->align();
+    const double ms = millisecondsSince(t0);
+    return {ms, icp_->getLastPreparationMs(), icp_->getIterations(),
+            std::sqrt(icp_->getFitnessScore(flags_.max_distance * flags_.max_distance)), T};
+  }
+
+ private:
+  std::string name_;
+  IcpFlags flags_;
+  std::unique_ptr<IterativeClosestPoint> icp_;
+};
+
+struct Series {  // one engine on one sequence
+  std::vector<double> ms, prep, iterations, rmse, trans_err, rot_err;
+};
+
+std::vector<std::string> engineNames(const std::string& list) {
+  std::vector<std::string> names;
+  if (list.empty()) {
+    if (pclAvailable()) names.push_back("pcl");
+    for (const auto& b : availableBackends()) names.push_back(b);
+    if (names.back() == "opencl") names.push_back("opencl-brute");
+    return names;
+  }
+  std::stringstream in(list);
+  for (std::string n; std::getline(in, n, ',');) {
+    if (n == "pcl" && !pclAvailable()) throw std::invalid_argument("fpps: engine 'pcl' needs a build with PCL");
+    names.push_back(n);
+  }
+  return names;
+}
+
+std::string machine() {
+  std::ifstream cpu("/proc/cpuinfo");
+  std::string line, model = "unknown CPU";
+  while (std::getline(cpu, line))
+    if (line.rfind("model name", 0) == 0) {
+      model = line.substr(line.find(':') + 2);
+      break;
+    }
+  return model + ", " + std::to_string(std::thread::hardware_concurrency()) + " hardware threads";
+}
+
+std::string energyNote() {
+  std::ifstream rapl("/sys/class/powercap/intel-rapl:0/energy_uj");
+  return rapl ? "RAPL present (energy per frame not yet reported)"
+              : "not available: this machine exposes no RAPL powercap counters";
+}
+
+std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
+
+int run(BenchFlags& f) {
+  std::string synthetic_root;
+  if (f.dir.empty()) {
+    char tmpl[] = "/tmp/fpps-bench-XXXXXX";
+    if (!::mkdtemp(tmpl)) throw std::runtime_error("fpps: cannot create a temporary folder");
+    synthetic_root = tmpl;
+    SyntheticLidarOptions so;
+    so.frames = f.synthetic_frames;
+    writeSyntheticKitti(synthetic_root, "00", so);
+    f.dir = synthetic_root;
+  }
+  std::vector<Engine> engines;
+  for (const auto& n : engineNames(f.engines)) engines.emplace_back(n, f.icp);
+  std::size_t first = 0, last = std::numeric_limits<std::size_t>::max();
+  if (!f.frames.empty()) {
+    const auto c = f.frames.find(':');
+    if (c == std::string::npos) throw CLI::ValidationError("--frames", "expected A:B");
+    first = std::stoul(f.frames.substr(0, c));
+    if (c + 1 < f.frames.size()) last = std::stoul(f.frames.substr(c + 1));
+  }
+
+  std::map<std::pair<std::string, std::string>, Series> results;
+  std::vector<std::string> sequences;
+  std::ofstream csv;
+  if (!f.csv.empty()) {
+    csv.open(f.csv);
+    csv << "sequence,pair,engine,latency_ms,prep_ms,iterations,rmse,trans_err_m,rot_err_deg\n";
+  }
+  for (const auto& dir : findSequences(f.dir)) {
+    const Sequence seq = readSequence(dir);
+    sequences.push_back(seq.name);
+    const std::size_t end = std::min(last, seq.scans.size() - 1);
+    std::map<std::string, Eigen::Matrix4f> previous;  // per engine, for the constant-velocity guess
+    for (std::size_t i = first; i < end; ++i) {
+      const PointCloud target = readCloud(seq.scans[i]), next = finitePoints(readCloud(seq.scans[i + 1]));
+      const PointCloud source = f.full ? next : randomSample(next, f.sample, i + 1);
+      std::map<std::string, std::vector<Run>> runs;
+      for (int r = 0; r < f.repeats; ++r)  // interleaved: A B C, A B C, ...
+        for (auto& e : engines) {
+          const Eigen::Matrix4f guess =
+              f.constant_velocity && previous.count(e.name()) ? previous[e.name()] : Eigen::Matrix4f::Identity();
+          runs[e.name()].push_back(e.run(source, target, guess));
+        }
+      for (auto& e : engines) {
+        const auto& rs = runs[e.name()];
+        std::vector<double> ms, prep;
+        for (const auto& x : rs) {
+          ms.push_back(x.ms);
+          prep.push_back(x.prep_ms);
+        }
+        Series& s = results[{seq.name, e.name()}];
+        const Run& final = rs.back();
+        s.ms.push_back(quantile(ms, 0.5));
+        s.prep.push_back(quantile(prep, 0.5));
+        s.iterations.push_back(final.iterations);
+        s.rmse.push_back(final.rmse);
+        previous[e.name()] = final.T;
+        double te = NAN, re = NAN;
+        if (seq.ground_truth) {
+          const Pose err = seq.groundTruthMotion(i, i + 1).inverse() * final.T.cast<double>();
+          te = err.topRightCorner<3, 1>().norm();
+          re = rotationAngleDeg(err);
+          s.trans_err.push_back(te);
+          s.rot_err.push_back(re);
+        }
+        if (csv.is_open())
+          csv << seq.name << "," << i << "," << e.name() << "," << s.ms.back() << "," << s.prep.back() << ","
+              << final.iterations << "," << final.rmse << "," << te << "," << re << "\n";
+      }
+    }
+  }
+  if (!synthetic_root.empty()) std::filesystem::remove_all(synthetic_root);
+
+  // Tables, JSON.
+  std::ostringstream md;
+  nlohmann::json records = nlohmann::json::array();
+  md << "# fpps bench\n\nmachine: " << machine() << "\n\nengines:\n";
+  for (const auto& e : engines) md << "- `" << e.name() << "`: " << e.description() << "\n";
+  md << "\nprotocol: target = full frame i, source = " << (f.full ? "all points" : std::to_string(f.sample) + " sampled points")
+     << " of frame i+1, " << (f.constant_velocity ? "constant-velocity" : "identity") << " initial guess, "
+     << f.icp.max_iterations << " iterations at most, " << f.icp.max_distance << " m, epsilon "
+     << f.icp.transformation_epsilon << ", " << f.repeats << " repeat(s) per pair (median)\n\nenergy: " << energyNote()
+     << "\n\n## Latency per frame (ms; target preparation included)\n\n"
+     << "| sequence | pairs | engine | median | p99 | preparation | iterations | speed-up vs PCL |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
+  std::ostringstream accuracy;
+  accuracy << "\n## Accuracy\n\n| sequence | engine | RMSE (m) | RMSE - PCL's (m) | translation error (m) | "
+              "rotation error (deg) |\n|---|---|---|---|---|---|\n";
+  for (const auto& seq : sequences) {
+    const auto pcl = results.find({seq, "pcl"});
+    const std::optional<double> pcl_ms =
+        pcl != results.end() ? std::optional<double>(quantile(pcl->second.ms, 0.5)) : std::nullopt;
+    const std::optional<double> pcl_rmse =
+        pcl != results.end() ? std::optional<double>(mean(pcl->second.rmse)) : std::nullopt;
+    for (const auto& e : engines) {
+      const Series& s = results[{seq, e.name()}];
+      if (s.ms.empty()) continue;
+      const double median = quantile(s.ms, 0.5);
+      const auto up = speedup(pcl_ms, median);
+      md << "| " << seq << " | " << s.ms.size() << " | " << e.name() << " | " << fixed(median, 2) << " | "
+         << fixed(quantile(s.ms, 0.99), 2) << " | " << fixed(quantile(s.prep, 0.5), 2) << " | "
+         << fixed(mean(s.iterations), 1) << " | " << (up ? fixed(*up, 2) + "x" : "n/a") << " |\n";
+      accuracy << "| " << seq << " | " << e.name() << " | " << fixed(mean(s.rmse), 4) << " | "
+               << (pcl_rmse ? fixed(mean(s.rmse) - *pcl_rmse, 5) : "n/a") << " | "
+               << (s.trans_err.empty() ? "n/a" : fixed(mean(s.trans_err), 4)) << " | "
+               << (s.rot_err.empty() ? "n/a" : fixed(mean(s.rot_err), 4)) << " |\n";
+      nlohmann::json j = {{"engine", e.name()},
+                          {"description", e.description()},
+                          {"sequence", seq},
+                          {"pairs", s.ms.size()},
+                          {"median_ms", median},
+                          {"p99_ms", quantile(s.ms, 0.99)},
+                          {"prep_ms", quantile(s.prep, 0.5)},
+                          {"iterations_mean", mean(s.iterations)},
+                          {"rmse_mean", mean(s.rmse)},
+                          {"speedup_vs_pcl", up ? nlohmann::json(*up) : nlohmann::json(nullptr)},
+                          {"machine", machine()}};
+      if (!s.trans_err.empty()) {
+        j["trans_err_mean_m"] = mean(s.trans_err);
+        j["rot_err_mean_deg"] = mean(s.rot_err);
+      }
+      records.push_back(j);
+    }
+  }
+  md << accuracy.str();
+  std::cout << md.str();
+  if (!f.markdown.empty()) std::ofstream(f.markdown) << md.str();
+  if (!f.json.empty()) std::ofstream(f.json) << records.dump(2) << "\n";
+  return 0;
+}
+
+}  // namespace
+
+Verb addBench(CLI::App& app) {
+  auto f = std::make_shared<BenchFlags>();
+  CLI::App* cmd = app.add_subcommand("bench", "the paper's evaluation: latency and RMSE of every engine vs PCL");
+  cmd->add_option("sequence", f->dir, "KITTI dataset root, sequence directory or scan folder (none: synthetic)");
+  cmd->add_option("--engines", f->engines, "comma-separated: pcl, flann, cpu, opencl, opencl-brute (default: all)");
+  cmd->add_option("--frames", f->frames, "A:B, the first and last frame");
+  cmd->add_option("--repeats", f->repeats, "runs per pair and engine (median)")->check(CLI::PositiveNumber);
+  cmd->add_option("--sample", f->sample, "source points per frame")->check(CLI::PositiveNumber);
+  cmd->add_flag("--full", f->full, "use every source point instead of a sample");
+  cmd->add_flag("--constant-velocity", f->constant_velocity, "initial guess: the engine's previous motion");
+  cmd->add_option("--synthetic-frames", f->synthetic_frames, "frames of the synthetic default sequence")
+      ->check(CLI::Range(std::size_t(2), std::size_t(10000)));
+  cmd->add_option("--markdown", f->markdown, "write the tables as Markdown");
+  cmd->add_option("--json", f->json, "write one record per engine and sequence");
+  cmd->add_option("--csv", f->csv, "write one row per pair and engine");
+  f->icp.add(*cmd);
+  return {cmd, [f]() { return run(*f); }};
+}
+
+}  // namespace fpps::cli

@@ -1,0 +1,22 @@
+#pragma once
+// PCL 1.13's own IterativeClosestPoint as a bench engine (built when PCL is).
+#include <Eigen/Core>
+
+#include "fpps/point_cloud.h"
+
+namespace fpps::cli {
+
+struct PclRun {
+  double align_ms, prep_ms;  // the align call; a k-d tree build on the target, timed apart
+  int iterations;
+  bool converged;
+  double rmse;  // sqrt(getFitnessScore(max_distance^2)): inliers only
+  Eigen::Matrix4f transform;
+};
+
+bool pclAvailable();
+// Paper settings: 50 iterations, 1.0 m, 1e-5 (passed explicitly).
+PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess, int max_iterations,
+                 double max_distance, double epsilon);
+
+}  // namespace fpps::cli

@@ -1,0 +1,62 @@
+// fpps bench: its statistics and a smoke run with every engine.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/bench_stats.h"
+#include "cli_helpers.h"
+#include "fpps/backend.h"
+
+namespace fpps {
+namespace {
+
+using cli::mean;
+using cli::quantile;
+using cli::speedup;
+
+TEST(BenchStats, MedianP99AndSpeedup) {
+  EXPECT_EQ(quantile({3, 1, 2}, 0.5), 2);
+  EXPECT_EQ(quantile({4, 1, 3, 2}, 0.5), 2.5);
+  std::vector<double> hundred;
+  for (int i = 1; i <= 100; ++i) hundred.push_back(i);
+  EXPECT_EQ(quantile(hundred, 0.99), 99);  // nearest rank: ceil(0.99 * 100) = 99th value
+  EXPECT_EQ(quantile({5}, 0.99), 5);
+  EXPECT_EQ(quantile({1, 2, 3, 1000}, 0.99), 1000);
+  EXPECT_EQ(mean({1, 2, 3, 6}), 3);
+  EXPECT_DOUBLE_EQ(*speedup(100.0, 25.0), 4.0);
+  EXPECT_FALSE(speedup(std::nullopt, 25.0).has_value());
+  EXPECT_THROW(quantile({}, 0.5), std::invalid_argument);
+}
+
+TEST(Bench, SmokeRunOnTwoSyntheticFramesWithEveryEngine) {
+  const std::string json = ::testing::TempDir() + "fpps_bench.json", md = ::testing::TempDir() + "fpps_bench.md";
+  const auto r = test::runCli("bench --synthetic-frames 2 --json " + json + " --markdown " + md);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto records = nlohmann::json::parse(test::slurp(json));
+  const std::string table = test::slurp(md);
+  std::vector<std::string> engines = availableBackends();
+#ifdef FPPS_TEST_HAVE_PCL
+  engines.push_back("pcl");
+#endif
+  for (const auto& e : engines) {
+    bool found = false;
+    for (const auto& rec : records)
+      if (rec["engine"] == e) {
+        found = true;
+        for (const char* k : {"sequence", "pairs", "median_ms", "p99_ms", "prep_ms", "iterations_mean", "rmse_mean",
+                              "speedup_vs_pcl", "trans_err_mean_m", "rot_err_mean_deg"})
+          EXPECT_TRUE(rec.contains(k)) << e << " lacks " << k;
+        EXPECT_EQ(rec["pairs"], 1);
+        EXPECT_GT(rec["median_ms"].get<double>(), 0);
+      }
+    EXPECT_TRUE(found) << e;
+    EXPECT_NE(table.find("| " + e + " |"), std::string::npos) << e;
+  }
+  EXPECT_NE(table.find("## Latency per frame"), std::string::npos);
+  EXPECT_NE(table.find("## Accuracy"), std::string::npos);
+  EXPECT_NE(table.find("machine:"), std::string::npos);
+  EXPECT_EQ(test::runCli("bench --engines nosuch --synthetic-frames 2").status, 1);
+}
+
+}  // namespace
+}  // namespace fpps
