@@ -9,3 +9,12 @@ add_executable(fpps_kernel_bench kernel_bench.cpp)
 target_link_libraries(fpps_kernel_bench PRIVATE fpps fpps_native_bruteforce)
 target_include_directories(fpps_kernel_bench PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src/backend/opencl)
 set_target_properties(fpps_kernel_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+find_package(benchmark CONFIG)
+if(benchmark_FOUND)
+  add_executable(fpps_micro_bench micro_bench.cpp)
+  target_link_libraries(fpps_micro_bench PRIVATE fpps fpps_native_bruteforce benchmark::benchmark)
+  target_include_directories(fpps_micro_bench PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src/backend/opencl
+                                                      ${PROJECT_SOURCE_DIR}/kernels/cl)
+  set_target_properties(fpps_micro_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+endif()

@@ -24,7 +24,8 @@ namespace fpps::cli {
 namespace {
 
 struct BenchFlags {
-  std::string dir, engines, frames, markdown, json, csv;
+  std::string dir, engines, frames, markdown, json, csv, sweep_prefix = "fpps-sweep";
+  bool sweep = false;
   int repeats = 1;
   bool full = false, constant_velocity = false;
   std::size_t sample = 4096, synthetic_frames = 10;
@@ -126,6 +127,7 @@ std::string fixed(double v, int digits) {
 }
 
 int run(BenchFlags& f) {
+  if (f.sweep) return runSweep(f.icp, f.sweep_prefix + ".csv", f.sweep_prefix + ".svg");
   std::string synthetic_root;
   if (f.dir.empty()) {
     char tmpl[] = "/tmp/fpps-bench-XXXXXX";
@@ -273,6 +275,8 @@ Verb addBench(CLI::App& app) {
   cmd->add_option("--markdown", f->markdown, "write the tables as Markdown");
   cmd->add_option("--json", f->json, "write one record per engine and sequence");
   cmd->add_option("--csv", f->csv, "write one row per pair and engine");
+  cmd->add_flag("--sweep", f->sweep, "time iterations and frames over source and target sizes instead");
+  cmd->add_option("--sweep-out", f->sweep_prefix, "--sweep writes PREFIX.csv and PREFIX.svg");
   f->icp.add(*cmd);
   return {cmd, [f]() { return run(*f); }};
 }

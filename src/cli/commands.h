@@ -34,6 +34,9 @@ Verb addOdometry(CLI::App& app);
 Verb addEval(CLI::App& app);
 Verb addBench(CLI::App& app);
 
+// fpps bench --sweep (bench_sweep.cpp).
+int runSweep(const IcpFlags& flags, const std::string& csv_path, const std::string& svg_path);
+
 // KITTI metric, ATE and mean RPE of `est` against `gt`, as lines of text.
 void printAccuracy(const Trajectory& est, const Trajectory& gt, std::ostream& out);
 
