@@ -32,7 +32,7 @@ void expectSameAsFlann(Backend& b, const PointCloud& target, const PointCloud& s
 
 TEST(Grid, CellsPartitionTheTargetInStableOrder) {
   const PointCloud t = sampleStreetScene(5000, 1, 1);
-  const TargetGrid g = buildTargetGrid(t, 0.5);
+  const TargetGrid g = buildTargetGrid(t, 0.5, 1);
   EXPECT_EQ(g.hash_mask, 0u);
   EXPECT_EQ(g.cell_begin.back(), t.size());
   EXPECT_GT(g.cell, 0.5f);
@@ -46,6 +46,8 @@ TEST(Grid, CellsPartitionTheTargetInStableOrder) {
     }
   for (int s : seen) EXPECT_EQ(s, 1);
   EXPECT_GE(buildTargetGrid(t, 1.0, 2).cell, 0.5f);
+  EXPECT_LT(buildTargetGrid(t, 1.0, 2).cell, 0.5001f);
+  EXPECT_THROW(buildTargetGrid(t, 1.0, 9), std::invalid_argument);
   EXPECT_THROW(buildTargetGrid(t, 0.0), std::invalid_argument);
   EXPECT_THROW(buildTargetGrid(t, std::numeric_limits<double>::infinity()), std::invalid_argument);
   EXPECT_THROW(buildTargetGrid(PointCloud(), 1.0), std::invalid_argument);

@@ -166,36 +166,50 @@ FPPS_FN void fpps_grid_nearest(const float* s, const float* origin, float cell, 
   *best = FPPS_NO_INDEX;
   *best_d2 = hint == FPPS_NO_INDEX ? INFINITY : fpps_distance2(s, tx[hint], ty[hint], tz[hint]);
   int best_original = FPPS_NO_INDEX;
-  const int side = 2 * reach + 1, cells = side * side * side, own = (cells - 1) / 2;
-  for (int n = 0; n < cells; ++n) {
-    const int m = n == 0 ? own : (n <= own ? n - 1 : n); /* own cell first, then the rest in order */
-    const int o[3] = {m % side - reach, (m / side) % side - reach, m / (side * side) - reach};
-    float bound = 0;
-    for (int a = 0; a < 3; ++a) {
-      const float gap = o[a] < 0 ? lo[a] + (float)(-o[a] - 1) * cell : (o[a] > 0 ? hi[a] + (float)(o[a] - 1) * cell : 0.0f);
-      bound += gap > 0 ? gap * gap : 0.0f;
-    }
-    if (bound > max_d2 || bound > *best_d2) continue;
-    const int id = fpps_find_cell(c[0] + o[0], c[1] + o[1], c[2] + o[2], dims, hash_mask, lookup, keys);
-    if (id < 0) continue;
-    const fpps_u32 begin = cell_begin[id], end = cell_begin[id + 1];
-    if (scanned) *scanned += end - begin; /* statistics: candidates examined */
-    float dmin = INFINITY;
-    FPPS_SIMD_MIN
-    for (fpps_u32 j = begin; j < end; ++j) {
-      const float d = fpps_distance2(s, tx[j], ty[j], tz[j]);
-      dmin = d < dmin ? d : dmin;
-    }
-    if (dmin > *best_d2) continue;
-    for (fpps_u32 j = begin; j < end; ++j) /* sorted by original index within a cell: the first is the lowest */
-      if (fpps_distance2(s, tx[j], ty[j], tz[j]) == dmin) {
-        if (dmin < *best_d2 || original[j] < best_original) { /* the hint's own distance ties: take it */
-          *best_d2 = dmin;
-          *best = (int)j;
-          best_original = original[j];
+  /* Shell k holds the cells k steps away (Chebyshev) from the query's own
+   * cell; every point in it is at least (k - 1) cells away, so once the best
+   * is nearer than that no farther shell can win, nor tie. Bounds are
+   * loosened by an eighth of a cell: float round-off can place a point that
+   * far outside the cell it was sorted into (the grid keeps cells >= 1e-6 of
+   * the extent), and a bound must never exceed a true distance. */
+  const float slack = 0.125f * cell;
+  for (int k = 0; k <= reach; ++k) {
+    const float reach_k = (float)(k - 1) * cell - 2 * slack;
+    if (k > 1 && reach_k > 0 && (reach_k * reach_k > *best_d2 || reach_k * reach_k > max_d2)) break;
+    for (int oz = -k; oz <= k; ++oz)
+      for (int oy = -k; oy <= k; ++oy)
+        for (int ox = -k; ox <= k; ++ox) {
+          const int o[3] = {ox, oy, oz};
+          const int ring = (ox < 0 ? -ox : ox) > (oy < 0 ? -oy : oy) ? (ox < 0 ? -ox : ox) : (oy < 0 ? -oy : oy);
+          if ((ring > (oz < 0 ? -oz : oz) ? ring : (oz < 0 ? -oz : oz)) != k) continue; /* not on this shell */
+          float bound = 0;
+          for (int a = 0; a < 3; ++a) {
+            const float gap = (o[a] < 0 ? lo[a] + (float)(-o[a] - 1) * cell
+                                        : (o[a] > 0 ? hi[a] + (float)(o[a] - 1) * cell : 0.0f)) - slack;
+            bound += gap > 0 ? gap * gap : 0.0f;
+          }
+          if (bound > max_d2 || bound > *best_d2) continue;
+          const int id = fpps_find_cell(c[0] + ox, c[1] + oy, c[2] + oz, dims, hash_mask, lookup, keys);
+          if (id < 0) continue;
+          const fpps_u32 begin = cell_begin[id], end = cell_begin[id + 1];
+          if (scanned) *scanned += end - begin; /* statistics: candidates examined */
+          float dmin = INFINITY;
+          FPPS_SIMD_MIN
+          for (fpps_u32 j = begin; j < end; ++j) {
+            const float d = fpps_distance2(s, tx[j], ty[j], tz[j]);
+            dmin = d < dmin ? d : dmin;
+          }
+          if (dmin > *best_d2) continue;
+          for (fpps_u32 j = begin; j < end; ++j) /* sorted by original index within a cell: the first is the lowest */
+            if (fpps_distance2(s, tx[j], ty[j], tz[j]) == dmin) {
+              if (dmin < *best_d2 || original[j] < best_original) { /* the hint's own distance ties: take it */
+                *best_d2 = dmin;
+                *best = (int)j;
+                best_original = original[j];
+              }
+              break;
+            }
         }
-        break;
-      }
   }
 }
 

@@ -32,6 +32,7 @@ void CpuGridBackend::setSource(const PointCloud& source) {
   bounds_.setSource(source);
   source_ = source;
   hints_.assign(source.size(), FPPS_NO_INDEX);
+  order_ = spatialOrder(source);
   if (flann_) flann_->setSource(source);
 }
 
@@ -57,7 +58,8 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
   {
     FixedPointSums acc{};  // integer partial sums: any split gives the same total
 #pragma omp for schedule(dynamic, 64)
-    for (long i = 0; i < n; ++i) {
+    for (long q = 0; q < n; ++q) {
+      const long i = long(order_[std::size_t(q)]);
       float s[3];
       kernel::fpps_move(m.data(), source_.data() + 4 * i, s);
       int best;
@@ -84,7 +86,9 @@ bool CpuGridBackend::gridUsable(double max_squared_distance) {
   return state != GridState::Unusable;
 }
 
-void CpuGridBackend::prepareSearch(double max_squared_distance) { gridUsable(max_squared_distance); }
+void CpuGridBackend::prepareSearch(double max_squared_distance) {
+  gridUsable(max_squared_distance);
+}
 
 Moments CpuGridBackend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {
   if (!gridUsable(max_squared_distance)) return fallback().accumulate(T, max_squared_distance);

@@ -39,7 +39,8 @@ class CpuGridBackend : public Backend {
   std::unique_ptr<TargetGrid> grid_;
   std::unique_ptr<FlannBackend> flann_;
   std::string fallback_reason_;
-  std::vector<int> hints_;  // each source point's last match (sorted index)
+  std::vector<std::uint32_t> order_;  // queries in spatial order
+  std::vector<int> hints_;            // each source point's last match (sorted index)
   std::vector<int> nearest_;
   std::vector<float> distances_;
 };

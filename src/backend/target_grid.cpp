@@ -42,7 +42,10 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
   // so a target within r is never two cells away.
   if (reach < 1 || reach > 4) throw std::invalid_argument("fpps: grid reach must be 1 to 4 cells");
   g.reach = reach;
-  g.cell = float((radius + std::max(1e-4 * radius, 1e-6 * extent)) / reach);
+  // reach cells must span a little more than r, by more than float round-off
+  // of cell coordinates; and no cell is under 2e-6 of the extent, which keeps
+  // round-off within the search's slack of an eighth of a cell.
+  g.cell = float(std::max((radius + std::max(1e-4 * radius, 1e-6 * extent)) / reach, 2e-6 * extent));
   g.inv_cell = 1.0f / g.cell;
   std::size_t cells = 1;
   for (int a = 0; a < 3; ++a) {
@@ -115,6 +118,38 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
   g.cell_begin.push_back(std::uint32_t(n));
   g.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return g;
+}
+
+std::vector<std::uint32_t> spatialOrder(const PointCloud& points) {
+  const std::size_t n = points.size();
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 3; ++a) {
+      const float v = points.data()[4 * i + a];
+      lo[a] = i ? std::min(lo[a], v) : v;
+      hi[a] = i ? std::max(hi[a], v) : v;
+    }
+  auto spread = [](std::uint64_t v) {  // 21 bits -> every third bit
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffULL;
+    v = (v | v << 16) & 0x1f0000ff0000ffULL;
+    v = (v | v << 8) & 0x100f00f00f00f00fULL;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+    return (v | v << 2) & 0x1249249249249249ULL;
+  };
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint64_t code = 0;
+    for (int a = 0; a < 3; ++a) {
+      const float t = hi[a] > lo[a] ? (points.data()[4 * i + a] - lo[a]) / (hi[a] - lo[a]) : 0.0f;
+      code |= spread(std::uint64_t(t * 2097151.0f)) << a;
+    }
+    keyed[i] = {code, std::uint32_t(i)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<std::uint32_t> order(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
+  return order;
 }
 
 GridState ensureGrid(std::unique_ptr<TargetGrid>& grid, const PointCloud& target, double max_squared_distance,

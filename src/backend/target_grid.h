@@ -42,7 +42,12 @@ constexpr std::size_t kGridMemoryLimit = std::size_t(2) << 30;
 // Throws std::invalid_argument for a non-finite or non-positive radius and
 // std::length_error when the grid would exceed the memory limit or the
 // 2^21-cells-per-axis key range (callers fall back to brute force).
-TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = 1);
+TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = 2);
+
+// The points' indices in Morton (Z-curve) order: queries visited in this
+// order touch neighbouring cells one after another, so the grid stays in
+// cache. The order changes nothing in the results (sums are integers).
+std::vector<std::uint32_t> spatialOrder(const PointCloud& points);
 
 // Keeps `grid` fit for an exact search within sqrt(max_squared_distance) of
 // `target`: Reused, Rebuilt (callers reset what refers to sorted positions),

@@ -61,8 +61,8 @@ class Engine {
 
   Run run(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess) {
     if (!icp_) {
-      const PclRun p = runPclIcp(source, target, guess, flags_.max_iterations, flags_.max_distance,
-                                 flags_.transformation_epsilon);
+      const PclRun p =
+          runPclIcp(source, target, guess, flags_.max_iterations, flags_.max_distance, flags_.transformation_epsilon);
       return {p.align_ms, p.prep_ms, p.iterations, p.rmse, p.transform};
     }
     icp_->setInputTarget(target);
@@ -205,10 +205,11 @@ int run(BenchFlags& f) {
   nlohmann::json records = nlohmann::json::array();
   md << "# fpps bench\n\nmachine: " << machine() << "\n\nengines:\n";
   for (const auto& e : engines) md << "- `" << e.name() << "`: " << e.description() << "\n";
-  md << "\nprotocol: target = full frame i, source = " << (f.full ? "all points" : std::to_string(f.sample) + " sampled points")
-     << " of frame i+1, " << (f.constant_velocity ? "constant-velocity" : "identity") << " initial guess, "
-     << f.icp.max_iterations << " iterations at most, " << f.icp.max_distance << " m, epsilon "
-     << f.icp.transformation_epsilon << ", " << f.repeats << " repeat(s) per pair (median)\n\nenergy: " << energyNote()
+  md << "\nprotocol: target = full frame i, source = "
+     << (f.full ? "all points" : std::to_string(f.sample) + " sampled points") << " of frame i+1, "
+     << (f.constant_velocity ? "constant-velocity" : "identity") << " initial guess, " << f.icp.max_iterations
+     << " iterations at most, " << f.icp.max_distance << " m, epsilon " << f.icp.transformation_epsilon << ", "
+     << f.repeats << " repeat(s) per pair (median)\n\nenergy: " << energyNote()
      << "\n\n## Latency per frame (ms; target preparation included)\n\n"
      << "| sequence | pairs | engine | median | p99 | preparation | iterations | speed-up vs PCL |\n"
      << "|---|---|---|---|---|---|---|---|\n";

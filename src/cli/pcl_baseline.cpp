@@ -29,7 +29,9 @@ double ms(std::chrono::steady_clock::time_point t) {
 }
 }  // namespace
 
-bool pclAvailable() { return true; }
+bool pclAvailable() {
+  return true;
+}
 
 PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess, int max_iterations,
                  double max_distance, double epsilon) {
@@ -56,7 +58,9 @@ PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen
   return r;
 }
 #else
-bool pclAvailable() { return false; }
+bool pclAvailable() {
+  return false;
+}
 PclRun runPclIcp(const PointCloud&, const PointCloud&, const Eigen::Matrix4f&, int, double, double) {
   throw std::runtime_error("fpps: this build has no PCL (install libpcl-dev and reconfigure)");
 }

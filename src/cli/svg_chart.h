@@ -35,8 +35,8 @@ inline std::string logLogChart(const std::string& title, const std::string& x_la
     << "</text>\n<rect x='" << L << "' y='" << T << "' width='" << W << "' height='" << H
     << "' fill='none' stroke='#999'/>\n";
   for (double e = y0; e <= y1 + 1e-9; e += 1)
-    s << "<text x='" << L - 8 << "' y='" << T + H - (e - y0) / (y1 - y0) * H + 4 << "' text-anchor='end'>1e"
-      << int(e) << "</text>\n";
+    s << "<text x='" << L - 8 << "' y='" << T + H - (e - y0) / (y1 - y0) * H + 4 << "' text-anchor='end'>1e" << int(e)
+      << "</text>\n";
   s << "<text x='" << L + W / 2 << "' y='" << T + H + 34 << "' text-anchor='middle'>" << x_label
     << " (log)</text>\n<text x='16' y='" << T + H / 2 << "' transform='rotate(-90 16 " << T + H / 2
     << ")' text-anchor='middle'>" << y_label << " (log)</text>\n";
