@@ -1,12 +1,36 @@
 #include "fpps/icp.h"
 
+#include <Eigen/LU>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 #include "fpps/estimation.h"
 
 namespace fpps {
+
+namespace {
+// A rigid motion: finite, bottom row (0 0 0 1), R^T R = I and det R = +1 (to float precision).
+void checkRigid(const Eigen::Matrix4f& T) {
+  if (!T.allFinite()) throw std::invalid_argument("fpps: initial transformation has non-finite entries");
+  const Eigen::Matrix3d R = T.topLeftCorner<3, 3>().cast<double>();
+  const double orth = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
+  if (orth > 1e-3 || R.determinant() < 0 || T.row(3) != Eigen::RowVector4f(0, 0, 0, 1))
+    throw std::invalid_argument("fpps: initial transformation is not a rigid motion (|R^T R - I| = " +
+                                std::to_string(orth) + ", det R = " + std::to_string(R.determinant()) + ")");
+}
+
+// Float coordinates this far from zero cannot resolve a centimetre.
+void checkMagnitude(const PointCloud& c, const char* what) {
+  for (std::size_t i = 0; i < c.size(); ++i)
+    if (std::fabs(c.data()[4 * i]) > 1e6f || std::fabs(c.data()[4 * i + 1]) > 1e6f ||
+        std::fabs(c.data()[4 * i + 2]) > 1e6f)
+      throw std::invalid_argument(std::string("fpps: ") + what + " point " + std::to_string(i) +
+                                  " lies over 1e6 m from the origin; float coordinates cannot resolve it "
+                                  "(subtract a local origin first)");
+}
+}  // namespace
 
 IterativeClosestPoint::IterativeClosestPoint() : IterativeClosestPoint(defaultBackendName()) {}
 IterativeClosestPoint::IterativeClosestPoint(const std::string& backend, const BackendOptions& options)
@@ -37,6 +61,7 @@ void IterativeClosestPoint::hardwareInitialize(const std::string& binary_path) {
 void IterativeClosestPoint::setInputSource(const PointCloud& cloud) {
   source_ = cloud;
   finite_source_ = finitePoints(cloud, &source_kept_);
+  checkMagnitude(finite_source_, "source");
   skipped_source_ = cloud.size() - finite_source_.size();
   have_source_ = source_dirty_ = true;
 }
@@ -44,6 +69,7 @@ void IterativeClosestPoint::setInputSource(const PointCloud& cloud) {
 void IterativeClosestPoint::setInputTarget(const PointCloud& cloud) {
   target_ = cloud;
   finite_target_ = finitePoints(cloud);
+  checkMagnitude(finite_target_, "target");
   skipped_target_ = cloud.size() - finite_target_.size();
   have_target_ = target_dirty_ = true;
 }
@@ -94,7 +120,7 @@ double IterativeClosestPoint::prepare() {
 }
 
 Eigen::Matrix4f IterativeClosestPoint::align() {
-  if (!guess_.allFinite()) throw std::invalid_argument("fpps: initial transformation has non-finite entries");
+  checkRigid(guess_);
   preparation_ms_ = prepare();
   const double max_sq = max_distance_ * max_distance_;
   ConvergenceCheck convergence(ConvergenceCriteria::fromIcpParameters(max_iterations_, transformation_epsilon_,

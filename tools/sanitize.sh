@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Builds fpps and its tests with AddressSanitizer + UndefinedBehaviorSanitizer
+# and runs the whole suite. Leak reports from inside the OpenCL runtime
+# (ocl-icd, PoCL and its LLVM, which keep compiler state for the process's
+# lifetime) are suppressed by tools/lsan.supp; fpps's own code is not.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=build-asan
+flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFPPS_BUILD_BENCH=OFF -DFPPS_REQUIRE_OPENCL=ON \
+  "-DCMAKE_CXX_FLAGS=$flags" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" >/dev/null
+cmake --build "$build" -j2
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+export LSAN_OPTIONS=suppressions=$PWD/tools/lsan.supp:print_suppressions=0
+export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+ctest --test-dir "$build" --output-on-failure -j2 --timeout 900
