@@ -49,6 +49,20 @@ if(FPPS_REQUIRE_OPENCL AND NOT FPPS_WITH_OPENCL)
   message(FATAL_ERROR "FPPS_REQUIRE_OPENCL is ON but the OpenCL backend is not built (apt-get install ocl-icd-opencl-dev opencl-clhpp-headers)")
 endif()
 
+# XRT (Debian's libxrt-dev or AMD's /opt/xilinx/xrt): the "xrt" backend.
+# pkg-config's xrt.pc is broken on Debian, so the pieces are found directly.
+option(FPPS_WITH_XRT "Build the xrt backend when XRT is found" ON)
+if(FPPS_WITH_XRT)
+  find_path(FPPS_XRT_INCLUDE_DIR xrt/xrt_kernel.h PATHS /usr/include/xrt /opt/xilinx/xrt/include)
+  find_library(FPPS_XRT_COREUTIL xrt_coreutil PATHS /opt/xilinx/xrt/lib)
+  find_library(FPPS_UUID uuid)
+  if(NOT FPPS_XRT_INCLUDE_DIR OR NOT FPPS_XRT_COREUTIL OR NOT FPPS_UUID)
+    message(STATUS "fpps: XRT not found (apt-get install libxrt-dev uuid-dev): no xrt backend")
+    set(FPPS_WITH_XRT OFF)
+  endif()
+endif()
+message(STATUS "fpps: xrt backend: ${FPPS_WITH_XRT}")
+
 add_subdirectory(src)
 if(FPPS_BUILD_TESTS)
   enable_testing()

@@ -21,6 +21,13 @@ set_target_properties(fpps PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(FPPS_WITH_OPENCL)
   include(backend/opencl/opencl.cmake)
 endif()
+if(FPPS_WITH_XRT)
+  target_sources(fpps PRIVATE backend/xrt/xrt_backend.cpp)
+  # XRT's include folder has its own CL/ headers: keep it away from the OpenCL sources.
+  set_source_files_properties(backend/xrt/xrt_backend.cpp PROPERTIES COMPILE_OPTIONS "-isystem;${FPPS_XRT_INCLUDE_DIR}")
+  target_link_libraries(fpps PRIVATE ${FPPS_XRT_COREUTIL} ${FPPS_UUID} Threads::Threads)
+  target_compile_definitions(fpps PUBLIC FPPS_HAVE_XRT)
+endif()
 
 add_executable(fpps_cli cli/main.cpp cli/icp_flags.cpp cli/align_command.cpp cli/devices_command.cpp
   cli/synth_command.cpp cli/odometry_command.cpp cli/eval_command.cpp

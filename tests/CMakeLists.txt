@@ -41,3 +41,8 @@ if(FPPS_WITH_OPENCL)
   target_include_directories(opencl_test PRIVATE ${PROJECT_SOURCE_DIR}/src/backend/opencl)
   add_dependencies(opencl_test fpps_cli)
 endif()
+
+if(FPPS_WITH_XRT)
+  fpps_test(xrt_test xrt_test.cpp)
+  target_include_directories(xrt_test SYSTEM PRIVATE ${FPPS_XRT_INCLUDE_DIR})
+endif()

@@ -6,6 +6,7 @@
 #include "cli/bench_stats.h"
 #include "cli_helpers.h"
 #include "fpps/backend.h"
+#include "test_data.h"
 
 namespace fpps {
 namespace {
@@ -34,7 +35,7 @@ TEST(Bench, SmokeRunOnTwoSyntheticFramesWithEveryEngine) {
   ASSERT_EQ(r.status, 0) << r.err;
   const auto records = nlohmann::json::parse(test::slurp(json));
   const std::string table = test::slurp(md);
-  std::vector<std::string> engines = availableBackends();
+  std::vector<std::string> engines = test::runnableBackends();
 #ifdef FPPS_TEST_HAVE_PCL
   engines.push_back("pcl");
 #endif

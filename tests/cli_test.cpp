@@ -32,7 +32,7 @@ TEST(Cli, MainJobIsOdometryOnASyntheticSequence) {
 TEST(Cli, AlignJsonHasTheDocumentedFields) {
   const std::string a = test::dataDir() + "/pcl/bun0.pcd", b = test::dataDir() + "/pcl/bun4.pcd";
   FPPS_REQUIRE_FILE(a);
-  for (const auto& backend : availableBackends()) {
+  for (const auto& backend : test::runnableBackends()) {
     const auto r = runCli("align --source " + b + " --target " + a + " --backend " + backend + " --json --repeat 3");
     ASSERT_EQ(r.status, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);  // exactly one JSON object

@@ -236,7 +236,7 @@ TEST_P(Icp, AlignsThePclBunnyPair) {
   EXPECT_LT(icp.getFitnessScore(), 1e-4);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllBackends, Icp, ::testing::ValuesIn(availableBackends()),
+INSTANTIATE_TEST_SUITE_P(AllBackends, Icp, ::testing::ValuesIn(test::runnableBackends()),
                          [](const auto& info) { return info.param; });
 
 TEST(Backends, UnknownNamesListTheAvailableOnes) {

@@ -96,7 +96,7 @@ TEST_P(PclParity, KittiSeq00Frame1To0) {
   kittiPair(GetParam(), "00", 0);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllBackends, PclParity, ::testing::ValuesIn(availableBackends()),
+INSTANTIATE_TEST_SUITE_P(AllBackends, PclParity, ::testing::ValuesIn(test::runnableBackends()),
                          [](const auto& info) { return info.param; });
 
 }  // namespace

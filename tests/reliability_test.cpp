@@ -90,7 +90,7 @@ TEST_P(Catalogue, SourceLargerThanTarget) {
   EXPECT_TRUE(icp.hasConverged());
 }
 
-INSTANTIATE_TEST_SUITE_P(AllBackends, Catalogue, ::testing::ValuesIn(availableBackends()),
+INSTANTIATE_TEST_SUITE_P(AllBackends, Catalogue, ::testing::ValuesIn(test::runnableBackends()),
                          [](const auto& info) { return info.param; });
 
 struct Outcome {
@@ -113,7 +113,7 @@ TEST(Concurrency, ThreadsSharingADeviceGetTheSequentialResults) {
   std::vector<PointCloud> sources;
   for (int k = 0; k < 4; ++k)
     sources.push_back(transformed(sampleStreetScene(2000, 2, 10 + k), rigidMotion(0.01 * k, 0, 0, {0.1 * k, 0, 0})));
-  for (const auto& backend : availableBackends()) {
+  for (const auto& backend : test::runnableBackends()) {
     std::vector<Outcome> sequential, parallel(sources.size());
     for (const auto& s : sources) sequential.push_back(alignOnce(backend, s, target));
     std::vector<std::thread> threads;
@@ -134,7 +134,7 @@ TEST(Determinism, BitIdenticalAcrossRunsThreadsWorkGroupsAndBackends) {
     EXPECT_TRUE(alignOnce("cpu", source, target, o) == ref) << threads << " threads";
   }
   EXPECT_TRUE(alignOnce("cpu", source, target) == ref) << "second run";
-  for (const auto& backend : availableBackends())
+  for (const auto& backend : test::runnableBackends())
     if (backend == "opencl")
       for (std::size_t wg : {1, 4, 16})
         for (const char* search : {"grid", "brute"}) {
@@ -155,7 +155,11 @@ std::size_t residentKiB() {
 }
 
 TEST(LongRun, HundredsOfAlignmentsDoNotGrowMemory) {
-  for (const auto& backend : availableBackends()) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "under AddressSanitizer resident memory measures its quarantine; LeakSanitizer checks leaks in "
+                  "this build, and the plain build runs this test";
+#endif
+  for (const auto& backend : test::runnableBackends()) {
     IterativeClosestPoint icp = paper(backend);
     std::size_t after_warmup = 0;
     for (int frame = 0; frame < 300; ++frame) {
@@ -164,7 +168,7 @@ TEST(LongRun, HundredsOfAlignmentsDoNotGrowMemory) {
       icp.align();
       if (frame == 50) after_warmup = residentKiB();
     }
-    const std::size_t growth = residentKiB() - std::min(residentKiB(), after_warmup);
+    const std::size_t now = residentKiB(), growth = now > after_warmup ? now - after_warmup : 0;
     std::cout << "[long run] " << backend << ": resident memory grew " << growth << " KiB over 250 frames\n";
     EXPECT_LT(growth, 8u * 1024) << backend;
   }

@@ -9,6 +9,7 @@
 #include <random>
 #include <string>
 
+#include "fpps/backend.h"
 #include "fpps/io.h"
 #include "fpps/point_cloud.h"
 
@@ -33,6 +34,15 @@ inline std::string kittiScan(const std::string& seq, int frame) {
   char name[32];
   std::snprintf(name, sizeof name, "%06d.bin", frame);
   return dataDir() + "/kitti/sequences/" + seq + "/velodyne/" + name;
+}
+
+// The backends that run on this machine: all built ones but "xrt", which
+// needs an Alveo card (its own tests use XRT's noop shim).
+inline std::vector<std::string> runnableBackends() {
+  std::vector<std::string> out;
+  for (const auto& b : availableBackends())
+    if (b != "xrt") out.push_back(b);
+  return out;
 }
 
 // n points uniform in [-extent, extent]^3.

@@ -9,6 +9,7 @@ packages=(
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo
   libcli11-dev nlohmann-json3-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libxrt-dev uuid-dev
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
 )
 # PCL is optional for users (parity tests and the PCL baseline); CI installs it.

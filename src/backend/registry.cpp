@@ -9,6 +9,9 @@
 #ifdef FPPS_HAVE_OPENCL
 #include "opencl/opencl_backend.h"
 #endif
+#ifdef FPPS_HAVE_XRT
+#include "xrt/xrt_backend.h"
+#endif
 
 namespace fpps {
 
@@ -16,6 +19,9 @@ std::vector<std::string> availableBackends() {
   std::vector<std::string> names{"flann", "cpu"};
 #ifdef FPPS_HAVE_OPENCL
   names.push_back("opencl");
+#endif
+#ifdef FPPS_HAVE_XRT
+  names.push_back("xrt");
 #endif
   return names;
 }
@@ -30,6 +36,12 @@ std::unique_ptr<Backend> makeBackend(const std::string& name, const BackendOptio
   if (name == "cpu") return std::make_unique<CpuGridBackend>(options);
 #ifdef FPPS_HAVE_OPENCL
   if (name == "opencl") return std::make_unique<OpenClBackend>(options);
+#endif
+#ifdef FPPS_HAVE_XRT
+  if (name == "xrt") return std::make_unique<XrtBackend>(options);
+#else
+  if (name == "xrt")
+    throw std::invalid_argument("fpps: this build has no xrt backend (install libxrt-dev uuid-dev and reconfigure)");
 #endif
   std::string list;
   for (const auto& n : availableBackends()) list += (list.empty() ? "" : ", ") + n;

@@ -89,7 +89,8 @@ std::vector<std::string> engineNames(const std::string& list) {
   std::vector<std::string> names;
   if (list.empty()) {
     if (pclAvailable()) names.push_back("pcl");
-    for (const auto& b : availableBackends()) names.push_back(b);
+    for (const auto& b : availableBackends())
+      if (b != "xrt") names.push_back(b);  // the card, only when asked for
     if (names.back() == "opencl") names.push_back("opencl-brute");
     return names;
   }

@@ -15,7 +15,9 @@ namespace fpps::cli {
 
 int runSweep(const IcpFlags& flags, const std::string& csv_path, const std::string& svg_path) {
   const std::vector<std::size_t> sources = {1000, 4096, 16384, 65536}, targets = {10000, 40000, 122000, 500000};
-  std::vector<std::string> engines = availableBackends();
+  std::vector<std::string> engines;
+  for (const auto& b : availableBackends())
+    if (b != "xrt") engines.push_back(b);
   if (engines.back() == "opencl") engines.push_back("opencl-brute");
   std::ofstream csv(csv_path);
   csv << "engine,axis,source_points,target_points,iteration_ms,frame_ms,iterations\n";

@@ -6,13 +6,12 @@
 #include <limits>
 
 #include "backend/kernel_math.h"
+#include "backend/padded_target.h"
 #include "embedded_kernels.h"
 #include "fpps/io.h"
 
 namespace fpps {
 namespace {
-
-constexpr int kLanes = 16;  // target points per float16 block (brute force)
 
 std::string kernelDir(const BackendOptions& o) {
   if (!o.kernel_dir.empty()) return o.kernel_dir;
@@ -114,7 +113,7 @@ cl::Buffer OpenClBackend::upload(const void* data, std::size_t bytes, const char
 
 void OpenClBackend::setTarget(const PointCloud& target) {
   if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
-  if (target.size() >= std::size_t(std::numeric_limits<int>::max()) - kLanes)
+  if (target.size() >= std::size_t(std::numeric_limits<int>::max()) - kTargetBlock)
     throw std::invalid_argument("fpps: target cloud too large for 32-bit indices");
   initialize();
   bounds_.setTarget(target);
@@ -149,12 +148,8 @@ void OpenClBackend::resetHints() {
 
 void OpenClBackend::prepareBrute() {
   if (brute_x_()) return;
-  // Structure of arrays padded to whole float16 blocks; padding at infinity never wins.
-  n_blocks_ = (target_.size() + kLanes - 1) / kLanes;
-  std::vector<float> xyz[3];
-  for (auto& v : xyz) v.assign(n_blocks_ * kLanes, std::numeric_limits<float>::infinity());
-  for (std::size_t i = 0; i < target_.size(); ++i)
-    for (int k = 0; k < 3; ++k) xyz[k][i] = target_.data()[4 * i + k];
+  const auto xyz = paddedTarget(target_);
+  n_blocks_ = xyz[0].size() / kTargetBlock;
   const std::size_t bytes = xyz[0].size() * sizeof(float);
   brute_x_ = upload(xyz[0].data(), bytes, "target x coordinates");
   brute_y_ = upload(xyz[1].data(), bytes, "target y coordinates");
