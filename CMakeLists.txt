@@ -63,6 +63,8 @@ if(FPPS_WITH_XRT)
 endif()
 message(STATUS "fpps: xrt backend: ${FPPS_WITH_XRT}")
 
+include(cmake/xclbin.cmake)
+
 add_subdirectory(src)
 if(FPPS_BUILD_TESTS)
   enable_testing()

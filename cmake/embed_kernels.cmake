@@ -4,10 +4,15 @@ file(GLOB SOURCES "${KERNEL_DIR}/*.cl")
 set(body "")
 foreach(src IN LISTS SOURCES)
   file(READ "${src}" text)
-  # Inline the shared header so the embedded text needs no include path.
+  # Inline the shared headers (each has an include guard) so the embedded
+  # text needs no include path; headers may include headers.
   get_filename_component(srcdir "${src}" DIRECTORY)
-  file(READ "${srcdir}/fpps_common.h" common)
-  string(REPLACE "#include \"fpps_common.h\"" "${common}" text "${text}")
+  foreach(pass 1 2)
+    foreach(header fpps_pe_array.h fpps_common.h)
+      file(READ "${srcdir}/${header}" header_text)
+      string(REPLACE "#include \"${header}\"" "${header_text}" text "${text}")
+    endforeach()
+  endforeach()
   get_filename_component(name "${src}" NAME)
   string(APPEND body "  if (name == \"${name}\") return R\"fpps_cl(${text})fpps_cl\";\n")
 endforeach()

@@ -25,6 +25,8 @@ if(PCL_FOUND)
   target_compile_definitions(bench_test PRIVATE FPPS_TEST_HAVE_PCL)
 endif()
 fpps_test(reliability_test reliability_test.cpp)
+fpps_test(hls_wrapper_test hls_wrapper_test.cpp ${PROJECT_SOURCE_DIR}/kernels/hls/nn_accumulate_hls.cpp)
+target_include_directories(hls_wrapper_test PRIVATE ${PROJECT_SOURCE_DIR}/kernels/cl)
 fpps_test(cli_test cli_test.cpp)
 add_dependencies(cli_test fpps_cli)
 target_link_libraries(cli_test PRIVATE nlohmann_json::nlohmann_json)
@@ -46,3 +48,21 @@ if(FPPS_WITH_XRT)
   fpps_test(xrt_test xrt_test.cpp)
   target_include_directories(xrt_test SYSTEM PRIVATE ${FPPS_XRT_INCLUDE_DIR})
 endif()
+
+# -DFPPS_BUILD_XCLBIN=ON on a machine without v++ must fail, saying what is missing.
+add_test(NAME XclbinOptionWithoutVitisFailsClearly
+  COMMAND ${CMAKE_COMMAND} -S ${PROJECT_SOURCE_DIR} -B ${CMAKE_CURRENT_BINARY_DIR}/xclbin_probe -DFPPS_BUILD_XCLBIN=ON
+          -DFPPS_BUILD_TESTS=OFF -DFPPS_BUILD_BENCH=OFF -DFPPS_WITH_PCL=OFF -DFPPS_VPP=FPPS_VPP-NOTFOUND)
+set_tests_properties(XclbinOptionWithoutVitisFailsClearly PROPERTIES PASS_REGULAR_EXPRESSION "needs Vitis's v\\+\\+")
+
+# The xclbin build graph with a stand-in v++: both steps run, with the
+# platform, PE width and clock, and the link config maps every argument.
+set(probe ${CMAKE_CURRENT_BINARY_DIR}/xclbin_fake)
+add_test(NAME XclbinBuildGraphWithAStandInVpp
+  COMMAND sh -c "rm -rf '${probe}' /tmp/vpp.log && cp '${PROJECT_SOURCE_DIR}/tests/fake_vpp.sh' /tmp/fpps_fake_vpp.sh && \
+${CMAKE_COMMAND} -S '${PROJECT_SOURCE_DIR}' -B '${probe}' -DFPPS_BUILD_XCLBIN=ON -DFPPS_VPP=/tmp/fpps_fake_vpp.sh \
+-DFPPS_XCLBIN_PE=32 -DFPPS_XCLBIN_CU=2 -DFPPS_BUILD_TESTS=OFF -DFPPS_BUILD_BENCH=OFF -DFPPS_WITH_PCL=OFF >/dev/null && \
+${CMAKE_COMMAND} --build '${probe}' --target xclbin >/dev/null && test -f '${probe}/fpps.xclbin' && \
+grep -q 'sp=nn_accumulate_2.best_dist:HBM\\[14\\]' '${probe}/xclbin/link.cfg' && grep -q 'nk=nn_accumulate:2' '${probe}/xclbin/link.cfg' && \
+grep -q 'FPPS_PE=32' /tmp/vpp.log && grep -q 'kernel_frequency 0:300' /tmp/vpp.log && echo graph-ok")
+set_tests_properties(XclbinBuildGraphWithAStandInVpp PROPERTIES PASS_REGULAR_EXPRESSION "graph-ok")

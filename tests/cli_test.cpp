@@ -77,6 +77,15 @@ TEST(Cli, ErrorsAreOneClearLineAndNonZero) {
   EXPECT_NE(backend.err.find("available"), std::string::npos) << backend.err;
 }
 
+TEST(Cli, FpgaModelSizesABuild) {
+  const auto r = runCli("fpga-model --pe 128 --clock 300 --source 4096 --target 122000 --iterations 10");
+  ASSERT_EQ(r.status, 0) << r.err;
+  // 32 tiles x ~122k cycles at 300 MHz: ~13 ms per iteration.
+  EXPECT_NE(r.out.find("time per iteration    13."), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("URAM288"), std::string::npos);
+  EXPECT_EQ(runCli("fpga-model --pe 0").status, 2);
+}
+
 TEST(Cli, DevicesListsEveryBackend) {
   const auto r = runCli("devices");
   ASSERT_EQ(r.status, 0) << r.err;

@@ -43,6 +43,9 @@ typedef std::uint64_t fpps_u64;
 #ifndef FPPS_ROWS
 #define FPPS_ROWS 8 /* source points per NDRange work-item */
 #endif
+#else
+#define FPPS_PIPELINE
+#define FPPS_PARTITION
 #endif
 
 #define FPPS_SLOTS 17 /* count, sum s (3), sum t (3), sum t s^T (9, row-major), sum d^2 */

@@ -17,10 +17,8 @@
  * contraction off, every backend produces bit-identical sums. */
 #pragma OPENCL FP_CONTRACT OFF
 #include "fpps_common.h"
+#include "fpps_pe_array.h"
 
-#ifndef FPPS_PE
-#define FPPS_PE 16
-#endif
 
 /* The per-iteration arguments, unpacked into the arrays fpps_common.h takes. */
 #define FPPS_UNPACK_ARGS                                                                                  \
@@ -83,39 +81,12 @@ __kernel void nn_accumulate(FPPS_ARGS) {
   for (int j = 0; j < FPPS_SLOTS; ++j) partials[item * FPPS_SLOTS + j] = acc[j];
 }
 
-#else /* FPPS_TASK */
+#else /* FPPS_TASK: the PE array of fpps_pe_array.h, one work-item */
 
 __kernel FPPS_TASK_ATTR void nn_accumulate(FPPS_ARGS) {
   FPPS_UNPACK_ARGS;
-  const uint n_target = 16 * n_blocks;
-  fpps_i64 acc[FPPS_SLOTS] FPPS_PARTITION;
-  for (int j = 0; j < FPPS_SLOTS; ++j) acc[j] = 0;
-  for (uint base = 0; base < n_source; base += FPPS_PE) {
-    float q[FPPS_PE][3] FPPS_PARTITION;
-    float bd[FPPS_PE] FPPS_PARTITION;
-    int bi[FPPS_PE] FPPS_PARTITION;
-    for (int p = 0; p < FPPS_PE; ++p) { /* burst-read and transform a tile */
-      const float4 v = source[min(base + p, n_source - 1)];
-      const float pp[3] = {v.x, v.y, v.z};
-      fpps_move(m, pp, q[p]);
-      bd[p] = INFINITY;
-      bi[p] = FPPS_NO_INDEX;
-    }
-    FPPS_PIPELINE
-    for (uint j = 0; j < n_target; ++j) { /* the target streams past the PE array */
-      const float x = tx[j], y = ty[j], z = tz[j];
-      for (int p = 0; p < FPPS_PE; ++p) {
-        const float d = fpps_distance2(q[p], x, y, z);
-        if (d < bd[p]) {
-          bd[p] = d;
-          bi[p] = (int)j;
-        }
-      }
-    }
-    for (int p = 0; p < FPPS_PE && base + p < n_source; ++p)
-      fpps_record(acc, base + p, q[p], bi[p], bi[p], bd[p], tx, ty, tz, o, k, max_d2, best_index, best_dist);
-  }
-  for (int j = 0; j < FPPS_SLOTS; ++j) partials[j] = acc[j];
+  fpps_pe_array_nn((__global const float*)source, n_source, tx, ty, tz, 16 * n_blocks, m, o, k, max_d2, partials,
+                   best_index, best_dist);
 }
 
 #endif

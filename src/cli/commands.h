@@ -33,6 +33,7 @@ Verb addSynth(CLI::App& app);
 Verb addOdometry(CLI::App& app);
 Verb addEval(CLI::App& app);
 Verb addBench(CLI::App& app);
+Verb addFpgaModel(CLI::App& app);
 
 // fpps bench --sweep (bench_sweep.cpp).
 int runSweep(const IcpFlags& flags, const std::string& csv_path, const std::string& svg_path);

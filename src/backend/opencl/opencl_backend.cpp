@@ -23,7 +23,8 @@ std::string searchMode(const BackendOptions& o) {
   std::string s = o.search;
   if (s.empty())
     if (const char* env = std::getenv("FPPS_SEARCH")) s = env;
-  if (s.empty()) s = "grid";
+  // A prebuilt program (an .xclbin on Xilinx's platform) holds the brute-force task kernel.
+  if (s.empty()) s = o.binary.empty() ? "grid" : "brute";
   if (s != "grid" && s != "brute") throw std::invalid_argument("fpps: unknown search '" + s + "' (grid or brute)");
   return s;
 }
@@ -64,7 +65,7 @@ void OpenClBackend::initialize() {
   if (session_) return;
   auto session = std::make_unique<ocl::Session>(ocl::selectDevice(options_.device));
   const ocl::Device& d = session->device;
-  task_ = options_.variant == "task";
+  task_ = options_.variant == "task" || (options_.variant.empty() && !options_.binary.empty());
   // CPUs: several rows per work-item amortise each target load and give the
   // vectoriser independent work; GPUs want many light work-items.
   rows_ = task_ ? 1 : options_.rows_per_item ? options_.rows_per_item : (d.is_cpu() ? 8 : 1);

@@ -1,0 +1,69 @@
+/* The paper's NN searcher as one function in the C subset shared by OpenCL C
+ * and C++: FPPS_PE transformed source points held in registers (the PE
+ * array), the target streamed past them one point per cycle (each PE keeps
+ * its running minimum: the MIN blocks), then the comparison and the result
+ * accumulator for the tile. The OpenCL task kernel (nn_accumulate.cl with
+ * FPPS_TASK, which v++ builds for Alveo) and the Vitis HLS C++ top function
+ * (kernels/hls/nn_accumulate_hls.cpp, for Vitis 2023.2+) both call it, so the
+ * FPGA's logic is the one PoCL and the host tests run. */
+#ifndef FPPS_PE_ARRAY_H
+#define FPPS_PE_ARRAY_H
+#include "fpps_common.h"
+
+#ifndef FPPS_PE
+#define FPPS_PE 16 /* the array's width: source points per pass over the target */
+#endif
+#if defined(__SYNTHESIS__) /* Vitis HLS C++ */
+#define FPPS_STR(x) #x
+#define FPPS_HLS(x) _Pragma(FPPS_STR(HLS x))
+#else
+#define FPPS_HLS(x)
+#endif
+
+/* source: x y z w per point; tx/ty/tz: n_target coordinates (padding at
+ * +inf allowed); m: 12 floats of T; o, k: origin and fixed-point scales;
+ * partials: the 17 sums. Ties go to the lowest target index. */
+FPPS_FN void fpps_pe_array_nn(FPPS_GLOBAL const float* source, fpps_u32 n_source, FPPS_GLOBAL const float* tx,
+                              FPPS_GLOBAL const float* ty, FPPS_GLOBAL const float* tz, fpps_u32 n_target,
+                              const float* m, const float* o, const float* k, float max_d2,
+                              FPPS_GLOBAL fpps_i64* partials, FPPS_GLOBAL int* best_index,
+                              FPPS_GLOBAL float* best_dist) {
+  fpps_i64 acc[FPPS_SLOTS] FPPS_PARTITION;
+  FPPS_HLS(ARRAY_PARTITION variable = acc complete)
+  for (int j = 0; j < FPPS_SLOTS; ++j) acc[j] = 0;
+  for (fpps_u32 base = 0; base < n_source; base += FPPS_PE) {
+    float q[FPPS_PE][3] FPPS_PARTITION;
+    float bd[FPPS_PE] FPPS_PARTITION;
+    int bi[FPPS_PE] FPPS_PARTITION;
+    FPPS_HLS(ARRAY_PARTITION variable = q complete dim = 0)
+    FPPS_HLS(ARRAY_PARTITION variable = bd complete)
+    FPPS_HLS(ARRAY_PARTITION variable = bi complete)
+    for (int p = 0; p < FPPS_PE; ++p) { /* burst-read and transform a tile */
+      FPPS_HLS(PIPELINE II = 1)
+      const fpps_u32 i = base + (fpps_u32)p < n_source ? base + (fpps_u32)p : n_source - 1;
+      const float pp[3] = {source[4 * i], source[4 * i + 1], source[4 * i + 2]};
+      fpps_move(m, pp, q[p]);
+      bd[p] = INFINITY;
+      bi[p] = FPPS_NO_INDEX;
+    }
+    FPPS_PIPELINE
+    for (fpps_u32 j = 0; j < n_target; ++j) { /* the target streams past the PE array */
+      FPPS_HLS(PIPELINE II = 1)
+      const float x = tx[j], y = ty[j], z = tz[j];
+      for (int p = 0; p < FPPS_PE; ++p) {
+        FPPS_HLS(UNROLL)
+        const float d = fpps_distance2(q[p], x, y, z);
+        if (d < bd[p]) {
+          bd[p] = d;
+          bi[p] = (int)j;
+        }
+      }
+    }
+    for (int p = 0; p < FPPS_PE && base + (fpps_u32)p < n_source; ++p)
+      fpps_record(acc, base + (fpps_u32)p, q[p], bi[p], bi[p], bd[p], tx, ty, tz, o, k, max_d2, best_index,
+                  best_dist);
+  }
+  for (int j = 0; j < FPPS_SLOTS; ++j) partials[j] = acc[j];
+}
+
+#endif /* FPPS_PE_ARRAY_H */

@@ -1,0 +1,1 @@
+config_interface -m_axi_auto_max_ports=true
