@@ -19,9 +19,18 @@
 
 #include "fpps/backend.h"
 #include "fpps/convergence.h"
+#include "fpps/fixed_point_moments.h"
+#include "fpps/normals.h"
+#include "fpps/plane_system.h"
 #include "fpps/point_cloud.h"
 
 namespace fpps {
+
+// Point-to-point (the paper's and PCL's IterativeClosestPoint) or
+// point-to-plane (PCL's IterativeClosestPointWithNormals with
+// TransformationEstimationPointToPlaneLLS). Both use the same correspondence
+// search, convergence tests and determinism.
+enum class Method { PointToPoint, PointToPlane };
 
 class IterativeClosestPoint {
  public:
@@ -63,6 +72,18 @@ class IterativeClosestPoint {
   // Relative MSE change below which ICP stops (default: off).
   void setEuclideanFitnessEpsilon(double e);
 
+  void setMethod(Method m) { method_ = m; }
+  Method getMethod() const { return method_; }
+  // Point-to-plane: target normals are estimated (at the next align, timed as
+  // preparation) with these options unless given with setTargetNormals, one
+  // per point of the cloud passed to setInputTarget (zero or NaN: none).
+  void setNormalOptions(const NormalOptions& o) { normal_options_ = o, normals_dirty_ = true; }
+  void setTargetNormals(const std::vector<Eigen::Vector3f>& normals);
+  // The normals in use, per finite target point (w = 0 where there is none).
+  // Estimated ones are computed on demand, only where a correspondence
+  // needed one: elsewhere they are still zero.
+  const Normals& getTargetNormals() const { return normal_field_ ? normal_field_->normals() : normals_; }
+
   double getMaxCorrespondenceDistance() const { return max_distance_; }
   int getMaximumIterations() const { return max_iterations_; }
   double getTransformationEpsilon() const { return transformation_epsilon_; }
@@ -96,11 +117,28 @@ class IterativeClosestPoint {
 
  private:
   double prepare();  // returns the milliseconds it took
+  // One iteration's increment from the correspondences at T.
+  struct Step {
+    std::uint64_t correspondences = 0;
+    Eigen::Matrix4d increment = Eigen::Matrix4d::Identity();
+    bool degenerate = false;
+    double mse = 0;  // of the correspondences, before the update
+  };
+  Step iterate(const Eigen::Matrix4d& T, double max_sq);
+  // One point-to-plane step's system from the backend's correspondences.
+  PlaneSystem planeStep(const Eigen::Matrix4d& T, double max_sq);
 
   std::unique_ptr<Backend> backend_;
   bool initialized_ = false;
   PointCloud source_, target_;  // as given (for output)
-  std::vector<std::size_t> source_kept_;
+  std::vector<std::size_t> source_kept_, target_kept_;
+  Method method_ = Method::PointToPoint;
+  NormalOptions normal_options_;
+  Normals normals_;                            // user-supplied
+  std::unique_ptr<NormalField> normal_field_;  // estimated on demand
+  std::vector<Eigen::Vector3f> user_normals_;
+  bool normals_dirty_ = true;
+  double target_magnitude_ = 0;
   bool source_dirty_ = false, target_dirty_ = false, have_source_ = false, have_target_ = false;
   std::size_t skipped_source_ = 0, skipped_target_ = 0;
   PointCloud finite_source_, finite_target_;

@@ -81,6 +81,34 @@ FPPS_FN void fpps_add(fpps_i64* acc, const float* s, const float* t, float d2, c
   acc[16] += FPPS_FIXED(d2 * k[2]);
 }
 
+/* Point-to-plane (PCL's TransformationEstimationPointToPlaneLLS): for a
+ * correspondence s -> t with target normal n, the row of the linear system
+ * j = (s x n, n) (with PCL's sign convention: a = nz sy - ny sz, ...) and
+ * the right-hand side d = n.t - n.s. The 30 sums: count, the upper triangle
+ * of sum j j^T (21, row-major), sum j d (6), sum |t - s|^2, sum d^2. A zero
+ * normal (a neighbourhood too degenerate to have one) adds nothing but the
+ * count and distance, as PCL skips NaN normals in its estimate. */
+#define FPPS_PLANE_SLOTS 30
+FPPS_FN void fpps_add_plane(fpps_i64* acc, const float* s, const float* t, const float* n, float d2, const float* k) {
+  const float a = n[2] * s[1] - n[1] * s[2], b = n[0] * s[2] - n[2] * s[0], c = n[1] * s[0] - n[0] * s[1];
+  const float d = n[0] * t[0] + n[1] * t[1] + n[2] * t[2] - n[0] * s[0] - n[1] * s[1] - n[2] * s[2];
+  const float j[6] = {a, b, c, n[0], n[1], n[2]};
+  int slot = 1;
+  acc[0] += 1;
+  for (int r = 0; r < 6; ++r)
+    for (int q = r; q < 6; ++q) {
+      const float p = j[r] * j[q];
+      acc[slot++] += FPPS_FIXED(p * k[0]);
+    }
+  for (int r = 0; r < 6; ++r) {
+    const float p = j[r] * d;
+    acc[22 + r] += FPPS_FIXED(p * k[1]);
+  }
+  acc[28] += FPPS_FIXED(d2 * k[2]);
+  const float dd = d * d;
+  acc[29] += FPPS_FIXED(dd * k[2]);
+}
+
 /* Records the match of source point i (sorted target `at`, reported as
  * `reported`) and adds it to acc if it is an inlier. */
 FPPS_FN void fpps_record(fpps_i64* acc, fpps_u32 i, const float* s, int at, int reported, float d2,

@@ -22,6 +22,8 @@ struct IcpFlags {
   double max_distance = 1.0;
   double transformation_epsilon = 1e-5;
   std::string backend = defaultBackendName();
+  std::string method = "point-to-point";
+  double normal_radius = 0.5;
   BackendOptions options;
   void add(CLI::App& app);
   void apply(IterativeClosestPoint& icp) const;

@@ -13,6 +13,10 @@ void IcpFlags::add(CLI::App& app) {
   app.add_option("--search", options.search, "opencl search: grid (exact within the max distance) or brute")
       ->check(CLI::IsMember({"grid", "brute"}));
   app.add_option("--threads", options.threads, "CPU threads for the flann backend")->check(CLI::PositiveNumber);
+  app.add_option("--method", method, "point-to-point (the paper's, PCL's default) or point-to-plane")
+      ->check(CLI::IsMember({"point-to-point", "point-to-plane"}));
+  app.add_option("--normal-radius", normal_radius, "point-to-plane: neighbourhood radius for target normals (m)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--max-iterations", max_iterations, "maximum ICP iterations")->check(CLI::PositiveNumber);
   app.add_option("--max-correspondence-distance", max_distance, "reject correspondences farther than this (m)")
       ->check(CLI::PositiveNumber);
@@ -24,6 +28,10 @@ void IcpFlags::apply(IterativeClosestPoint& icp) const {
   icp.setMaximumIterations(max_iterations);
   icp.setMaxCorrespondenceDistance(max_distance);
   icp.setTransformationEpsilon(transformation_epsilon);
+  icp.setMethod(method == "point-to-plane" ? Method::PointToPlane : Method::PointToPoint);
+  NormalOptions n;
+  n.radius = normal_radius;
+  icp.setNormalOptions(n);
 }
 
 double millisecondsSince(std::chrono::steady_clock::time_point start) {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "backend/kernel_math.h"
 #include "fpps/estimation.h"
 
 namespace fpps {
@@ -68,10 +69,16 @@ void IterativeClosestPoint::setInputSource(const PointCloud& cloud) {
 
 void IterativeClosestPoint::setInputTarget(const PointCloud& cloud) {
   target_ = cloud;
-  finite_target_ = finitePoints(cloud);
+  finite_target_ = finitePoints(cloud, &target_kept_);
+  normals_dirty_ = true;
   checkMagnitude(finite_target_, "target");
   skipped_target_ = cloud.size() - finite_target_.size();
   have_target_ = target_dirty_ = true;
+}
+
+void IterativeClosestPoint::setTargetNormals(const std::vector<Eigen::Vector3f>& normals) {
+  user_normals_ = normals;
+  normals_dirty_ = true;
 }
 
 void IterativeClosestPoint::setMaxCorrespondenceDistance(double d) {
@@ -115,6 +122,30 @@ double IterativeClosestPoint::prepare() {
   if (target_dirty_) backend_->setTarget(finite_target_);
   if (source_dirty_) backend_->setSource(finite_source_);
   if (target_dirty_ || source_dirty_) backend_->prepareSearch(max_distance_ * max_distance_);
+  if (method_ == Method::PointToPlane && normals_dirty_) {
+    normal_field_.reset();
+    if (user_normals_.empty()) {
+      normal_field_ = std::make_unique<NormalField>(finite_target_, normal_options_);
+    } else {
+      if (user_normals_.size() != target_.size())
+        throw std::invalid_argument("fpps: " + std::to_string(user_normals_.size()) + " normals for a target of " +
+                                    std::to_string(target_.size()) + " points");
+      normals_.nxyz.assign(4 * finite_target_.size(), 0.0f);
+      normals_.valid = 0;
+      for (std::size_t i = 0; i < finite_target_.size(); ++i) {
+        const Eigen::Vector3f n = user_normals_[target_kept_[i]];
+        if (!n.allFinite() || n.squaredNorm() < 1e-12f) continue;
+        const Eigen::Vector3f u = n.normalized();
+        for (int a = 0; a < 3; ++a) normals_.nxyz[4 * i + std::size_t(a)] = u(a);
+        normals_.nxyz[4 * i + 3] = 1.0f;
+        ++normals_.valid;
+      }
+    }
+    target_magnitude_ = 0;
+    for (std::size_t i = 0; i < finite_target_.size(); ++i)
+      target_magnitude_ = std::max(target_magnitude_, double(finite_target_.point(i).norm()));
+    normals_dirty_ = false;
+  }
   target_dirty_ = source_dirty_ = false;
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
@@ -131,25 +162,61 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
   iterations_ = 0;
   reason_ = StopReason::NotConverged;
   while (reason_ == StopReason::NotConverged) {
-    // Transform, associate, accumulate: s = T p, t = NN(s), kept iff |t - s|^2 <= d_max^2.
-    const Moments m = backend_->accumulate(final_.cast<float>(), max_sq);
-    if (m.count < 3) {
+    const Step step = iterate(final_, max_sq);
+    if (step.correspondences < 3) {
       reason_ = StopReason::NotEnoughCorrespondences;
       break;
     }
-    // Solve: D = argmin sum |t - (R s + t0)|^2 (Umeyama), then T <- D T.
-    const RigidEstimate d = estimateRigidTransform(m);
-    if (d.degenerate) {
+    if (step.degenerate) {
       reason_ = StopReason::Degenerate;
       break;
     }
-    final_ = d.transform * final_;
-    last_increment_ = d.transform;
+    final_ = step.increment * final_;  // T <- D T
+    last_increment_ = step.increment;
     ++iterations_;
     // Converge on the increment and on the change of the (pre-update) MSE.
-    reason_ = convergence.update(iterations_, d.transform, m.meanSquaredDistance());
+    reason_ = convergence.update(iterations_, step.increment, step.mse);
   }
   return getFinalTransformation();
+}
+
+IterativeClosestPoint::Step IterativeClosestPoint::iterate(const Eigen::Matrix4d& T, double max_sq) {
+  if (method_ == Method::PointToPlane) {
+    // Transform and associate on the backend; the linearised point-to-plane
+    // system A^T A x = A^T b (PCL's LLS) from the correspondences; solve.
+    const PlaneSystem system = planeStep(T, max_sq);
+    if (system.count < 3) return {system.count};
+    const PlaneEstimate d = solvePointToPlane(system);
+    return {system.count, d.transform, d.degenerate, system.meanSquaredDistance()};
+  }
+  // Transform, associate, accumulate: s = T p, t = NN(s), kept iff |t - s|^2 <= d_max^2;
+  // then D = argmin sum |t - (R s + t0)|^2 (Umeyama).
+  const Moments m = backend_->accumulate(T.cast<float>(), max_sq);
+  if (m.count < 3) return {m.count};
+  const RigidEstimate d = estimateRigidTransform(m);
+  return {m.count, d.transform, d.degenerate, m.meanSquaredDistance()};
+}
+
+PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double max_sq) {
+  const Eigen::Matrix4f Tf = T.cast<float>();
+  const kernel::RowMajorTransform m = kernel::toRowMajor(Tf);
+  // |s| <= |t| + d for every correspondence: the bound that keeps the sums in range.
+  const PlaneScales k = PlaneScales::choose(
+      target_magnitude_ + std::min(std::sqrt(max_sq), 2 * target_magnitude_ + 1e3), max_sq, finite_source_.size());
+  const Correspondences matches = backend_->correspondences(Tf, max_sq);
+  if (normal_field_) {
+    std::vector<std::uint32_t> targets;
+    for (const Correspondence& c : matches) targets.push_back(c.target_index);
+    normal_field_->require(targets);
+  }
+  const float* normals = normal_field_ ? normal_field_->normal(0) : normals_.nxyz.data();
+  PlaneSums sums{};
+  for (const Correspondence& c : matches) {
+    float s[3];
+    kernel::fpps_move(m.data(), finite_source_.data() + 4 * c.source_index, s);  // as the backend moved it
+    addPlane(sums, k, s, finite_target_.data() + 4 * c.target_index, normals + 4 * c.target_index, c.squared_distance);
+  }
+  return toPlaneSystem(sums, k);
 }
 
 Eigen::Matrix4f IterativeClosestPoint::align(PointCloud& output) {

@@ -1,0 +1,52 @@
+#pragma once
+// Target normals for point-to-plane ICP: PCA of each point's neighbourhood
+// (PCL's NormalEstimation: the eigenvector of the smallest eigenvalue of the
+// neighbours' covariance, flipped towards the viewpoint), found with the exact
+// grid search. A neighbourhood with too few points has no normal: it is
+// flagged (zero vector, w = 0) and excluded from the estimate, never NaN.
+#include <Eigen/Core>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "fpps/point_cloud.h"
+
+namespace fpps {
+
+struct NormalOptions {
+  double radius = 0.5;                                  // neighbours within this distance (m), the query point included
+  int min_neighbors = 5;                                // fewer: no normal
+  int threads = 0;                                      // 0: all cores
+  Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();  // the sensor, for orientation
+};
+
+struct Normals {
+  std::vector<float> nxyz;  // x y z w per point; w = 1 with a normal, 0 (and a zero vector) without
+  std::size_t valid = 0;
+};
+
+// Normals of every point.
+Normals estimateNormals(const PointCloud& cloud, const NormalOptions& options = {});
+
+// Normals on demand: ICP needs them only at target points that become
+// correspondences, a few thousand of a scan's 120k. Each point's normal is
+// computed once, the same whenever it is asked for.
+class NormalField {
+ public:
+  NormalField(const PointCloud& cloud, const NormalOptions& options);
+  ~NormalField();
+  // Computes the normals of `indices` not yet known (in parallel).
+  void require(const std::vector<std::uint32_t>& indices);
+  const float* normal(std::size_t i) const { return normals_.nxyz.data() + 4 * i; }
+  const Normals& normals() const { return normals_; }
+
+ private:
+  struct Grid;
+  const PointCloud& cloud_;
+  NormalOptions options_;
+  std::unique_ptr<Grid> grid_;
+  Normals normals_;
+  std::vector<std::uint8_t> known_;
+};
+
+}  // namespace fpps

@@ -1,0 +1,44 @@
+#pragma once
+// Point-to-plane ICP's per-iteration linear system, accumulated exactly (as
+// the point-to-point moments) and solved as PCL's
+// TransformationEstimationPointToPlaneLLS solves it.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+
+#include "fpps/fixed_point_moments.h"
+
+namespace fpps {
+
+using PlaneSums = std::array<std::int64_t, 30>;  // layout: fpps_add_plane in kernels/cl/fpps_common.h
+
+struct PlaneScales {
+  float quadratic = 1, linear = 1, squared = 1;  // powers of two for j j^T, j d, and squared distances
+  // Bounds: |s| <= magnitude (absolute coordinates, as PCL linearises about the
+  // origin), d^2 <= max_squared, at most n correspondences.
+  static PlaneScales choose(double magnitude, double max_squared, std::size_t n);
+};
+
+struct PlaneSystem {
+  std::uint64_t count = 0;  // correspondences (with or without a normal)
+  Eigen::Matrix<double, 6, 6> AtA = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> Atb = Eigen::Matrix<double, 6, 1>::Zero();
+  double sum_squared_distance = 0;  // point-to-point, for PCL's MSE tests
+  double sum_squared_residual = 0;  // point-to-plane
+  double meanSquaredDistance() const { return count ? sum_squared_distance / double(count) : 0.0; }
+};
+
+void addPlane(PlaneSums& sums, const PlaneScales& k, const float* s, const float* t, const float* n, float d2);
+PlaneSystem toPlaneSystem(const PlaneSums& sums, const PlaneScales& k);
+
+struct PlaneEstimate {
+  Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();
+  // A^T A is (nearly) singular: a single plane, say, along which motion is
+  // unobservable. The transform is then not to be trusted.
+  bool degenerate = false;
+};
+
+// x = (A^T A)^-1 A^T b = (alpha, beta, gamma, tx, ty, tz), R = Rz(gamma) Ry(beta) Rx(alpha).
+PlaneEstimate solvePointToPlane(const PlaneSystem& system);
+
+}  // namespace fpps

@@ -1,0 +1,151 @@
+// Point-to-plane ICP: normals, the linear system, degeneracy, accuracy.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include "fpps/evaluation.h"
+#include "fpps/icp.h"
+#include "fpps/io.h"
+#include "fpps/normals.h"
+#include "fpps/odometry.h"
+#include "fpps/sampling.h"
+#include "fpps/synthetic.h"
+#include "test_data.h"
+
+namespace fpps {
+namespace {
+
+IterativeClosestPoint planeIcp(const std::string& backend) {
+  IterativeClosestPoint icp(backend);
+  icp.setMethod(Method::PointToPlane);
+  icp.setMaximumIterations(50);
+  icp.setMaxCorrespondenceDistance(1.0);
+  icp.setTransformationEpsilon(1e-5);
+  return icp;
+}
+
+TEST(Normals, PlanesSpheresAndDegenerateNeighbourhoods) {
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 30; ++i)
+    for (int j = 0; j < 30; ++j) pts.emplace_back(0.05f * i, 0.05f * j, 0.0f);  // a plane z = 0
+  for (int i = 0; i < 10; ++i) pts.emplace_back(5.0f + 0.05f * i, 5.0f, 1.0f);  // an isolated line
+  NormalOptions o;
+  o.radius = 0.2;
+  o.viewpoint = {0.7f, 0.7f, 10.0f};
+  const Normals n = estimateNormals(PointCloud(pts), o);
+  for (int k = 0; k < 900; ++k) {
+    EXPECT_NEAR(n.nxyz[4 * k + 2], 1.0f, 1e-4f) << k;  // towards the viewpoint above
+    EXPECT_EQ(n.nxyz[4 * k + 3], 1.0f);
+  }
+  for (int k = 900; k < 910; ++k) EXPECT_EQ(n.nxyz[4 * k + 3], 0.0f) << "a line has no normal";
+  EXPECT_EQ(n.valid, 900u);
+  // A sphere: normals are radial.
+  std::vector<Eigen::Vector3f> sphere;
+  for (int i = 0; i < 60; ++i)
+    for (int j = 1; j < 30; ++j) {
+      const double th = 2 * M_PI * i / 60, ph = M_PI * j / 30;
+      sphere.emplace_back(float(std::sin(ph) * std::cos(th)), float(std::sin(ph) * std::sin(th)), float(std::cos(ph)));
+    }
+  o.radius = 0.25;
+  o.viewpoint = {0, 0, 0};
+  const Normals s = estimateNormals(PointCloud(sphere), o);
+  for (std::size_t k = 0; k < sphere.size(); k += 37)
+    EXPECT_NEAR(std::fabs(Eigen::Vector3f(s.nxyz[4 * k], s.nxyz[4 * k + 1], s.nxyz[4 * k + 2]).dot(sphere[k])), 1.0f,
+                0.02f);
+  EXPECT_THROW(estimateNormals(PointCloud(pts), NormalOptions{0.0}), std::invalid_argument);
+}
+
+class PointToPlane : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PointToPlane, RecoversAKnownMotionOnASceneOfPlanes) {
+  const PointCloud target = sampleStreetScene(60000, 3, 1, 0.0f);
+  const Eigen::Matrix4f truth = rigidMotion(0.02, 0.003, -0.002, {0.3, -0.1, 0.02});
+  const PointCloud source = transformed(sampleStreetScene(3000, 3, 7, 0.0f), Eigen::Matrix4f(truth.inverse()));
+  IterativeClosestPoint icp = planeIcp(GetParam());
+  icp.setTransformationEpsilon(1e-10);
+  icp.setInputSource(source);
+  icp.setInputTarget(target);
+  const Eigen::Matrix4f T = icp.align();
+  EXPECT_TRUE(icp.hasConverged());
+  // Different samples of the same surfaces: point-to-point would stop centimetres short.
+  EXPECT_LT((T.topRightCorner<3, 1>() - truth.topRightCorner<3, 1>()).norm(), 5e-3);
+  EXPECT_GT(icp.getTargetNormals().valid, 100u);
+}
+
+TEST_P(PointToPlane, ASinglePlaneIsDegenerate) {
+  std::vector<Eigen::Vector3f> plane;
+  for (int i = 0; i < 40; ++i)
+    for (int j = 0; j < 40; ++j) plane.emplace_back(0.1f * i, 0.1f * j, 0.0f);
+  IterativeClosestPoint icp = planeIcp(GetParam());
+  icp.setInputTarget(plane);
+  icp.setInputSource(transformed(PointCloud(plane), rigidMotion(0, 0, 0, {0.05, 0.02, 0.03})));
+  icp.align();
+  EXPECT_EQ(icp.getStopReason(), StopReason::Degenerate) << "sliding along the plane is unobservable";
+  EXPECT_FALSE(icp.hasConverged());
+}
+
+TEST_P(PointToPlane, UserSuppliedNormals) {
+  std::vector<Eigen::Vector3f> pts, normals;
+  for (int f = 0; f < 3; ++f)  // three orthogonal faces of a box corner
+    for (int i = 0; i < 30; ++i)
+      for (int j = 0; j < 30; ++j) {
+        Eigen::Vector3f p(0.1f * i, 0.1f * j, 0);
+        Eigen::Vector3f n(0, 0, 1);
+        if (f == 1) p = {p.z(), p.x(), p.y()}, n = {1, 0, 0};
+        if (f == 2) p = {p.y(), p.z(), p.x()}, n = {0, 1, 0};
+        pts.push_back(p);
+        normals.push_back(n);
+      }
+  const Eigen::Matrix4f truth = rigidMotion(0.01, 0, 0, {0.04, -0.03, 0.02});
+  IterativeClosestPoint icp = planeIcp(GetParam());
+  icp.setInputTarget(pts);
+  icp.setTargetNormals(normals);
+  icp.setInputSource(transformed(PointCloud(pts), Eigen::Matrix4f(truth.inverse())));
+  icp.setTransformationEpsilon(1e-12);
+  const Eigen::Matrix4f T = icp.align();
+  EXPECT_LT((T.topRightCorner<3, 1>() - truth.topRightCorner<3, 1>()).norm(), 1e-4);
+  EXPECT_EQ(icp.getTargetNormals().valid, pts.size());
+  icp.setTargetNormals({Eigen::Vector3f(0, 0, 1)});
+  EXPECT_THROW(icp.align(), std::invalid_argument);
+}
+
+TEST_P(PointToPlane, KittiSeq07IsWithinACentimetreOfGroundTruth) {
+  const std::string dir = test::dataDir() + "/kitti/sequences/07";
+  FPPS_REQUIRE_FILE(dir);
+  const Sequence seq = readSequence(dir);
+  IterativeClosestPoint icp = planeIcp(GetParam());
+  const OdometryResult r = runOdometry(seq, icp, {});
+  for (std::size_t i = 0; i < r.frames.size(); ++i) {
+    const Pose err = seq.groundTruthMotion(i, i + 1).inverse() * r.frames[i].motion;
+    std::cout << "[p2plane seq07] " << GetParam() << " pair " << i << "-" << i + 1 << ": "
+              << err.block(0, 3, 3, 1).norm() * 100 << " cm, " << rotationAngleDeg(err) << " deg, "
+              << r.frames[i].latency_ms << " ms\n";
+    EXPECT_LT(err.block(0, 3, 3, 1).norm(), 0.01);
+    EXPECT_LT(rotationAngleDeg(err), 0.05);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllBackends, PointToPlane, ::testing::ValuesIn(test::runnableBackends()),
+                         [](const auto& info) { return info.param; });
+
+TEST(PointToPlane, BackendsAgree) {
+  const PointCloud target = sampleStreetScene(30000, 4, 1),
+                   source = transformed(sampleStreetScene(2000, 4, 2), rigidMotion(0.01, 0, 0, {0.2, 0, 0}));
+  Eigen::Matrix4f ref;
+  int ref_iterations = -1;
+  for (const auto& backend : test::runnableBackends()) {
+    IterativeClosestPoint icp = planeIcp(backend);
+    icp.setInputSource(source);
+    icp.setInputTarget(target);
+    const Eigen::Matrix4f T = icp.align();
+    if (ref_iterations < 0) {
+      ref = T;
+      ref_iterations = icp.getIterations();
+    }
+    EXPECT_EQ(icp.getIterations(), ref_iterations) << backend;
+    EXPECT_LT((T - ref).norm(), 1e-5) << backend;
+  }
+}
+
+}  // namespace
+}  // namespace fpps
