@@ -19,6 +19,10 @@ namespace arg {
 enum : int { source, n_source, tx, ty, tz, n_blocks, row0, row1, row2, origin, scales, partials, best, dist };
 }
 
+// Buffer sizes in whole 4 KiB pages: XRT allocates page-aligned host memory
+// for them, and aligned_alloc wants sizes that are multiples of the alignment.
+std::size_t pages(std::size_t bytes) { return (std::max<std::size_t>(bytes, 1) + 4095) / 4096 * 4096; }
+
 struct Float4 {
   float x, y, z, w;
 };
@@ -88,8 +92,8 @@ void XrtBackend::setTarget(const PointCloud& target) {
     xrt::bo* bos[3] = {&xrt_->tx, &xrt_->ty, &xrt_->tz};
     const int args[3] = {arg::tx, arg::ty, arg::tz};
     for (int k = 0; k < 3; ++k) {  // each argument in its own memory bank (the link config's sp=)
-      *bos[k] = xrt::bo(xrt_->device, bytes, xrt_->kernel.group_id(args[k]));
-      bos[k]->write(xyz[std::size_t(k)].data());
+      *bos[k] = xrt::bo(xrt_->device, pages(bytes), xrt_->kernel.group_id(args[k]));
+      bos[k]->write(xyz[std::size_t(k)].data(), bytes, 0);
       bos[k]->sync(XCL_BO_SYNC_BO_TO_DEVICE);
     }
   } catch (const std::exception& e) {
@@ -105,12 +109,12 @@ void XrtBackend::setSource(const PointCloud& source) {
   bounds_.setSource(source);
   n_source_ = source.size();
   try {
-    xrt_->source = xrt::bo(xrt_->device, n_source_ * 16, xrt_->kernel.group_id(arg::source));
-    xrt_->source.write(source.data());
+    xrt_->source = xrt::bo(xrt_->device, pages(n_source_ * 16), xrt_->kernel.group_id(arg::source));
+    xrt_->source.write(source.data(), n_source_ * 16, 0);
     xrt_->source.sync(XCL_BO_SYNC_BO_TO_DEVICE);
-    xrt_->partials = xrt::bo(xrt_->device, kMomentSlots * sizeof(std::int64_t), xrt_->kernel.group_id(arg::partials));
-    xrt_->best = xrt::bo(xrt_->device, n_source_ * sizeof(int), xrt_->kernel.group_id(arg::best));
-    xrt_->dist = xrt::bo(xrt_->device, n_source_ * sizeof(float), xrt_->kernel.group_id(arg::dist));
+    xrt_->partials = xrt::bo(xrt_->device, pages(kMomentSlots * 8), xrt_->kernel.group_id(arg::partials));
+    xrt_->best = xrt::bo(xrt_->device, pages(n_source_ * sizeof(int)), xrt_->kernel.group_id(arg::best));
+    xrt_->dist = xrt::bo(xrt_->device, pages(n_source_ * sizeof(float)), xrt_->kernel.group_id(arg::dist));
   } catch (const std::exception& e) {
     fail("uploading the source", e, "");
   }
@@ -123,7 +127,7 @@ FixedPointScales XrtBackend::run(const Eigen::Matrix4f& T, double max_squared_di
   try {
     // The card fills every slot; clearing them first keeps stale values from ever looking like results.
     std::vector<std::int64_t> zero(kMomentSlots, 0);
-    xrt_->partials.write(zero.data());
+    xrt_->partials.write(zero.data(), zero.size() * 8, 0);
     xrt_->partials.sync(XCL_BO_SYNC_BO_TO_DEVICE);
     xrt::run r(xrt_->kernel);
     r.set_arg(arg::source, xrt_->source);
@@ -154,7 +158,7 @@ FixedPointScales XrtBackend::run(const Eigen::Matrix4f& T, double max_squared_di
 Moments XrtBackend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {
   const FixedPointScales k = run(T, max_squared_distance);
   FixedPointSums sums{};
-  xrt_->partials.read(sums.data());
+  xrt_->partials.read(sums.data(), sizeof sums, 0);
   return toMoments(sums, k);
 }
 
@@ -164,8 +168,8 @@ Correspondences XrtBackend::correspondences(const Eigen::Matrix4f& T, double max
   std::vector<float> dist(n_source_);
   xrt_->best.sync(XCL_BO_SYNC_BO_FROM_DEVICE);
   xrt_->dist.sync(XCL_BO_SYNC_BO_FROM_DEVICE);
-  xrt_->best.read(index.data());
-  xrt_->dist.read(dist.data());
+  xrt_->best.read(index.data(), n_source_ * sizeof(int), 0);
+  xrt_->dist.read(dist.data(), n_source_ * sizeof(float), 0);
   const float limit = floatThreshold(max_squared_distance);
   Correspondences out;
   for (std::size_t i = 0; i < n_source_; ++i)
