@@ -1,5 +1,6 @@
 // fpps bench: its statistics and a smoke run with every engine.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -30,7 +31,8 @@ TEST(BenchStats, MedianP99AndSpeedup) {
 }
 
 TEST(Bench, SmokeRunOnTwoSyntheticFramesWithEveryEngine) {
-  const std::string json = ::testing::TempDir() + "fpps_bench.json", md = ::testing::TempDir() + "fpps_bench.md";
+  const std::string base = ::testing::TempDir() + "fpps_bench_" + std::to_string(::getpid());
+  const std::string json = base + ".json", md = base + ".md";
   const auto r = test::runCli("bench --synthetic-frames 2 --json " + json + " --markdown " + md);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto records = nlohmann::json::parse(test::slurp(json));

@@ -1,6 +1,7 @@
 #pragma once
 // Runs the fpps command line and captures its output and exit status.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -24,7 +25,9 @@ inline std::string slurp(const std::string& path) {
 
 inline CliResult runCli(const std::string& args) {
   static int counter = 0;
-  const std::string base = ::testing::TempDir() + "fpps_cli_" + std::to_string(++counter);
+  // ctest runs test cases in parallel processes: the pid keeps their files apart.
+  const std::string base =
+      ::testing::TempDir() + "fpps_cli_" + std::to_string(::getpid()) + "_" + std::to_string(++counter);
   const std::string cmd = std::string(FPPS_CLI_PATH) + " " + args + " >" + base + ".out 2>" + base + ".err";
   const int raw = std::system(cmd.c_str());
   CliResult r;

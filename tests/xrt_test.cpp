@@ -6,6 +6,7 @@
 // few correspondences. Each test runs in its own process (ctest), as XRT
 // keeps its shim for a process's lifetime.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 
@@ -18,7 +19,7 @@ namespace fpps {
 namespace {
 
 std::string xclbin() {
-  const std::string path = ::testing::TempDir() + "fpps_noop.xclbin";
+  const std::string path = ::testing::TempDir() + "fpps_noop_" + std::to_string(::getpid()) + ".xclbin";
   test::writeNoopXclbin(path);
   return path;
 }
@@ -87,7 +88,7 @@ TEST(Xrt, HostPathRunsEndToEndUnderTheNoopShim) {
   // Nothing computed the sums: they are the zeros the host wrote.
   EXPECT_EQ(icp.getStopReason(), StopReason::NotEnoughCorrespondences);
   EXPECT_NO_THROW(icp.getCorrespondences());
-  EXPECT_NE(icp.backend().description().find("fpps_noop.xclbin"), std::string::npos);
+  EXPECT_NE(icp.backend().description().find("fpps_noop_"), std::string::npos);
 }
 
 TEST(Xrt, HardwareInitializeWithAPathSelectsTheXclbin) {
