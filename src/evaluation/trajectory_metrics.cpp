@@ -96,8 +96,10 @@ std::string trajectoryPlotSvg(const Trajectory& est, const Trajectory& gt, const
       hi_z = std::max(hi_z, (*t)[i](2, 3));
     }
   const double span = std::max({hi_x - lo_x, hi_z - lo_z, 1.0}), W = 560, M = 40;
-  auto px = [&](double x) { return M + (x - lo_x) / span * W; };
-  auto pz = [&](double z) { return M + W - (z - lo_z) / span * W; };
+  // Equal scales on both axes, the trajectories centred in the box.
+  const double mid_x = 0.5 * (lo_x + hi_x), mid_z = 0.5 * (lo_z + hi_z), scale = 0.9 * W / span;
+  auto px = [&](double x) { return M + W / 2 + (x - mid_x) * scale; };
+  auto pz = [&](double z) { return M + W / 2 - (z - mid_z) * scale; };
   std::ostringstream s;
   s << "<svg xmlns='http://www.w3.org/2000/svg' width='640' height='900' font-family='sans-serif' font-size='13'>\n"
     << "<rect width='100%' height='100%' fill='white'/>\n<text x='" << M << "' y='24' font-size='16'>" << title
