@@ -51,6 +51,10 @@ class MomentBounds {
   std::size_t source_size_ = 0;
 };
 
+// The largest power of two p with p * bound * n <= 2^62: a scale under which n
+// values of magnitude <= bound sum in an int64 without overflow.
+float fixedPointScale(double bound, std::size_t n);
+
 using FixedPointSums = std::array<std::int64_t, kMomentSlots>;
 
 // Adds one correspondence (absolute s and t, squared distance d2).

@@ -10,22 +10,19 @@
 #include "backend/kernel_math.h"
 
 namespace fpps {
-namespace {
-// The largest power of two p with p * bound * n <= 2^62 (headroom for int64).
-float scaleFor(double bound, std::size_t n) {
+float fixedPointScale(double bound, std::size_t n) {
   const double total = std::max(bound, 1e-30) * double(std::max<std::size_t>(n, 1));
   const int e = std::min(100, static_cast<int>(std::floor(62.0 - std::log2(total))));
   return std::ldexp(1.0f, std::max(e, -120));
 }
-}  // namespace
 
 FixedPointScales FixedPointScales::choose(const Eigen::Vector3f& origin, double radius, double max_squared,
                                           std::size_t n) {
   FixedPointScales k;
   k.origin = origin;
-  k.linear = scaleFor(radius, n);
-  k.product = scaleFor(radius * radius, n);
-  k.squared = scaleFor(std::min(max_squared, 4 * radius * radius), n);
+  k.linear = fixedPointScale(radius, n);
+  k.product = fixedPointScale(radius * radius, n);
+  k.squared = fixedPointScale(std::min(max_squared, 4 * radius * radius), n);
   return k;
 }
 

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "bench_stats.h"
+#include "cli_support.h"
 #include "commands.h"
 #include "fpps/evaluation.h"
 #include "fpps/io.h"
@@ -129,25 +130,15 @@ std::string fixed(double v, int digits) {
 
 int run(BenchFlags& f) {
   if (f.sweep) return runSweep(f.icp, f.sweep_prefix + ".csv", f.sweep_prefix + ".svg");
-  std::string synthetic_root;
+  std::unique_ptr<SyntheticDataset> synthetic;
   if (f.dir.empty()) {
-    char tmpl[] = "/tmp/fpps-bench-XXXXXX";
-    if (!::mkdtemp(tmpl)) throw std::runtime_error("fpps: cannot create a temporary folder");
-    synthetic_root = tmpl;
-    SyntheticLidarOptions so;
-    so.frames = f.synthetic_frames;
-    writeSyntheticKitti(synthetic_root, "00", so);
-    f.dir = synthetic_root;
+    synthetic = std::make_unique<SyntheticDataset>(f.synthetic_frames);
+    f.dir = synthetic->root();
   }
   std::vector<Engine> engines;
   for (const auto& n : engineNames(f.engines)) engines.emplace_back(n, f.icp);
   std::size_t first = 0, last = std::numeric_limits<std::size_t>::max();
-  if (!f.frames.empty()) {
-    const auto c = f.frames.find(':');
-    if (c == std::string::npos) throw CLI::ValidationError("--frames", "expected A:B");
-    first = std::stoul(f.frames.substr(0, c));
-    if (c + 1 < f.frames.size()) last = std::stoul(f.frames.substr(c + 1));
-  }
+  parseFrameRange(f.frames, first, last);
 
   std::map<std::pair<std::string, std::string>, Series> results;
   std::vector<std::string> sequences;
@@ -199,7 +190,6 @@ int run(BenchFlags& f) {
       }
     }
   }
-  if (!synthetic_root.empty()) std::filesystem::remove_all(synthetic_root);
 
   // Tables, JSON.
   std::ostringstream md;

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <iostream>
 
+#include "bench_stats.h"
+#include "cli_support.h"
 #include "commands.h"
 #include "fpps/evaluation.h"
 #include "fpps/odometry.h"
@@ -23,44 +25,15 @@ struct OdometryFlags {
   IcpFlags icp;
 };
 
-void parseFrames(const std::string& spec, OdometryOptions& o) {
-  if (spec.empty()) return;
-  const auto colon = spec.find(':');
-  try {
-    if (colon == std::string::npos) throw std::invalid_argument(spec);
-    o.first = std::stoul(spec.substr(0, colon));
-    if (colon + 1 < spec.size()) o.last = std::stoul(spec.substr(colon + 1));
-  } catch (const std::exception&) {
-    throw CLI::ValidationError("--frames", "expected A:B (first and last frame), got '" + spec + "'");
-  }
-}
-
-double percentile(std::vector<double> v, double p) {
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, std::size_t(p * double(v.size() - 1) + 0.5))];
-}
-
-// Removes the synthesised sequence when the command ends.
-struct TempDir {
-  std::string path;
-  ~TempDir() {
-    std::error_code ignored;
-    if (!path.empty()) std::filesystem::remove_all(path, ignored);
-  }
-};
-
 int run(OdometryFlags& f) {
-  TempDir synthetic;
+  std::unique_ptr<SyntheticDataset> synthetic;
   if (f.dir.empty()) {
-    char tmpl[] = "/tmp/fpps-synthetic-XXXXXX";
-    if (!::mkdtemp(tmpl)) throw std::runtime_error("fpps: cannot create a temporary folder");
-    SyntheticLidarOptions so;
-    so.frames = f.synthetic_frames;
-    std::cerr << "fpps: no sequence given; synthesising " << so.frames << " HDL-64E scans in " << tmpl << "\n";
-    synthetic.path = tmpl;
-    f.dir = writeSyntheticKitti(tmpl, "00", so);
+    synthetic = std::make_unique<SyntheticDataset>(f.synthetic_frames);
+    std::cerr << "fpps: no sequence given; synthesised " << f.synthetic_frames << " HDL-64E scans in "
+              << synthetic->root() << "\n";
+    f.dir = synthetic->sequence();
   }
-  parseFrames(f.frames, f.options);
+  parseFrameRange(f.frames, f.options.first, f.options.last);
   f.options.constant_velocity = f.init_model == "constant-velocity";
   const Sequence seq = readSequence(f.dir);
   IterativeClosestPoint icp(f.icp.backend, f.icp.options);
@@ -106,8 +79,8 @@ int run(OdometryFlags& f) {
   for (double x : latency) mean_ms += x / double(latency.size());
   std::cout << "sequence " << seq.name << ", " << r.frames.size() << " frame pairs, backend "
             << icp.backend().description() << "\n"
-            << "latency per frame: mean " << mean_ms << " ms, median " << percentile(latency, 0.5) << " ms, p99 "
-            << percentile(latency, 0.99) << " ms\n"
+            << "latency per frame: mean " << mean_ms << " ms, median " << quantile(latency, 0.5) << " ms, p99 "
+            << quantile(latency, 0.99) << " ms\n"
             << "mean inlier RMSE " << mean_rmse << " m\n";
   if (!gt.empty())
     printAccuracy(cam, gt, std::cout);

@@ -6,19 +6,12 @@
 #include "fpps/plane_system.h"
 
 namespace fpps {
-namespace {
-float powerOfTwoBelow(double bound, std::size_t n) {
-  const double total = std::max(bound, 1e-30) * double(std::max<std::size_t>(n, 1));
-  return std::ldexp(1.0f, std::clamp(int(std::floor(62.0 - std::log2(total))), -120, 100));
-}
-}  // namespace
-
 PlaneScales PlaneScales::choose(double magnitude, double max_squared, std::size_t n) {
   const double S = std::max(magnitude, 1.0), D2 = std::min(max_squared, 4 * S * S);
   PlaneScales k;
-  k.quadratic = powerOfTwoBelow(S * S, n);
-  k.linear = powerOfTwoBelow(S * std::sqrt(D2), n);
-  k.squared = powerOfTwoBelow(D2, n);
+  k.quadratic = fixedPointScale(S * S, n);
+  k.linear = fixedPointScale(S * std::sqrt(D2), n);
+  k.squared = fixedPointScale(D2, n);
   return k;
 }
 

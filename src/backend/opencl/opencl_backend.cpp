@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <limits>
 
+#include "backend/inliers.h"
 #include "backend/kernel_math.h"
 #include "backend/padded_target.h"
 #include "embedded_kernels.h"
@@ -252,19 +253,14 @@ Moments OpenClBackend::accumulate(const Eigen::Matrix4f& T, double max_squared_d
 
 Correspondences OpenClBackend::correspondences(const Eigen::Matrix4f& T, double max_squared_distance) {
   run(T, max_squared_distance);
-  std::vector<cl_int> index(n_source_);
-  std::vector<cl_float> dist(n_source_);
+  std::vector<int> index(n_source_);
+  std::vector<float> dist(n_source_);
   ocl::guarded("reading correspondences", [&] {
     session_->queue.enqueueReadBuffer(best_index_, CL_TRUE, 0, n_source_ * sizeof(cl_int), index.data());
     session_->queue.enqueueReadBuffer(best_dist_, CL_TRUE, 0, n_source_ * sizeof(cl_float), dist.data());
     return 0;
   });
-  const float limit = floatThreshold(max_squared_distance);
-  Correspondences out;
-  for (std::size_t i = 0; i < n_source_; ++i)
-    if (index[i] >= 0 && std::size_t(index[i]) < target_.size() && dist[i] <= limit)
-      out.push_back({std::uint32_t(i), std::uint32_t(index[i]), dist[i]});
-  return out;
+  return inlierCorrespondences(index, dist, target_.size(), floatThreshold(max_squared_distance));
 }
 
 }  // namespace fpps

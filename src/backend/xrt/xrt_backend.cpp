@@ -8,6 +8,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "backend/inliers.h"
 #include "backend/kernel_math.h"
 #include "backend/padded_target.h"
 
@@ -21,7 +22,9 @@ enum : int { source, n_source, tx, ty, tz, n_blocks, row0, row1, row2, origin, s
 
 // Buffer sizes in whole 4 KiB pages: XRT allocates page-aligned host memory
 // for them, and aligned_alloc wants sizes that are multiples of the alignment.
-std::size_t pages(std::size_t bytes) { return (std::max<std::size_t>(bytes, 1) + 4095) / 4096 * 4096; }
+std::size_t pages(std::size_t bytes) {
+  return (std::max<std::size_t>(bytes, 1) + 4095) / 4096 * 4096;
+}
 
 struct Float4 {
   float x, y, z, w;
@@ -170,12 +173,7 @@ Correspondences XrtBackend::correspondences(const Eigen::Matrix4f& T, double max
   xrt_->dist.sync(XCL_BO_SYNC_BO_FROM_DEVICE);
   xrt_->best.read(index.data(), n_source_ * sizeof(int), 0);
   xrt_->dist.read(dist.data(), n_source_ * sizeof(float), 0);
-  const float limit = floatThreshold(max_squared_distance);
-  Correspondences out;
-  for (std::size_t i = 0; i < n_source_; ++i)
-    if (index[i] >= 0 && std::size_t(index[i]) < n_target_ && dist[i] <= limit)
-      out.push_back({std::uint32_t(i), std::uint32_t(index[i]), dist[i]});
-  return out;
+  return inlierCorrespondences(index, dist, n_target_, floatThreshold(max_squared_distance));
 }
 
 }  // namespace fpps

@@ -1,0 +1,39 @@
+#include "cli_support.h"
+
+#include <stdlib.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <stdexcept>
+
+#include "fpps/synthetic_lidar.h"
+
+namespace fpps::cli {
+
+void parseFrameRange(const std::string& spec, std::size_t& first, std::size_t& last) {
+  if (spec.empty()) return;
+  const auto colon = spec.find(':');
+  try {
+    if (colon == std::string::npos) throw std::invalid_argument(spec);
+    first = std::stoul(spec.substr(0, colon));
+    if (colon + 1 < spec.size()) last = std::stoul(spec.substr(colon + 1));
+  } catch (const std::exception&) {
+    throw CLI::ValidationError("--frames", "expected A:B (first and last frame), got '" + spec + "'");
+  }
+}
+
+SyntheticDataset::SyntheticDataset(std::size_t frames) {
+  char tmpl[] = "/tmp/fpps-synthetic-XXXXXX";
+  if (!::mkdtemp(tmpl)) throw std::runtime_error("fpps: cannot create a temporary folder");
+  root_ = tmpl;
+  SyntheticLidarOptions o;
+  o.frames = frames;
+  sequence_ = writeSyntheticKitti(root_, "00", o);
+}
+
+SyntheticDataset::~SyntheticDataset() {
+  std::error_code ignored;
+  std::filesystem::remove_all(root_, ignored);
+}
+
+}  // namespace fpps::cli

@@ -1,0 +1,27 @@
+#pragma once
+// Pieces the sequence verbs (odometry, bench) share.
+#include <string>
+#include <utility>
+
+namespace fpps::cli {
+
+// "A:B" (or "A:") as first and last frame; CLI::ValidationError otherwise.
+// Leaves first/last untouched for an empty spec.
+void parseFrameRange(const std::string& spec, std::size_t& first, std::size_t& last);
+
+// A synthetic KITTI-layout dataset in a fresh temporary folder, removed when
+// this object goes away.
+class SyntheticDataset {
+ public:
+  explicit SyntheticDataset(std::size_t frames);
+  ~SyntheticDataset();
+  SyntheticDataset(const SyntheticDataset&) = delete;
+  SyntheticDataset& operator=(const SyntheticDataset&) = delete;
+  const std::string& root() const { return root_; }
+  const std::string& sequence() const { return sequence_; }  // root/sequences/00
+
+ private:
+  std::string root_, sequence_;
+};
+
+}  // namespace fpps::cli
