@@ -7,7 +7,7 @@ target_include_directories(fpps_native_bruteforce PUBLIC ${CMAKE_CURRENT_SOURCE_
 
 add_executable(fpps_kernel_bench kernel_bench.cpp)
 target_link_libraries(fpps_kernel_bench PRIVATE fpps fpps_native_bruteforce)
-target_include_directories(fpps_kernel_bench PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/src/backend/opencl)
+target_include_directories(fpps_kernel_bench PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/kernels/cl ${PROJECT_SOURCE_DIR}/src/backend/opencl)
 set_target_properties(fpps_kernel_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 find_package(benchmark CONFIG)

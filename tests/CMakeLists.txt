@@ -6,7 +6,7 @@ set(FPPS_TEST_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH "Real t
 function(fpps_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE fpps GTest::gtest GTest::gtest_main)
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/kernels/cl)
   target_compile_definitions(${name} PRIVATE FPPS_DEFAULT_DATA_DIR="${FPPS_TEST_DATA_DIR}"
     FPPS_CLI_PATH="$<TARGET_FILE:fpps_cli>")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)

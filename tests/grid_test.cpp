@@ -6,6 +6,7 @@
 #include <random>
 
 #include "backend/cpu_grid_backend.h"
+#include "backend/kernel_math.h"
 #include "backend/target_grid.h"
 #include "fpps/synthetic.h"
 #include "test_data.h"
@@ -33,17 +34,30 @@ void expectSameAsFlann(Backend& b, const PointCloud& target, const PointCloud& s
 TEST(Grid, CellsPartitionTheTargetInStableOrder) {
   const PointCloud t = sampleStreetScene(5000, 1, 1);
   const TargetGrid g = buildTargetGrid(t, 0.5, 1);
-  EXPECT_EQ(g.hash_mask, 0u);
-  EXPECT_EQ(g.cell_begin.back(), t.size());
+  EXPECT_EQ(g.seg_mask, 0u);
+  EXPECT_EQ(g.span_start.back(), t.size());
   EXPECT_GT(g.cell, 0.5f);
   EXPECT_LT(g.cell, 0.5001f);
+  const kernel::fpps_grid view = g.view();
   std::vector<int> seen(t.size(), 0);
-  for (std::size_t c = 0; c + 1 < g.cell_begin.size(); ++c)
-    for (std::uint32_t j = g.cell_begin[c]; j < g.cell_begin[c + 1]; ++j) {
-      ++seen[std::size_t(g.original[j])];
-      EXPECT_EQ(g.x[j], t.point(std::size_t(g.original[j])).x());
-      if (j > g.cell_begin[c]) EXPECT_LT(g.original[j - 1], g.original[j]) << "stable within a cell";
+  for (std::size_t i = 0; i < t.size(); ++i) {  // each point lies in the span of its own cell, once
+    int c[3];
+    for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(t.data()[4 * i + a], g.origin[a], g.inv_cell);
+    std::uint32_t begin, end;
+    kernel::fpps_segment_span(&view, c[1], c[2], c[0] >> FPPS_SEGMENT_BITS, c[0], c[0], &begin, &end);
+    for (std::uint32_t j = begin; j < end; ++j) {
+      if (g.original[j] == int(i)) ++seen[i];
+      if (j > begin) EXPECT_LT(g.original[j - 1], g.original[j]) << "stable within a cell";
     }
+  }
+  for (std::size_t j = 0; j < t.size(); ++j) EXPECT_EQ(g.x[j], t.point(std::size_t(g.original[j])).x());
+  std::size_t entries = 0;
+  for (std::size_t q = 0; q < g.segments(); ++q) {
+    EXPECT_EQ(g.seg_base[q], entries);
+    entries += std::size_t(g.seg_len[q]) + 1;
+    EXPECT_LE(g.seg_len[q], FPPS_SEGMENT);
+  }
+  EXPECT_EQ(entries, g.span_start.size());
   for (int s : seen) EXPECT_EQ(s, 1);
   EXPECT_GE(buildTargetGrid(t, 1.0, 2).cell, 0.5f);
   EXPECT_LT(buildTargetGrid(t, 1.0, 2).cell, 0.5001f);
@@ -57,7 +71,7 @@ TEST(Grid, HashedGridForHugeSparseBoxesIsStillExact) {
   // 3000 points over a 2 km box with r = 0.5 m: ~6.4e10 cells, far over the dense limit.
   PointCloud target = randomCloud(3000, 1000, 5);
   const TargetGrid g = buildTargetGrid(target, 0.5);
-  EXPECT_NE(g.hash_mask, 0u);
+  EXPECT_NE(g.seg_mask, 0u);
   EXPECT_LT(g.bytes(), std::size_t(1) << 20);
   // Sources near targets so that correspondences exist.
   PointCloud source;
@@ -73,7 +87,7 @@ TEST(Grid, TinyRadiiOverHugeBoxesStayBoundedInMemory) {
   // (1e-6 of the extent), the table is hashed, memory stays O(points).
   PointCloud target = randomCloud(2000, 5000, 7);
   const TargetGrid g = buildTargetGrid(target, 0.001);
-  EXPECT_NE(g.hash_mask, 0u);
+  EXPECT_NE(g.seg_mask, 0u);
   EXPECT_LT(g.bytes(), 200u * target.size());
   CpuGridBackend cpu({});
   expectSameAsFlann(cpu, target, randomCloud(100, 5000, 8), 1e-6);

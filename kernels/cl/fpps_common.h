@@ -10,18 +10,24 @@
 #define FPPS_GLOBAL __global
 #define FPPS_FN static inline
 #define FPPS_FIXED(v) convert_long_sat_rte(v)
-#define FPPS_FLOOR(v) floor(v)
 typedef long fpps_i64;
 typedef uint fpps_u32;
 typedef ulong fpps_u64;
 #else
 #define FPPS_GLOBAL
 #define FPPS_FN inline
-#define FPPS_FIXED(v) static_cast<fpps_i64>(std::nearbyint(v)) /* bounds guarantee no overflow */
-#define FPPS_FLOOR(v) std::floor(v)
+#define FPPS_FIXED(v) fpps_round_even(v)
 typedef std::int64_t fpps_i64;
 typedef std::uint32_t fpps_u32;
 typedef std::uint64_t fpps_u64;
+/* v rounded to the nearest integer, ties to even (what nearbyint gives in the
+ * default mode and convert_long_sat_rte on devices), without a libm call: a
+ * float of magnitude >= 2^22 is already an integer; below that, adding and
+ * subtracting 1.5 * 2^23 rounds it exactly. The bounds keep |v| < 2^63. */
+inline fpps_i64 fpps_round_even(float v) {
+  const float magic = 12582912.0f;
+  return static_cast<fpps_i64>(v > -4194304.0f && v < 4194304.0f ? (v + magic) - magic : v);
+}
 #endif
 
 #ifdef __OPENCL_C_VERSION__
@@ -124,25 +130,58 @@ FPPS_FN void fpps_record(fpps_i64* acc, fpps_u32 i, const float* s, int at, int 
 }
 
 /* ---- Uniform grid over the target (exact search within the max distance) ----
- * Targets are sorted by cell; occupied cell c holds sorted points
- * [cell_begin[c], cell_begin[c + 1]). A cell (ix, iy, iz) is found through a
- * dense table over the bounding box (lookup[linear] = c or -1) or, when the box
- * is too large, an open-addressing hash of 63-bit packed keys (lookup holds c
- * at the probe slot whose keys entry matches). */
+ * Targets are sorted by cell in (z, y, x) order, stably, so the cells of one
+ * row (fixed y and z) and their points are contiguous. A row is cut into
+ * segments of FPPS_SEGMENT cells along x; occupied segment q covers cells
+ * seg_x0[q] .. seg_x0[q] + seg_len[q] - 1, and the points of its cells from x
+ * on start at span_start[seg_base[q] + x - seg_x0[q]] (the entry at seg_len
+ * ends it), so any run of cells in a row is one range found by two reads. A
+ * segment (iy, iz, ix / FPPS_SEGMENT) is found through a dense table
+ * (seg_lookup[(iz * dims_y + iy) * blocks + block] = q or -1) or, when that
+ * would be too large, an open-addressing hash of packed keys (seg_lookup
+ * holds q at the probe slot whose seg_keys entry matches). */
+#define FPPS_SEGMENT_BITS 6
+#define FPPS_SEGMENT (1 << FPPS_SEGMENT_BITS)
 #define FPPS_GRID_EMPTY_KEY 0xffffffffffffffffUL
 #ifndef __OPENCL_C_VERSION__
 constexpr fpps_u64 FPPS_GRID_EMPTY_KEY_VALUE = FPPS_GRID_EMPTY_KEY;
 #endif
 
+#ifdef __OPENCL_C_VERSION__
+#define FPPS_SIMD_MIN
+#define FPPS_SQRT(v) sqrt(v)
+#else
+#define FPPS_SIMD_MIN _Pragma("omp simd reduction(min : dmin)")
+#define FPPS_SQRT(v) std::sqrt(v)
+#endif
+
+/* Everything the grid search reads, as one argument. */
+typedef struct {
+  float origin[3], cell, inv_cell;
+  int dims[3];
+  fpps_u32 seg_mask; /* 0: dense segment table, else hash slots - 1 */
+  FPPS_GLOBAL const int* seg_lookup;
+  FPPS_GLOBAL const fpps_u64* seg_keys;
+  FPPS_GLOBAL const int* seg_x0;
+  FPPS_GLOBAL const int* seg_len;
+  FPPS_GLOBAL const fpps_u32* seg_base;
+  FPPS_GLOBAL const fpps_u32* span_start;
+  FPPS_GLOBAL const float *tx, *ty, *tz;
+  FPPS_GLOBAL const int* original;
+} fpps_grid;
+
 /* Cell coordinate along one axis, clamped so far-away points stay representable
  * (any value outside [0, dims) has no cell). */
 FPPS_FN int fpps_cell_coord(float x, float origin, float inv_cell) {
-  const float v = FPPS_FLOOR((x - origin) * inv_cell);
-  return v < -2.0f ? -2 : (v > 4194304.0f ? 4194304 : (int)v);
+  const float v = (x - origin) * inv_cell;
+  if (!(v >= -2.0f)) return -2;
+  if (v >= 4194304.0f) return 4194304;
+  const int i = (int)v; /* toward zero; floor is one less for negative non-integers */
+  return (float)i > v ? i - 1 : i;
 }
 
-FPPS_FN fpps_u64 fpps_cell_key(int ix, int iy, int iz) {
-  return ((fpps_u64)(fpps_u32)ix << 42) | ((fpps_u64)(fpps_u32)iy << 21) | (fpps_u64)(fpps_u32)iz;
+FPPS_FN fpps_u64 fpps_segment_key(int iy, int iz, int block) {
+  return ((fpps_u64)(fpps_u32)iz << 42) | ((fpps_u64)(fpps_u32)iy << 21) | (fpps_u64)(fpps_u32)block;
 }
 
 FPPS_FN fpps_u32 fpps_hash(fpps_u64 key) {
@@ -152,95 +191,118 @@ FPPS_FN fpps_u32 fpps_hash(fpps_u64 key) {
   return (fpps_u32)key;
 }
 
-/* The occupied-cell number of (ix, iy, iz), or -1. dims: cells per axis;
- * hash_mask: 0 for the dense table, else table size - 1. */
-FPPS_FN int fpps_find_cell(int ix, int iy, int iz, const int* dims, fpps_u32 hash_mask, FPPS_GLOBAL const int* lookup,
-                           FPPS_GLOBAL const fpps_u64* keys) {
-  if (ix < 0 || iy < 0 || iz < 0 || ix >= dims[0] || iy >= dims[1] || iz >= dims[2]) return -1;
-  if (hash_mask == 0) return lookup[((fpps_u64)iz * (fpps_u64)dims[1] + (fpps_u64)iy) * (fpps_u64)dims[0] + (fpps_u64)ix];
-  const fpps_u64 key = fpps_cell_key(ix, iy, iz);
-  for (fpps_u32 slot = fpps_hash(key) & hash_mask;; slot = (slot + 1) & hash_mask) {
-    if (keys[slot] == key) return lookup[slot];
-    if (keys[slot] == FPPS_GRID_EMPTY_KEY) return -1;
+FPPS_FN int fpps_blocks(const fpps_grid* g) { return (g->dims[0] + FPPS_SEGMENT - 1) >> FPPS_SEGMENT_BITS; }
+
+/* The segment number of (iy, iz, block), or -1. */
+FPPS_FN int fpps_find_segment(const fpps_grid* g, int iy, int iz, int block) {
+  if (iy < 0 || iz < 0 || block < 0 || iy >= g->dims[1] || iz >= g->dims[2] || block >= fpps_blocks(g)) return -1;
+  if (g->seg_mask == 0)
+    return g->seg_lookup[((fpps_u64)iz * (fpps_u64)g->dims[1] + (fpps_u64)iy) * (fpps_u64)fpps_blocks(g) +
+                         (fpps_u64)block];
+  const fpps_u64 key = fpps_segment_key(iy, iz, block);
+  for (fpps_u32 slot = fpps_hash(key) & g->seg_mask;; slot = (slot + 1) & g->seg_mask) {
+    if (g->seg_keys[slot] == key) return g->seg_lookup[slot];
+    if (g->seg_keys[slot] == FPPS_GRID_EMPTY_KEY) return -1;
   }
 }
 
-#ifdef __OPENCL_C_VERSION__
-#define FPPS_SIMD_MIN
-#else
-#define FPPS_SIMD_MIN _Pragma("omp simd reduction(min : dmin)")
-#endif
+/* The sorted points of the cells x_lo .. x_hi of row (iy, iz) that lie in
+ * segment `block`: [*begin, *end), empty if none. */
+FPPS_FN void fpps_segment_span(const fpps_grid* g, int iy, int iz, int block, int x_lo, int x_hi, fpps_u32* begin,
+                               fpps_u32* end) {
+  const int q = fpps_find_segment(g, iy, iz, block);
+  *begin = *end = 0;
+  if (q < 0) return;
+  const int x0 = g->seg_x0[q], len = g->seg_len[q];
+  const int i0 = x_lo - x0 < 0 ? 0 : (x_lo - x0 > len ? len : x_lo - x0);
+  const int i1 = x_hi + 1 - x0 < 0 ? 0 : (x_hi + 1 - x0 > len ? len : x_hi + 1 - x0);
+  *begin = g->span_start[g->seg_base[q] + (fpps_u32)i0];
+  *end = g->span_start[g->seg_base[q] + (fpps_u32)i1];
+}
 
-/* The nearest target to s among the cells within `reach` cells of s's own
- * cell ((2 reach + 1)^3 cells), ties to the lowest original index. With
- * reach * cell a little larger than the max distance this is exact for every
- * target within the max distance. The own cell is searched first; a cell
- * whose box is farther than the best so far (or than max_d2) is skipped; a
- * cell is scanned for its minimum first (a vectorisable loop) and searched for
- * the index only when that minimum can win. `hint` (a sorted target index or
- * FPPS_NO_INDEX), typically the previous iteration's match, gives an upper
- * bound that prunes from the start; any hint leaves the result unchanged.
- * `scanned`, when not null, accumulates the candidates examined. */
-FPPS_FN void fpps_grid_nearest(const float* s, const float* origin, float cell, float inv_cell, int reach,
-                               const int* dims, fpps_u32 hash_mask, FPPS_GLOBAL const int* lookup,
-                               FPPS_GLOBAL const fpps_u64* keys, FPPS_GLOBAL const fpps_u32* cell_begin,
-                               FPPS_GLOBAL const float* tx, FPPS_GLOBAL const float* ty, FPPS_GLOBAL const float* tz,
-                               FPPS_GLOBAL const int* original, float max_d2, int hint, int* best,
+/* The nearest target to s among the points [begin, end), folded into *best
+ * (ties to the lowest original index): the minimum first, in a vectorisable
+ * loop, then the index only when that minimum can win. */
+FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, int* best,
+                            float* best_d2, int* best_original) {
+  FPPS_GLOBAL const float* rx = g->tx + begin;
+  FPPS_GLOBAL const float* ry = g->ty + begin;
+  FPPS_GLOBAL const float* rz = g->tz + begin;
+  const float sx = s[0], sy = s[1], sz = s[2];
+  const int count = (int)(end - begin);
+  float dmin = INFINITY;
+  FPPS_SIMD_MIN
+  for (int j = 0; j < count; ++j) {
+    const float dx = sx - rx[j], dy = sy - ry[j], dz = sz - rz[j];
+    const float d = dx * dx + dy * dy + dz * dz; /* as fpps_distance2 */
+    dmin = d < dmin ? d : dmin;
+  }
+  if (dmin > *best_d2) return;
+  for (fpps_u32 j = begin; j < end; ++j) /* the lowest original index at dmin (the hint's too) */
+    if (fpps_distance2(s, g->tx[j], g->ty[j], g->tz[j]) == dmin && (dmin < *best_d2 || g->original[j] < *best_original)) {
+      *best_d2 = dmin;
+      *best = (int)j;
+      *best_original = g->original[j];
+    }
+}
+
+FPPS_FN int fpps_clamp(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+
+/* The nearest target to s within the max distance (exactly; another target
+ * may be reported when none is that near), ties to the lowest original index,
+ * among the cells within `reach` of s's own (reach cells span a little more
+ * than the max distance). The own row is scanned first, then the rows of the
+ * box around the ball of the best so far, each clipped along x to the ball.
+ * `hint` (a sorted index or FPPS_NO_INDEX), typically the previous match,
+ * bounds the ball from the start; any hint leaves the result unchanged.
+ * `scanned`, when not null, counts the candidates examined. Gaps are loosened
+ * by an eighth of a cell: float round-off can place a point that far outside
+ * the cell it was sorted into (the grid keeps cells >= 1e-6 of the extent),
+ * and a bound must never exceed a true distance. */
+FPPS_FN void fpps_grid_nearest(const float* s, const fpps_grid* g, int reach, float max_d2, int hint, int* best,
                                float* best_d2, fpps_u32* scanned) {
+  const float cell = g->cell, slack = 0.125f * cell;
   int c[3];
   float lo[3], hi[3]; /* distance from s to its own cell's lower and upper faces */
   for (int a = 0; a < 3; ++a) {
-    c[a] = fpps_cell_coord(s[a], origin[a], inv_cell);
-    lo[a] = s[a] - (origin[a] + (float)c[a] * cell);
-    hi[a] = (origin[a] + (float)(c[a] + 1) * cell) - s[a];
+    c[a] = fpps_cell_coord(s[a], g->origin[a], g->inv_cell);
+    lo[a] = s[a] - (g->origin[a] + (float)c[a] * cell);
+    hi[a] = (g->origin[a] + (float)(c[a] + 1) * cell) - s[a];
   }
   *best = FPPS_NO_INDEX;
-  *best_d2 = hint == FPPS_NO_INDEX ? INFINITY : fpps_distance2(s, tx[hint], ty[hint], tz[hint]);
+  *best_d2 = hint == FPPS_NO_INDEX ? INFINITY : fpps_distance2(s, g->tx[hint], g->ty[hint], g->tz[hint]);
   int best_original = FPPS_NO_INDEX;
-  /* Shell k holds the cells k steps away (Chebyshev) from the query's own
-   * cell; every point in it is at least (k - 1) cells away, so once the best
-   * is nearer than that no farther shell can win, nor tie. Bounds are
-   * loosened by an eighth of a cell: float round-off can place a point that
-   * far outside the cell it was sorted into (the grid keeps cells >= 1e-6 of
-   * the extent), and a bound must never exceed a true distance. */
-  const float slack = 0.125f * cell;
-  for (int k = 0; k <= reach; ++k) {
-    const float reach_k = (float)(k - 1) * cell - 2 * slack;
-    if (k > 1 && reach_k > 0 && (reach_k * reach_k > *best_d2 || reach_k * reach_k > max_d2)) break;
-    for (int oz = -k; oz <= k; ++oz)
-      for (int oy = -k; oy <= k; ++oy)
-        for (int ox = -k; ox <= k; ++ox) {
-          const int o[3] = {ox, oy, oz};
-          const int ring = (ox < 0 ? -ox : ox) > (oy < 0 ? -oy : oy) ? (ox < 0 ? -ox : ox) : (oy < 0 ? -oy : oy);
-          if ((ring > (oz < 0 ? -oz : oz) ? ring : (oz < 0 ? -oz : oz)) != k) continue; /* not on this shell */
-          float bound = 0;
-          for (int a = 0; a < 3; ++a) {
-            const float gap = (o[a] < 0 ? lo[a] + (float)(-o[a] - 1) * cell
-                                        : (o[a] > 0 ? hi[a] + (float)(o[a] - 1) * cell : 0.0f)) - slack;
-            bound += gap > 0 ? gap * gap : 0.0f;
-          }
-          if (bound > max_d2 || bound > *best_d2) continue;
-          const int id = fpps_find_cell(c[0] + ox, c[1] + oy, c[2] + oz, dims, hash_mask, lookup, keys);
-          if (id < 0) continue;
-          const fpps_u32 begin = cell_begin[id], end = cell_begin[id + 1];
-          if (scanned) *scanned += end - begin; /* statistics: candidates examined */
-          float dmin = INFINITY;
-          FPPS_SIMD_MIN
-          for (fpps_u32 j = begin; j < end; ++j) {
-            const float d = fpps_distance2(s, tx[j], ty[j], tz[j]);
-            dmin = d < dmin ? d : dmin;
-          }
-          if (dmin > *best_d2) continue;
-          for (fpps_u32 j = begin; j < end; ++j) /* sorted by original index within a cell: the first is the lowest */
-            if (fpps_distance2(s, tx[j], ty[j], tz[j]) == dmin) {
-              if (dmin < *best_d2 || original[j] < best_original) { /* the hint's own distance ties: take it */
-                *best_d2 = dmin;
-                *best = (int)j;
-                best_original = original[j];
-              }
-              break;
-            }
+  for (int pass = 0; pass < 2; ++pass) {
+    /* Pass 0: the own row; pass 1: every row of the box around the ball. */
+    int y0 = c[1], y1 = c[1], z0 = c[2], z1 = c[2];
+    if (pass) {
+      const float limit = *best_d2 < max_d2 ? *best_d2 : max_d2, rho = FPPS_SQRT(limit) + slack;
+      y0 = fpps_clamp(fpps_cell_coord(s[1] - rho, g->origin[1], g->inv_cell), c[1] - reach, c[1]);
+      y1 = fpps_clamp(fpps_cell_coord(s[1] + rho, g->origin[1], g->inv_cell), c[1], c[1] + reach);
+      z0 = fpps_clamp(fpps_cell_coord(s[2] - rho, g->origin[2], g->inv_cell), c[2] - reach, c[2]);
+      z1 = fpps_clamp(fpps_cell_coord(s[2] + rho, g->origin[2], g->inv_cell), c[2], c[2] + reach);
+    }
+    for (int iz = z0; iz <= z1; ++iz)
+      for (int iy = y0; iy <= y1; ++iy) {
+        if (pass && iy == c[1] && iz == c[2]) continue;
+        const int oy = iy - c[1], oz = iz - c[2];
+        const float gy = (oy < 0 ? lo[1] + (float)(-oy - 1) * cell : (oy > 0 ? hi[1] + (float)(oy - 1) * cell : 0)) - slack;
+        const float gz = (oz < 0 ? lo[2] + (float)(-oz - 1) * cell : (oz > 0 ? hi[2] + (float)(oz - 1) * cell : 0)) - slack;
+        const float limit = *best_d2 < max_d2 ? *best_d2 : max_d2;
+        const float w2 = limit - (gy > 0 ? gy * gy : 0.0f) - (gz > 0 ? gz * gz : 0.0f);
+        if (w2 < 0) continue; /* the row's slab is beyond the ball */
+        const float w = FPPS_SQRT(w2) + slack;
+        const int x0 = fpps_clamp(fpps_cell_coord(s[0] - w, g->origin[0], g->inv_cell), c[0] - reach, c[0]);
+        const int x1 = fpps_clamp(fpps_cell_coord(s[0] + w, g->origin[0], g->inv_cell), c[0], c[0] + reach);
+        if (x1 < 0 || x0 >= g->dims[0]) continue; /* outside the grid */
+        for (int block = (x0 < 0 ? 0 : x0) >> FPPS_SEGMENT_BITS; block <= x1 >> FPPS_SEGMENT_BITS; ++block) {
+          fpps_u32 begin, end;
+          fpps_segment_span(g, iy, iz, block, x0, x1, &begin, &end);
+          if (begin == end) continue;
+          if (scanned) *scanned += end - begin;
+          fpps_scan_span(s, g, begin, end, best, best_d2, &best_original);
         }
+      }
   }
 }
 

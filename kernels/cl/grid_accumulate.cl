@@ -10,20 +10,34 @@
 #include "fpps_common.h"
 
 
-/* grid_origin: xyz and cell size; grid_dims: cells per axis and hash mask;
- * reach: cells searched each side; inv_cell: 1 / cell. */
+/* grid_origin: xyz and cell size; grid_dims: cells per axis and segment
+ * hash mask; reach: cells searched each side; inv_cell: 1 / cell; the rest of the
+ * grid as fpps_common.h describes it. */
 __kernel FPPS_TASK_ATTR void grid_accumulate(
     __global const float4* restrict source, uint n_source, float4 grid_origin, float inv_cell, int4 grid_dims,
-    int reach, __global const int* restrict lookup, __global const ulong* restrict keys,
-    __global const uint* restrict cell_begin, __global const float* restrict tx, __global const float* restrict ty,
+    int reach, __global const int* restrict seg_lookup, __global const ulong* restrict seg_keys,
+    __global const int* restrict seg_x0, __global const int* restrict seg_len, __global const uint* restrict seg_base,
+    __global const uint* restrict span_start, __global const float* restrict tx, __global const float* restrict ty,
     __global const float* restrict tz, __global const int* restrict original, float4 r0, float4 r1, float4 r2,
     float4 origin, float4 scales, __global long* restrict partials, __global int* restrict hints,
     __global int* restrict best_index, __global float* restrict best_dist) {
   const float m[12] = {r0.x, r0.y, r0.z, r0.w, r1.x, r1.y, r1.z, r1.w, r2.x, r2.y, r2.z, r2.w};
   const float o[3] = {origin.x, origin.y, origin.z}, k[3] = {scales.x, scales.y, scales.z};
-  const float g[3] = {grid_origin.x, grid_origin.y, grid_origin.z};
-  const int dims[3] = {grid_dims.x, grid_dims.y, grid_dims.z};
-  const uint hash_mask = (uint)grid_dims.w;
+  const fpps_grid g = {{grid_origin.x, grid_origin.y, grid_origin.z},
+                       grid_origin.w,
+                       inv_cell,
+                       {grid_dims.x, grid_dims.y, grid_dims.z},
+                       (uint)grid_dims.w,
+                       seg_lookup,
+                       seg_keys,
+                       seg_x0,
+                       seg_len,
+                       seg_base,
+                       span_start,
+                       tx,
+                       ty,
+                       tz,
+                       original};
 #ifdef FPPS_TASK
   const uint item = 0, first = 0, last = n_source;
 #else
@@ -40,8 +54,7 @@ __kernel FPPS_TASK_ATTR void grid_accumulate(
     fpps_move(m, pp, s);
     int best;
     float d2;
-    fpps_grid_nearest(s, g, grid_origin.w, inv_cell, reach, dims, hash_mask, lookup, keys, cell_begin, tx, ty, tz,
-                      original, scales.w, hints[i], &best, &d2, 0);
+    fpps_grid_nearest(s, &g, reach, scales.w, hints[i], &best, &d2, 0);
     hints[i] = best;
     fpps_record(acc, i, s, best, best == FPPS_NO_INDEX ? best : original[best], d2, tx, ty, tz, o, k, scales.w,
                 best_index, best_dist);

@@ -48,6 +48,7 @@ Backend& CpuGridBackend::fallback() {
 FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squared_distance,
                                       const FixedPointScales& k) {
   const TargetGrid& g = *grid_;
+  const kernel::fpps_grid view = g.view();
   const kernel::RowMajorTransform m = kernel::toRowMajor(T);
   const float limit = floatThreshold(max_squared_distance), scales[3] = {k.linear, k.product, k.squared};
   const long n = long(source_.size());
@@ -64,9 +65,7 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
       kernel::fpps_move(m.data(), source_.data() + 4 * i, s);
       int best;
       float d2;
-      kernel::fpps_grid_nearest(s, g.origin, g.cell, g.inv_cell, g.reach, g.dims, g.hash_mask, g.lookup.data(),
-                                g.keys.data(), g.cell_begin.data(), g.x.data(), g.y.data(), g.z.data(),
-                                g.original.data(), limit, hints_[std::size_t(i)], &best, &d2, nullptr);
+      kernel::fpps_grid_nearest(s, &view, g.reach, limit, hints_[std::size_t(i)], &best, &d2, nullptr);
       hints_[std::size_t(i)] = best;  // an upper bound for the next call: prunes, never changes results
       kernel::fpps_record(acc.data(), std::uint32_t(i), s, best, best == FPPS_NO_INDEX ? best : g.original[best], d2,
                           g.x.data(), g.y.data(), g.z.data(), k.origin.data(), scales, limit, nearest_.data(),

@@ -11,111 +11,174 @@
 namespace fpps {
 
 std::size_t TargetGrid::bytes() const {
-  return lookup.size() * sizeof(int) + keys.size() * sizeof(std::uint64_t) + cell_begin.size() * 4 +
-         (x.size() * 3) * sizeof(float) + original.size() * sizeof(int);
+  return seg_lookup.size() * sizeof(int) + seg_keys.size() * sizeof(std::uint64_t) +
+         (seg_x0.size() * 3 + span_start.size()) * 4 + x.size() * 3 * sizeof(float) + original.size() * sizeof(int);
 }
 
 std::string TargetGrid::describe() const {
   return "grid " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) +
          " cells of " + std::to_string(cell) + " m (reach " + std::to_string(reach) + "), " +
-         std::to_string(occupiedCells()) + " occupied, " + (hash_mask ? "hashed" : "dense") + ", " +
-         std::to_string(bytes() >> 10) + " KiB";
+         std::to_string(occupied_cells) + " occupied in " + std::to_string(segments()) + " row segments, " +
+         (seg_mask ? "hashed" : "dense") + " table, " + std::to_string(bytes() >> 10) + " KiB";
 }
+
+kernel::fpps_grid TargetGrid::view() const {
+  kernel::fpps_grid g{};
+  for (int a = 0; a < 3; ++a) {
+    g.origin[a] = origin[a];
+    g.dims[a] = dims[a];
+  }
+  g.cell = cell;
+  g.inv_cell = inv_cell;
+  g.seg_mask = seg_mask;
+  g.seg_lookup = seg_lookup.data();
+  g.seg_keys = seg_keys.data();
+  g.seg_x0 = seg_x0.data();
+  g.seg_len = seg_len.data();
+  g.seg_base = seg_base.data();
+  g.span_start = span_start.data();
+  g.tx = x.data();
+  g.ty = y.data();
+  g.tz = z.data();
+  g.original = original.data();
+  return g;
+}
+
+namespace {
+// Stable counting sort of `order` by key[order[i]] in [0, buckets).
+void countingSort(std::vector<std::uint32_t>& order, const std::vector<std::uint32_t>& key, std::size_t buckets) {
+  std::vector<std::uint32_t> start(buckets + 1, 0), sorted(order.size());
+  for (std::uint32_t i : order) ++start[key[i] + 1];
+  for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
+  for (std::uint32_t i : order) sorted[start[key[i]]++] = i;
+  order.swap(sorted);
+}
+}  // namespace
 
 TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
   const auto start = std::chrono::steady_clock::now();
   if (!(radius > 0) || !std::isfinite(radius))
     throw std::invalid_argument("fpps: a grid needs a finite, positive max correspondence distance");
   if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
+  if (reach < 1 || reach > 4) throw std::invalid_argument("fpps: grid reach must be 1 to 4 cells");
+  const std::size_t n = target.size();
+  if (n >= std::size_t(FPPS_NO_INDEX)) throw std::length_error("fpps: a grid holds under 2^31 points");
   TargetGrid g;
   g.radius = radius;
+  g.reach = reach;
   float lo[3], hi[3];
   for (int a = 0; a < 3; ++a) lo[a] = hi[a] = target.data()[a];
-  for (std::size_t i = 0; i < target.size(); ++i)
+  for (std::size_t i = 0; i < n; ++i)
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], target.data()[4 * i + a]);
       hi[a] = std::max(hi[a], target.data()[4 * i + a]);
     }
   double extent = 0;
   for (int a = 0; a < 3; ++a) extent = std::max({extent, std::fabs(double(lo[a])), std::fabs(double(hi[a]))});
-  // A little larger than r, by more than float round-off of cell coordinates,
-  // so a target within r is never two cells away.
-  if (reach < 1 || reach > 4) throw std::invalid_argument("fpps: grid reach must be 1 to 4 cells");
-  g.reach = reach;
   // reach cells must span a little more than r, by more than float round-off
   // of cell coordinates; and no cell is under 2e-6 of the extent, which keeps
   // round-off within the search's slack of an eighth of a cell.
   g.cell = float(std::max((radius + std::max(1e-4 * radius, 1e-6 * extent)) / reach, 2e-6 * extent));
   g.inv_cell = 1.0f / g.cell;
-  std::size_t cells = 1;
   for (int a = 0; a < 3; ++a) {
     g.origin[a] = lo[a] - g.cell;  // one empty cell of margin below
-    const double n = std::floor((double(hi[a]) - g.origin[a]) / g.cell) + 2;
-    if (n > double(1 << 21))
-      throw std::length_error("fpps: grid would need " + std::to_string(n) + " cells along an axis (over 2^21)");
-    g.dims[a] = int(n);
-    cells = (cells > std::numeric_limits<std::size_t>::max() / std::size_t(n)) ? std::numeric_limits<std::size_t>::max()
-                                                                               : cells * std::size_t(n);
+    const double cells = std::floor((double(hi[a]) - g.origin[a]) / g.cell) + 2;
+    if (cells > double(1 << 21))
+      throw std::length_error("fpps: grid would need " + std::to_string(cells) + " cells along an axis (over 2^21)");
+    g.dims[a] = int(cells);
   }
-
-  const std::size_t n = target.size();
-  const bool dense = cells <= kDenseCellLimit;
-  std::size_t slots = 1;
-  while (!dense && slots < 2 * n) slots <<= 1;
-  const std::size_t table = dense ? cells : slots;
-  const std::size_t need = table * (sizeof(int) + (dense ? 0 : 8)) + n * 24;
+  const std::size_t blocks = std::size_t(g.dims[0] + FPPS_SEGMENT - 1) >> FPPS_SEGMENT_BITS;
+  const std::size_t table = std::size_t(g.dims[1]) * std::size_t(g.dims[2]) * blocks;
+  const bool dense = table <= kDenseSegmentLimit;
+  const std::size_t need = (dense ? table * sizeof(int) : 0) + n * 64;
   if (need > kGridMemoryLimit)
     throw std::length_error("fpps: grid would need " + std::to_string(need >> 20) + " MiB (limit " +
                             std::to_string(kGridMemoryLimit >> 20) + " MiB)");
 
-  // Cell of each point, with the kernels' arithmetic. Dense grids order cells
-  // by their linear index, hashed ones by packed key.
-  std::vector<std::uint64_t> key(n);
+  // Each point's cell, with the kernels' arithmetic, and its row segment:
+  // numbered by linear index when dense (so sorted (z, y, x)), else in order
+  // of appearance.
+  std::vector<std::uint32_t> cx(n), seg(n);
+  std::vector<std::uint64_t> seg_key;  // hashed: segment -> packed key
+  std::size_t slots = 16;
+  while (!dense && slots < 2 * n) slots <<= 1;
+  std::vector<std::uint64_t> seen_key(dense ? 0 : slots, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
+  std::vector<std::uint32_t> seen_seg(dense ? 0 : slots);
   for (std::size_t i = 0; i < n; ++i) {
     int c[3];
     for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(target.data()[4 * i + a], g.origin[a], g.inv_cell);
-    key[i] =
-        dense ? (std::uint64_t(c[2]) * g.dims[1] + c[1]) * g.dims[0] + c[0] : kernel::fpps_cell_key(c[0], c[1], c[2]);
+    cx[i] = std::uint32_t(c[0]);
+    const int block = c[0] >> FPPS_SEGMENT_BITS;
+    if (dense) {
+      seg[i] = std::uint32_t((std::size_t(c[2]) * std::size_t(g.dims[1]) + std::size_t(c[1])) * blocks +
+                             std::size_t(block));
+      continue;
+    }
+    const std::uint64_t key = kernel::fpps_segment_key(c[1], c[2], block);
+    std::uint32_t slot = kernel::fpps_hash(key) & std::uint32_t(slots - 1);
+    while (seen_key[slot] != key && seen_key[slot] != kernel::FPPS_GRID_EMPTY_KEY_VALUE)
+      slot = (slot + 1) & std::uint32_t(slots - 1);
+    if (seen_key[slot] != key) {
+      seen_key[slot] = key;
+      seen_seg[slot] = std::uint32_t(seg_key.size());
+      seg_key.push_back(key);
+    }
+    seg[i] = seen_seg[slot];
   }
-  // Stable order by cell: a counting sort over the dense table, else a sort.
+  // Stable order by (segment, x): counting sorts, least significant key first.
   std::vector<std::uint32_t> order(n);
-  if (dense) {
-    std::vector<std::uint32_t> start_of(cells + 1, 0);
-    for (std::size_t i = 0; i < n; ++i) ++start_of[key[i] + 1];
-    for (std::size_t c = 0; c < cells; ++c) start_of[c + 1] += start_of[c];
-    for (std::size_t i = 0; i < n; ++i) order[start_of[key[i]]++] = std::uint32_t(i);
-  } else {
-    for (std::size_t i = 0; i < n; ++i) order[i] = std::uint32_t(i);
-    std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return key[a] < key[b]; });
-  }
+  for (std::size_t i = 0; i < n; ++i) order[i] = std::uint32_t(i);
+  countingSort(order, cx, std::size_t(g.dims[0]));
+  countingSort(order, seg, dense ? table : seg_key.size());
 
-  g.hash_mask = dense ? 0 : std::uint32_t(slots - 1);
-  g.lookup.assign(table, -1);
-  g.keys.assign(dense ? 1 : slots, dense ? 0 : kernel::FPPS_GRID_EMPTY_KEY_VALUE);
+  // Occupied segments with their per-cell starts (empty cells point at the
+  // next occupied one), and the sorted points.
   g.x.resize(n);
   g.y.resize(n);
   g.z.resize(n);
   g.original.resize(n);
+  std::vector<std::uint64_t> occupied_key;  // occupied segment -> its key in the lookup
   for (std::size_t j = 0; j < n; ++j) {
     const std::uint32_t i = order[j];
-    if (j == 0 || key[i] != key[order[j - 1]]) {  // a new occupied cell
-      const int c = int(g.cell_begin.size());
-      g.cell_begin.push_back(std::uint32_t(j));
-      if (dense) {
-        g.lookup[key[i]] = c;
-      } else {
-        std::uint32_t slot = kernel::fpps_hash(key[i]) & g.hash_mask;
-        while (g.keys[slot] != kernel::FPPS_GRID_EMPTY_KEY_VALUE) slot = (slot + 1) & g.hash_mask;
-        g.keys[slot] = key[i];
-        g.lookup[slot] = c;
-      }
+    const bool new_segment = j == 0 || seg[i] != seg[order[j - 1]];
+    if (new_segment) {
+      if (j > 0) g.span_start.push_back(std::uint32_t(j));  // the previous segment's end
+      g.seg_x0.push_back(int(cx[i]));
+      g.seg_len.push_back(1);
+      g.seg_base.push_back(std::uint32_t(g.span_start.size()));
+      g.span_start.push_back(std::uint32_t(j));
+      occupied_key.push_back(seg[i]);
+      ++g.occupied_cells;
+    } else if (cx[i] != cx[order[j - 1]]) {
+      for (std::uint32_t x = cx[order[j - 1]] + 1; x <= cx[i]; ++x) g.span_start.push_back(std::uint32_t(j));
+      g.seg_len.back() = int(cx[i]) - g.seg_x0.back() + 1;
+      ++g.occupied_cells;
     }
     g.x[j] = target.data()[4 * i];
     g.y[j] = target.data()[4 * i + 1];
     g.z[j] = target.data()[4 * i + 2];
     g.original[j] = int(i);
   }
-  g.cell_begin.push_back(std::uint32_t(n));
+  g.span_start.push_back(std::uint32_t(n));
+  if (dense) {
+    g.seg_mask = 0;
+    g.seg_keys.assign(1, 0);
+    g.seg_lookup.assign(table, -1);
+    for (std::size_t q = 0; q < occupied_key.size(); ++q) g.seg_lookup[occupied_key[q]] = int(q);
+  } else {  // a compact hash of the occupied segments only
+    std::size_t compact = 16;
+    while (compact < 2 * occupied_key.size()) compact <<= 1;
+    g.seg_mask = std::uint32_t(compact - 1);
+    g.seg_keys.assign(compact, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
+    g.seg_lookup.assign(compact, -1);
+    for (std::size_t q = 0; q < occupied_key.size(); ++q) {
+      const std::uint64_t key = seg_key[occupied_key[q]];
+      std::uint32_t slot = kernel::fpps_hash(key) & g.seg_mask;
+      while (g.seg_keys[slot] != kernel::FPPS_GRID_EMPTY_KEY_VALUE) slot = (slot + 1) & g.seg_mask;
+      g.seg_keys[slot] = key;
+      g.seg_lookup[slot] = int(q);
+    }
+  }
   g.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return g;
 }

@@ -1,16 +1,17 @@
 #pragma once
-// The target binned into a uniform grid whose cell is a little larger than the
-// maximum correspondence distance r: the exact nearest neighbour within r of
-// any point lies in the 27 cells around the point's own cell. Built on the
-// host by a counting sort (points reordered by cell, cell start offsets), with
-// a dense cell table over the bounding box or, when that would be too large,
-// an open-addressing hash. Shared by the OpenCL grid kernel and the native
-// "cpu" backend; the search itself is fpps_grid_nearest in fpps_common.h.
+// The target binned into a uniform grid of cells a little larger than r /
+// reach (r: the maximum correspondence distance), so the exact nearest
+// neighbour within r of any point lies within `reach` cells of the point's
+// own cell. Built on the host by counting sorts: points in (z, y, x) cell
+// order, so a run of cells in a row is one contiguous range, found through
+// a table of row segments (dense, or a hash when that would be too large). Shared by the OpenCL grid kernel, the native "cpu" backend and the
+// normal estimation; the search itself is fpps_grid_nearest in fpps_common.h.
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "backend/kernel_math.h"
 #include "fpps/point_cloud.h"
 
 namespace fpps {
@@ -20,29 +21,33 @@ struct TargetGrid {
   float cell = 0, inv_cell = 0;
   int reach = 1;  // cells searched on each side: cell = r / reach (a little more)
   int dims[3] = {0, 0, 0};
-  std::uint32_t hash_mask = 0;            // 0: dense table
-  std::vector<int> lookup;                // dense: cell linear index -> occupied cell; hash: slot -> occupied cell
-  std::vector<std::uint64_t> keys;        // hash only: slot -> packed key (one dummy entry when dense)
-  std::vector<std::uint32_t> cell_begin;  // occupied cell c: sorted points [cell_begin[c], cell_begin[c+1])
+  std::uint32_t seg_mask = 0;           // 0: dense segment table
+  std::vector<int> seg_lookup;          // dense: segment linear index -> segment; hash: slot -> segment
+  std::vector<std::uint64_t> seg_keys;  // hash only: slot -> packed key (one dummy entry when dense)
+  std::vector<int> seg_x0, seg_len;     // occupied segment -> its first cell's x, cells to its last
+  std::vector<std::uint32_t> seg_base;  // occupied segment -> its entries in span_start
+  std::vector<std::uint32_t> span_start;  // per segment, cell x -> first sorted point at or after x; then its end
   std::vector<float> x, y, z;             // target sorted by cell
   std::vector<int> original;              // sorted position -> index in the given cloud
   double radius = 0;                      // the max distance it was built for
   double build_ms = 0;
 
-  std::size_t occupiedCells() const { return cell_begin.empty() ? 0 : cell_begin.size() - 1; }
+  std::size_t occupied_cells = 0;
+  std::size_t segments() const { return seg_x0.size(); }
   std::size_t bytes() const;
   std::string describe() const;
+  kernel::fpps_grid view() const;  // what the shared search reads
 };
 
-// Cells the dense table may have before the hash is used.
-constexpr std::size_t kDenseCellLimit = std::size_t(1) << 25;
+// Entries the dense segment table may have before the hash is used.
+constexpr std::size_t kDenseSegmentLimit = std::size_t(1) << 22;
 // Most bytes a grid may take; larger requests throw std::length_error.
 constexpr std::size_t kGridMemoryLimit = std::size_t(2) << 30;
 
 // Throws std::invalid_argument for a non-finite or non-positive radius and
 // std::length_error when the grid would exceed the memory limit or the
 // 2^21-cells-per-axis key range (callers fall back to brute force).
-TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = 2);
+TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = 4);
 
 // The points' indices in Morton (Z-curve) order: queries visited in this
 // order touch neighbouring cells one after another, so the grid stays in

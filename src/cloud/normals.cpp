@@ -32,6 +32,7 @@ void NormalField::require(const std::vector<std::uint32_t>& indices) {
     }
   if (todo.empty()) return;
   const TargetGrid& g = grid_->grid;
+  const kernel::fpps_grid view = g.view();
   const float r2 = float(options_.radius * options_.radius);
   const int threads = options_.threads > 0 ? options_.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   std::size_t valid = 0;
@@ -47,12 +48,12 @@ void NormalField::require(const std::vector<std::uint32_t>& indices) {
     Eigen::Vector3d m = Eigen::Vector3d::Zero();
     int count = 0;
     for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int id = kernel::fpps_find_cell(c[0] + dx, c[1] + dy, c[2] + dz, g.dims, g.hash_mask, g.lookup.data(),
-                                                g.keys.data());
-          if (id < 0) continue;
-          for (std::uint32_t j = g.cell_begin[std::size_t(id)]; j < g.cell_begin[std::size_t(id) + 1]; ++j) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int block = std::max(c[0] - 1, 0) >> FPPS_SEGMENT_BITS; block <= (c[0] + 1) >> FPPS_SEGMENT_BITS;
+             ++block) {
+          std::uint32_t begin, end;
+          kernel::fpps_segment_span(&view, c[1] + dy, c[2] + dz, block, c[0] - 1, c[0] + 1, &begin, &end);
+          for (std::uint32_t j = begin; j < end; ++j) {
             if (kernel::fpps_distance2(p, g.x[j], g.y[j], g.z[j]) > r2) continue;
             const Eigen::Vector3d q(double(g.x[j]) - p[0], double(g.y[j]) - p[1], double(g.z[j]) - p[2]);
             m += q;
@@ -60,6 +61,7 @@ void NormalField::require(const std::vector<std::uint32_t>& indices) {
             ++count;
           }
         }
+      }
     if (count < options_.min_neighbors) continue;
     m /= count;
     const Eigen::Matrix3d cov = S / count - m * m.transpose();

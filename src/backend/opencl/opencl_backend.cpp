@@ -164,9 +164,12 @@ void OpenClBackend::uploadGrid() {
     throw std::length_error("fpps: grid of " + megabytes(double(g.bytes())) + " exceeds the device's buffer limit");
   ocl::guarded("uploading the target grid", [&] {
     const cl::Context& c = session_->context;
-    grid_lookup_ = readOnly(c, g.lookup);
-    grid_keys_ = readOnly(c, g.keys);
-    grid_begin_ = readOnly(c, g.cell_begin);
+    grid_seg_lookup_ = readOnly(c, g.seg_lookup);
+    grid_seg_keys_ = readOnly(c, g.seg_keys);
+    grid_seg_x0_ = readOnly(c, g.seg_x0);
+    grid_seg_len_ = readOnly(c, g.seg_len);
+    grid_seg_base_ = readOnly(c, g.seg_base);
+    grid_span_start_ = readOnly(c, g.span_start);
     grid_x_ = readOnly(c, g.x);
     grid_y_ = readOnly(c, g.y);
     grid_z_ = readOnly(c, g.z);
@@ -214,9 +217,9 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
       const TargetGrid& g = *grid_;
       kn.setArg(a++, cl_float4{{g.origin[0], g.origin[1], g.origin[2], g.cell}});
       kn.setArg(a++, g.inv_cell);
-      kn.setArg(a++, cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.hash_mask)}});
+      kn.setArg(a++, cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.seg_mask)}});
       kn.setArg(a++, cl_int(g.reach));
-      for (cl::Buffer* b : {&grid_lookup_, &grid_keys_, &grid_begin_, &grid_x_, &grid_y_, &grid_z_, &grid_original_})
+      for (cl::Buffer* b : {&grid_seg_lookup_, &grid_seg_keys_, &grid_seg_x0_, &grid_seg_len_, &grid_seg_base_, &grid_span_start_, &grid_x_, &grid_y_, &grid_z_, &grid_original_})
         kn.setArg(a++, *b);
     } else {
       for (cl::Buffer* b : {&brute_x_, &brute_y_, &brute_z_}) kn.setArg(a++, *b);
