@@ -47,16 +47,22 @@ TEST(Grid, CellsPartitionTheTargetInStableOrder) {
     kernel::fpps_segment_span(&view, c[1], c[2], c[0] >> FPPS_SEGMENT_BITS, c[0], c[0], &begin, &end);
     for (std::uint32_t j = begin; j < end; ++j) {
       if (g.original[j] == int(i)) ++seen[i];
-      if (j > begin) EXPECT_LT(g.original[j - 1], g.original[j]) << "stable within a cell";
+      if (j > begin) {
+        EXPECT_LT(g.original[j - 1], g.original[j]) << "stable within a cell";
+      }
     }
   }
   for (std::size_t j = 0; j < t.size(); ++j) EXPECT_EQ(g.x[j], t.point(std::size_t(g.original[j])).x());
-  std::size_t entries = 0;
-  for (std::size_t q = 0; q < g.segments(); ++q) {
-    EXPECT_EQ(g.seg_base[q], entries);
-    entries += std::size_t(g.seg_len[q]) + 1;
-    EXPECT_LE(g.seg_len[q], FPPS_SEGMENT);
+  std::size_t entries = 0, segments = 0;
+  for (std::size_t slot = 0; 2 * slot < g.seg_table.size(); ++slot) {
+    if (g.seg_table[2 * slot] == FPPS_NO_SEGMENT) continue;
+    ++segments;
+    const std::uint32_t length = g.seg_table[2 * slot + 1] >> 24;
+    EXPECT_GE(length, 1u);
+    EXPECT_LE(length, std::uint32_t(FPPS_SEGMENT));
+    entries += length + 1;
   }
+  EXPECT_EQ(segments, g.segments);
   EXPECT_EQ(entries, g.span_start.size());
   for (int s : seen) EXPECT_EQ(s, 1);
   EXPECT_GE(buildTargetGrid(t, 1.0, 2).cell, 0.5f);

@@ -132,14 +132,16 @@ FPPS_FN void fpps_record(fpps_i64* acc, fpps_u32 i, const float* s, int at, int 
 /* ---- Uniform grid over the target (exact search within the max distance) ----
  * Targets are sorted by cell in (z, y, x) order, stably, so the cells of one
  * row (fixed y and z) and their points are contiguous. A row is cut into
- * segments of FPPS_SEGMENT cells along x; occupied segment q covers cells
- * seg_x0[q] .. seg_x0[q] + seg_len[q] - 1, and the points of its cells from x
- * on start at span_start[seg_base[q] + x - seg_x0[q]] (the entry at seg_len
- * ends it), so any run of cells in a row is one range found by two reads. A
- * segment (iy, iz, ix / FPPS_SEGMENT) is found through a dense table
- * (seg_lookup[(iz * dims_y + iy) * blocks + block] = q or -1) or, when that
- * would be too large, an open-addressing hash of packed keys (seg_lookup
- * holds q at the probe slot whose seg_keys entry matches). */
+ * segments of FPPS_SEGMENT cells along x. An occupied segment has an entry
+ * of two words: the first index of its run in span_start, and its first
+ * cell's x plus (number of cells to its last) << 24; span_start[run + x - x0]
+ * is where the points of its cells from x on start (the entry at the length
+ * ends it), so any run of cells in a row is one range found by two reads. The
+ * entry of segment (iy, iz, ix / FPPS_SEGMENT) sits in a dense table (at
+ * (iz * dims_y + iy) * blocks + block; FPPS_NO_SEGMENT where empty) or, when
+ * that would be too large, in an open-addressing hash of packed keys (at the
+ * probe slot whose seg_keys entry matches). */
+#define FPPS_NO_SEGMENT 0xffffffffu
 #define FPPS_SEGMENT_BITS 6
 #define FPPS_SEGMENT (1 << FPPS_SEGMENT_BITS)
 #define FPPS_GRID_EMPTY_KEY 0xffffffffffffffffUL
@@ -149,9 +151,15 @@ constexpr fpps_u64 FPPS_GRID_EMPTY_KEY_VALUE = FPPS_GRID_EMPTY_KEY;
 
 #ifdef __OPENCL_C_VERSION__
 #define FPPS_SIMD_MIN
+#define FPPS_SIMD_MIN_INT
 #define FPPS_SQRT(v) sqrt(v)
-#else
+#elif defined(_OPENMP)
 #define FPPS_SIMD_MIN _Pragma("omp simd reduction(min : dmin)")
+#define FPPS_SIMD_MIN_INT _Pragma("omp simd reduction(min : omin)")
+#define FPPS_SQRT(v) std::sqrt(v)
+#else
+#define FPPS_SIMD_MIN
+#define FPPS_SIMD_MIN_INT
 #define FPPS_SQRT(v) std::sqrt(v)
 #endif
 
@@ -160,11 +168,8 @@ typedef struct {
   float origin[3], cell, inv_cell;
   int dims[3];
   fpps_u32 seg_mask; /* 0: dense segment table, else hash slots - 1 */
-  FPPS_GLOBAL const int* seg_lookup;
+  FPPS_GLOBAL const fpps_u32* seg_table; /* two words a slot */
   FPPS_GLOBAL const fpps_u64* seg_keys;
-  FPPS_GLOBAL const int* seg_x0;
-  FPPS_GLOBAL const int* seg_len;
-  FPPS_GLOBAL const fpps_u32* seg_base;
   FPPS_GLOBAL const fpps_u32* span_start;
   FPPS_GLOBAL const float *tx, *ty, *tz;
   FPPS_GLOBAL const int* original;
@@ -193,15 +198,16 @@ FPPS_FN fpps_u32 fpps_hash(fpps_u64 key) {
 
 FPPS_FN int fpps_blocks(const fpps_grid* g) { return (g->dims[0] + FPPS_SEGMENT - 1) >> FPPS_SEGMENT_BITS; }
 
-/* The segment number of (iy, iz, block), or -1. */
-FPPS_FN int fpps_find_segment(const fpps_grid* g, int iy, int iz, int block) {
+/* The table slot of segment (iy, iz, block), or -1 where it is empty. */
+FPPS_FN fpps_i64 fpps_find_segment(const fpps_grid* g, int iy, int iz, int block) {
   if (iy < 0 || iz < 0 || block < 0 || iy >= g->dims[1] || iz >= g->dims[2] || block >= fpps_blocks(g)) return -1;
-  if (g->seg_mask == 0)
-    return g->seg_lookup[((fpps_u64)iz * (fpps_u64)g->dims[1] + (fpps_u64)iy) * (fpps_u64)fpps_blocks(g) +
-                         (fpps_u64)block];
+  if (g->seg_mask == 0) {
+    const fpps_i64 slot = ((fpps_i64)iz * g->dims[1] + iy) * fpps_blocks(g) + block;
+    return g->seg_table[2 * slot] == FPPS_NO_SEGMENT ? -1 : slot;
+  }
   const fpps_u64 key = fpps_segment_key(iy, iz, block);
   for (fpps_u32 slot = fpps_hash(key) & g->seg_mask;; slot = (slot + 1) & g->seg_mask) {
-    if (g->seg_keys[slot] == key) return g->seg_lookup[slot];
+    if (g->seg_keys[slot] == key) return (fpps_i64)slot;
     if (g->seg_keys[slot] == FPPS_GRID_EMPTY_KEY) return -1;
   }
 }
@@ -210,24 +216,27 @@ FPPS_FN int fpps_find_segment(const fpps_grid* g, int iy, int iz, int block) {
  * segment `block`: [*begin, *end), empty if none. */
 FPPS_FN void fpps_segment_span(const fpps_grid* g, int iy, int iz, int block, int x_lo, int x_hi, fpps_u32* begin,
                                fpps_u32* end) {
-  const int q = fpps_find_segment(g, iy, iz, block);
+  const fpps_i64 slot = fpps_find_segment(g, iy, iz, block);
   *begin = *end = 0;
-  if (q < 0) return;
-  const int x0 = g->seg_x0[q], len = g->seg_len[q];
+  if (slot < 0) return;
+  const fpps_u32 run = g->seg_table[2 * slot], packed = g->seg_table[2 * slot + 1];
+  const int x0 = (int)(packed & 0xffffffu), len = (int)(packed >> 24);
   const int i0 = x_lo - x0 < 0 ? 0 : (x_lo - x0 > len ? len : x_lo - x0);
   const int i1 = x_hi + 1 - x0 < 0 ? 0 : (x_hi + 1 - x0 > len ? len : x_hi + 1 - x0);
-  *begin = g->span_start[g->seg_base[q] + (fpps_u32)i0];
-  *end = g->span_start[g->seg_base[q] + (fpps_u32)i1];
+  *begin = g->span_start[run + (fpps_u32)i0];
+  *end = g->span_start[run + (fpps_u32)i1];
 }
 
 /* The nearest target to s among the points [begin, end), folded into *best
- * (ties to the lowest original index): the minimum first, in a vectorisable
- * loop, then the index only when that minimum can win. */
+ * (ties to the lowest original index): the minimum first, then the lowest
+ * original index at it (both vectorisable loops) only when that minimum can
+ * win, then where that point lies. */
 FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, int* best,
                             float* best_d2, int* best_original) {
   FPPS_GLOBAL const float* rx = g->tx + begin;
   FPPS_GLOBAL const float* ry = g->ty + begin;
   FPPS_GLOBAL const float* rz = g->tz + begin;
+  FPPS_GLOBAL const int* ro = g->original + begin;
   const float sx = s[0], sy = s[1], sz = s[2];
   const int count = (int)(end - begin);
   float dmin = INFINITY;
@@ -238,12 +247,19 @@ FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, 
     dmin = d < dmin ? d : dmin;
   }
   if (dmin > *best_d2) return;
-  for (fpps_u32 j = begin; j < end; ++j) /* the lowest original index at dmin (the hint's too) */
-    if (fpps_distance2(s, g->tx[j], g->ty[j], g->tz[j]) == dmin && (dmin < *best_d2 || g->original[j] < *best_original)) {
-      *best_d2 = dmin;
-      *best = (int)j;
-      *best_original = g->original[j];
-    }
+  int omin = FPPS_NO_INDEX;
+  FPPS_SIMD_MIN_INT
+  for (int j = 0; j < count; ++j) {
+    const float dx = sx - rx[j], dy = sy - ry[j], dz = sz - rz[j];
+    const float d = dx * dx + dy * dy + dz * dz;
+    omin = d == dmin && ro[j] < omin ? ro[j] : omin;
+  }
+  if (dmin == *best_d2 && omin >= *best_original) return; /* a tie the best so far wins (the hint's own) */
+  int at = 0;
+  while (ro[at] != omin) ++at;
+  *best_d2 = dmin;
+  *best = (int)begin + at;
+  *best_original = omin;
 }
 
 FPPS_FN int fpps_clamp(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
@@ -272,6 +288,13 @@ FPPS_FN void fpps_grid_nearest(const float* s, const fpps_grid* g, int reach, fl
   *best = FPPS_NO_INDEX;
   *best_d2 = hint == FPPS_NO_INDEX ? INFINITY : fpps_distance2(s, g->tx[hint], g->ty[hint], g->tz[hint]);
   int best_original = FPPS_NO_INDEX;
+  /* Without a hint, the own cell first: a bound for the rest. */
+  if (hint == FPPS_NO_INDEX && c[0] >= 0 && c[0] < g->dims[0]) {
+    fpps_u32 begin, end;
+    fpps_segment_span(g, c[1], c[2], c[0] >> FPPS_SEGMENT_BITS, c[0], c[0], &begin, &end);
+    if (scanned) *scanned += end - begin;
+    if (begin != end) fpps_scan_span(s, g, begin, end, best, best_d2, &best_original);
+  }
   for (int pass = 0; pass < 2; ++pass) {
     /* Pass 0: the own row; pass 1: every row of the box around the ball. */
     int y0 = c[1], y1 = c[1], z0 = c[2], z1 = c[2];

@@ -15,8 +15,7 @@
  * grid as fpps_common.h describes it. */
 __kernel FPPS_TASK_ATTR void grid_accumulate(
     __global const float4* restrict source, uint n_source, float4 grid_origin, float inv_cell, int4 grid_dims,
-    int reach, __global const int* restrict seg_lookup, __global const ulong* restrict seg_keys,
-    __global const int* restrict seg_x0, __global const int* restrict seg_len, __global const uint* restrict seg_base,
+    int reach, __global const uint* restrict seg_table, __global const ulong* restrict seg_keys,
     __global const uint* restrict span_start, __global const float* restrict tx, __global const float* restrict ty,
     __global const float* restrict tz, __global const int* restrict original, float4 r0, float4 r1, float4 r2,
     float4 origin, float4 scales, __global long* restrict partials, __global int* restrict hints,
@@ -28,11 +27,8 @@ __kernel FPPS_TASK_ATTR void grid_accumulate(
                        inv_cell,
                        {grid_dims.x, grid_dims.y, grid_dims.z},
                        (uint)grid_dims.w,
-                       seg_lookup,
+                       seg_table,
                        seg_keys,
-                       seg_x0,
-                       seg_len,
-                       seg_base,
                        span_start,
                        tx,
                        ty,

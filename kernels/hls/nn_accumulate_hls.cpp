@@ -1,6 +1,6 @@
 // nn_accumulate as a Vitis HLS C++ top function, for Vitis 2023.2 and later,
 // which no longer compile OpenCL C kernels:
-//   v++ -c -t hw --platform xilinx_u50_gen3x16_xdma_5_202210_1 -k nn_accumulate \
+//   v++ -c -t hw --platform xilinx_u50_gen3x16_xdma_5_202210_1 -k nn_accumulate (continued:)
 //       -I kernels/cl -D FPPS_PE=16 -o nn_accumulate.xo kernels/hls/nn_accumulate_hls.cpp
 // Same arguments, in the same order, as the OpenCL kernel (float4 arguments
 // become float[4]), so the xrt backend drives either. The body is

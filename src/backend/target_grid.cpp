@@ -11,14 +11,13 @@
 namespace fpps {
 
 std::size_t TargetGrid::bytes() const {
-  return seg_lookup.size() * sizeof(int) + seg_keys.size() * sizeof(std::uint64_t) +
-         (seg_x0.size() * 3 + span_start.size()) * 4 + x.size() * 3 * sizeof(float) + original.size() * sizeof(int);
+  return seg_table.size() * 4 + seg_keys.size() * sizeof(std::uint64_t) + span_start.size() * 4 + x.size() * 3 * sizeof(float) + original.size() * sizeof(int);
 }
 
 std::string TargetGrid::describe() const {
   return "grid " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) +
          " cells of " + std::to_string(cell) + " m (reach " + std::to_string(reach) + "), " +
-         std::to_string(occupied_cells) + " occupied in " + std::to_string(segments()) + " row segments, " +
+         std::to_string(occupied_cells) + " occupied in " + std::to_string(segments) + " row segments, " +
          (seg_mask ? "hashed" : "dense") + " table, " + std::to_string(bytes() >> 10) + " KiB";
 }
 
@@ -31,11 +30,8 @@ kernel::fpps_grid TargetGrid::view() const {
   g.cell = cell;
   g.inv_cell = inv_cell;
   g.seg_mask = seg_mask;
-  g.seg_lookup = seg_lookup.data();
+  g.seg_table = seg_table.data();
   g.seg_keys = seg_keys.data();
-  g.seg_x0 = seg_x0.data();
-  g.seg_len = seg_len.data();
-  g.seg_base = seg_base.data();
   g.span_start = span_start.data();
   g.tx = x.data();
   g.ty = y.data();
@@ -66,13 +62,18 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
   TargetGrid g;
   g.radius = radius;
   g.reach = reach;
+  const float* p = target.data();
   float lo[3], hi[3];
-  for (int a = 0; a < 3; ++a) lo[a] = hi[a] = target.data()[a];
-  for (std::size_t i = 0; i < n; ++i)
-    for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], target.data()[4 * i + a]);
-      hi[a] = std::max(hi[a], target.data()[4 * i + a]);
+  for (int a = 0; a < 3; ++a) {  // one vectorisable pass per axis
+    float l = p[a], h = p[a];
+#pragma omp simd reduction(min : l) reduction(max : h)
+    for (std::size_t i = 0; i < n; ++i) {
+      l = p[4 * i + a] < l ? p[4 * i + a] : l;
+      h = p[4 * i + a] > h ? p[4 * i + a] : h;
     }
+    lo[a] = l;
+    hi[a] = h;
+  }
   double extent = 0;
   for (int a = 0; a < 3; ++a) extent = std::max({extent, std::fabs(double(lo[a])), std::fabs(double(hi[a]))});
   // reach cells must span a little more than r, by more than float round-off
@@ -90,7 +91,7 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
   const std::size_t blocks = std::size_t(g.dims[0] + FPPS_SEGMENT - 1) >> FPPS_SEGMENT_BITS;
   const std::size_t table = std::size_t(g.dims[1]) * std::size_t(g.dims[2]) * blocks;
   const bool dense = table <= kDenseSegmentLimit;
-  const std::size_t need = (dense ? table * sizeof(int) : 0) + n * 64;
+  const std::size_t need = (dense ? table * 8 : 0) + n * 64;
   if (need > kGridMemoryLimit)
     throw std::length_error("fpps: grid would need " + std::to_string(need >> 20) + " MiB (limit " +
                             std::to_string(kGridMemoryLimit >> 20) + " MiB)");
@@ -104,16 +105,19 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
   while (!dense && slots < 2 * n) slots <<= 1;
   std::vector<std::uint64_t> seen_key(dense ? 0 : slots, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
   std::vector<std::uint32_t> seen_seg(dense ? 0 : slots);
-  for (std::size_t i = 0; i < n; ++i) {
+  const long points = long(n);
+#pragma omp parallel for schedule(static) if (dense && n > 50000)
+  for (long i = 0; i < points; ++i) {
     int c[3];
-    for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(target.data()[4 * i + a], g.origin[a], g.inv_cell);
-    cx[i] = std::uint32_t(c[0]);
+    for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], g.inv_cell);
+    cx[std::size_t(i)] = std::uint32_t(c[0]);
+    seg[std::size_t(i)] = std::uint32_t((std::size_t(c[2]) * std::size_t(g.dims[1]) + std::size_t(c[1])) * blocks +
+                                        std::size_t(c[0] >> FPPS_SEGMENT_BITS));
+  }
+  for (std::size_t i = 0; i < n && !dense; ++i) {
+    int c[3];
+    for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], g.inv_cell);
     const int block = c[0] >> FPPS_SEGMENT_BITS;
-    if (dense) {
-      seg[i] = std::uint32_t((std::size_t(c[2]) * std::size_t(g.dims[1]) + std::size_t(c[1])) * blocks +
-                             std::size_t(block));
-      continue;
-    }
     const std::uint64_t key = kernel::fpps_segment_key(c[1], c[2], block);
     std::uint32_t slot = kernel::fpps_hash(key) & std::uint32_t(slots - 1);
     while (seen_key[slot] != key && seen_key[slot] != kernel::FPPS_GRID_EMPTY_KEY_VALUE)
@@ -137,46 +141,56 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
   g.y.resize(n);
   g.z.resize(n);
   g.original.resize(n);
-  std::vector<std::uint64_t> occupied_key;  // occupied segment -> its key in the lookup
+#pragma omp parallel for schedule(static) if (n > 50000)
+  for (long j = 0; j < points; ++j) {
+    const std::size_t i = order[std::size_t(j)];
+    g.x[std::size_t(j)] = p[4 * i];
+    g.y[std::size_t(j)] = p[4 * i + 1];
+    g.z[std::size_t(j)] = p[4 * i + 2];
+    g.original[std::size_t(j)] = int(i);
+  }
+  std::vector<std::uint32_t> segment_id, entry;  // occupied segment -> id, its two words
   for (std::size_t j = 0; j < n; ++j) {
     const std::uint32_t i = order[j];
-    const bool new_segment = j == 0 || seg[i] != seg[order[j - 1]];
-    if (new_segment) {
+    if (j == 0 || seg[i] != seg[order[j - 1]]) {
       if (j > 0) g.span_start.push_back(std::uint32_t(j));  // the previous segment's end
-      g.seg_x0.push_back(int(cx[i]));
-      g.seg_len.push_back(1);
-      g.seg_base.push_back(std::uint32_t(g.span_start.size()));
+      segment_id.push_back(seg[i]);
+      entry.push_back(std::uint32_t(g.span_start.size()));
+      entry.push_back(cx[i]);  // x0, length 0 << 24 so far
       g.span_start.push_back(std::uint32_t(j));
-      occupied_key.push_back(seg[i]);
       ++g.occupied_cells;
     } else if (cx[i] != cx[order[j - 1]]) {
       for (std::uint32_t x = cx[order[j - 1]] + 1; x <= cx[i]; ++x) g.span_start.push_back(std::uint32_t(j));
-      g.seg_len.back() = int(cx[i]) - g.seg_x0.back() + 1;
+      const std::uint32_t x0 = entry.back() & 0xffffffu;
+      entry.back() = x0 | (cx[i] - x0) << 24;
       ++g.occupied_cells;
     }
-    g.x[j] = target.data()[4 * i];
-    g.y[j] = target.data()[4 * i + 1];
-    g.z[j] = target.data()[4 * i + 2];
-    g.original[j] = int(i);
   }
   g.span_start.push_back(std::uint32_t(n));
+  // The stored length counts cells to the last one, plus one.
+  for (std::size_t q = 0; q < segment_id.size(); ++q) entry[2 * q + 1] += 1u << 24;
+  g.segments = segment_id.size();
+  const auto place = [&](std::size_t slot, std::size_t q) {
+    g.seg_table[2 * slot] = entry[2 * q];
+    g.seg_table[2 * slot + 1] = entry[2 * q + 1];
+  };
   if (dense) {
     g.seg_mask = 0;
     g.seg_keys.assign(1, 0);
-    g.seg_lookup.assign(table, -1);
-    for (std::size_t q = 0; q < occupied_key.size(); ++q) g.seg_lookup[occupied_key[q]] = int(q);
+    g.seg_table.assign(2 * table, FPPS_NO_SEGMENT);
+    for (std::size_t q = 0; q < segment_id.size(); ++q) place(segment_id[q], q);
   } else {  // a compact hash of the occupied segments only
     std::size_t compact = 16;
-    while (compact < 2 * occupied_key.size()) compact <<= 1;
+    while (compact < 2 * segment_id.size()) compact <<= 1;
     g.seg_mask = std::uint32_t(compact - 1);
     g.seg_keys.assign(compact, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
-    g.seg_lookup.assign(compact, -1);
-    for (std::size_t q = 0; q < occupied_key.size(); ++q) {
-      const std::uint64_t key = seg_key[occupied_key[q]];
+    g.seg_table.assign(2 * compact, FPPS_NO_SEGMENT);
+    for (std::size_t q = 0; q < segment_id.size(); ++q) {
+      const std::uint64_t key = seg_key[segment_id[q]];
       std::uint32_t slot = kernel::fpps_hash(key) & g.seg_mask;
       while (g.seg_keys[slot] != kernel::FPPS_GRID_EMPTY_KEY_VALUE) slot = (slot + 1) & g.seg_mask;
       g.seg_keys[slot] = key;
-      g.seg_lookup[slot] = int(q);
+      place(slot, q);
     }
   }
   g.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -22,10 +22,9 @@ struct TargetGrid {
   int reach = 1;  // cells searched on each side: cell = r / reach (a little more)
   int dims[3] = {0, 0, 0};
   std::uint32_t seg_mask = 0;           // 0: dense segment table
-  std::vector<int> seg_lookup;          // dense: segment linear index -> segment; hash: slot -> segment
-  std::vector<std::uint64_t> seg_keys;  // hash only: slot -> packed key (one dummy entry when dense)
-  std::vector<int> seg_x0, seg_len;     // occupied segment -> its first cell's x, cells to its last
-  std::vector<std::uint32_t> seg_base;  // occupied segment -> its entries in span_start
+  std::vector<std::uint32_t> seg_table;   // two words a slot (fpps_common.h); dense or hashed
+  std::vector<std::uint64_t> seg_keys;    // hash only: slot -> packed key (one dummy entry when dense)
+  std::size_t segments = 0;               // occupied row segments
   std::vector<std::uint32_t> span_start;  // per segment, cell x -> first sorted point at or after x; then its end
   std::vector<float> x, y, z;             // target sorted by cell
   std::vector<int> original;              // sorted position -> index in the given cloud
@@ -33,7 +32,6 @@ struct TargetGrid {
   double build_ms = 0;
 
   std::size_t occupied_cells = 0;
-  std::size_t segments() const { return seg_x0.size(); }
   std::size_t bytes() const;
   std::string describe() const;
   kernel::fpps_grid view() const;  // what the shared search reads
@@ -47,7 +45,7 @@ constexpr std::size_t kGridMemoryLimit = std::size_t(2) << 30;
 // Throws std::invalid_argument for a non-finite or non-positive radius and
 // std::length_error when the grid would exceed the memory limit or the
 // 2^21-cells-per-axis key range (callers fall back to brute force).
-TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = 4);
+TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = 3);
 
 // The points' indices in Morton (Z-curve) order: queries visited in this
 // order touch neighbouring cells one after another, so the grid stays in

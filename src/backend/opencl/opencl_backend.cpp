@@ -164,11 +164,8 @@ void OpenClBackend::uploadGrid() {
     throw std::length_error("fpps: grid of " + megabytes(double(g.bytes())) + " exceeds the device's buffer limit");
   ocl::guarded("uploading the target grid", [&] {
     const cl::Context& c = session_->context;
-    grid_seg_lookup_ = readOnly(c, g.seg_lookup);
+    grid_seg_table_ = readOnly(c, g.seg_table);
     grid_seg_keys_ = readOnly(c, g.seg_keys);
-    grid_seg_x0_ = readOnly(c, g.seg_x0);
-    grid_seg_len_ = readOnly(c, g.seg_len);
-    grid_seg_base_ = readOnly(c, g.seg_base);
     grid_span_start_ = readOnly(c, g.span_start);
     grid_x_ = readOnly(c, g.x);
     grid_y_ = readOnly(c, g.y);
@@ -219,7 +216,7 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
       kn.setArg(a++, g.inv_cell);
       kn.setArg(a++, cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.seg_mask)}});
       kn.setArg(a++, cl_int(g.reach));
-      for (cl::Buffer* b : {&grid_seg_lookup_, &grid_seg_keys_, &grid_seg_x0_, &grid_seg_len_, &grid_seg_base_, &grid_span_start_, &grid_x_, &grid_y_, &grid_z_, &grid_original_})
+      for (cl::Buffer* b : {&grid_seg_table_, &grid_seg_keys_, &grid_span_start_, &grid_x_, &grid_y_, &grid_z_, &grid_original_})
         kn.setArg(a++, *b);
     } else {
       for (cl::Buffer* b : {&brute_x_, &brute_y_, &brute_z_}) kn.setArg(a++, *b);

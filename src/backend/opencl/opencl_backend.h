@@ -60,7 +60,7 @@ class OpenClBackend : public Backend {
   cl::Buffer source_, partials_, best_index_, best_dist_, hints_;
   cl::Buffer brute_x_, brute_y_, brute_z_;  // padded SoA, when brute force has run
   std::unique_ptr<TargetGrid> grid_;
-  cl::Buffer grid_seg_lookup_, grid_seg_keys_, grid_seg_x0_, grid_seg_len_, grid_seg_base_, grid_span_start_, grid_x_, grid_y_, grid_z_, grid_original_;
+  cl::Buffer grid_seg_table_, grid_seg_keys_, grid_span_start_, grid_x_, grid_y_, grid_z_, grid_original_;
   std::string fallback_reason_, last_search_;
   std::vector<cl_long> partials_host_;
   double kernel_ms_ = 0, call_ms_ = 0;
