@@ -153,14 +153,17 @@ constexpr fpps_u64 FPPS_GRID_EMPTY_KEY_VALUE = FPPS_GRID_EMPTY_KEY;
 #define FPPS_SIMD_MIN
 #define FPPS_SIMD_MIN_INT
 #define FPPS_SQRT(v) sqrt(v)
+#define FPPS_ABS(v) fabs(v)
 #elif defined(_OPENMP)
 #define FPPS_SIMD_MIN _Pragma("omp simd reduction(min : dmin)")
 #define FPPS_SIMD_MIN_INT _Pragma("omp simd reduction(min : omin)")
 #define FPPS_SQRT(v) std::sqrt(v)
+#define FPPS_ABS(v) std::fabs(v)
 #else
 #define FPPS_SIMD_MIN
 #define FPPS_SIMD_MIN_INT
 #define FPPS_SQRT(v) std::sqrt(v)
+#define FPPS_ABS(v) std::fabs(v)
 #endif
 
 /* Everything the grid search reads, as one argument. */
@@ -264,6 +267,44 @@ FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, 
 
 FPPS_FN int fpps_clamp(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
 
+/* The cells x0 .. x1 of row (c[1] + oy, c[2] + oz) that a ball of squared
+ * radius `limit` about s can reach (within `reach` of the own cell c; lo and
+ * hi: s's distances to its own cell's faces); 0 when none can. Gaps are
+ * loosened by an eighth of a cell: float round-off can place a point that far
+ * outside the cell it was sorted into (the grid keeps cells >= 1e-6 of the
+ * extent), and a bound must never exceed a true distance. */
+FPPS_FN int fpps_row_reach(const float* s, const fpps_grid* g, const int* c, const float* lo, const float* hi, int oy,
+                           int oz, float limit, int reach, int* x0, int* x1) {
+  const float cell = g->cell, slack = 0.125f * cell;
+  const float gy = (oy < 0 ? lo[1] + (float)(-oy - 1) * cell : (oy > 0 ? hi[1] + (float)(oy - 1) * cell : 0)) - slack;
+  const float gz = (oz < 0 ? lo[2] + (float)(-oz - 1) * cell : (oz > 0 ? hi[2] + (float)(oz - 1) * cell : 0)) - slack;
+  const float w2 = limit - (gy > 0 ? gy * gy : 0.0f) - (gz > 0 ? gz * gz : 0.0f);
+  if (w2 < 0) return 0; /* the row's slab is beyond the ball */
+  const float w = FPPS_SQRT(w2) + slack;
+  *x0 = fpps_clamp(fpps_cell_coord(s[0] - w, g->origin[0], g->inv_cell), c[0] - reach, c[0]);
+  *x1 = fpps_clamp(fpps_cell_coord(s[0] + w, g->origin[0], g->inv_cell), c[0], c[0] + reach);
+  if (*x0 < 0) *x0 = 0;
+  return *x1 >= 0 && *x0 < g->dims[0];
+}
+
+/* s's cell c, and its distances lo and hi to the cell's lower and upper faces. */
+FPPS_FN void fpps_locate(const float* s, const fpps_grid* g, int* c, float* lo, float* hi) {
+  for (int a = 0; a < 3; ++a) {
+    c[a] = fpps_cell_coord(s[a], g->origin[a], g->inv_cell);
+    lo[a] = s[a] - (g->origin[a] + (float)c[a] * g->cell);
+    hi[a] = (g->origin[a] + (float)(c[a] + 1) * g->cell) - s[a];
+  }
+}
+
+/* The rows (y0..y1, z0..z1) a ball of squared radius `limit` about s can reach. */
+FPPS_FN void fpps_row_box(const float* s, const fpps_grid* g, const int* c, float limit, int reach, int* box) {
+  const float rho = FPPS_SQRT(limit) + 0.125f * g->cell;
+  box[0] = fpps_clamp(fpps_cell_coord(s[1] - rho, g->origin[1], g->inv_cell), c[1] - reach, c[1]);
+  box[1] = fpps_clamp(fpps_cell_coord(s[1] + rho, g->origin[1], g->inv_cell), c[1], c[1] + reach);
+  box[2] = fpps_clamp(fpps_cell_coord(s[2] - rho, g->origin[2], g->inv_cell), c[2] - reach, c[2]);
+  box[3] = fpps_clamp(fpps_cell_coord(s[2] + rho, g->origin[2], g->inv_cell), c[2], c[2] + reach);
+}
+
 /* The nearest target to s within the max distance (exactly; another target
  * may be reported when none is that near), ties to the lowest original index,
  * among the cells within `reach` of s's own (reach cells span a little more
@@ -271,20 +312,12 @@ FPPS_FN int fpps_clamp(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? h
  * box around the ball of the best so far, each clipped along x to the ball.
  * `hint` (a sorted index or FPPS_NO_INDEX), typically the previous match,
  * bounds the ball from the start; any hint leaves the result unchanged.
- * `scanned`, when not null, counts the candidates examined. Gaps are loosened
- * by an eighth of a cell: float round-off can place a point that far outside
- * the cell it was sorted into (the grid keeps cells >= 1e-6 of the extent),
- * and a bound must never exceed a true distance. */
+ * `scanned`, when not null, counts the candidates examined. */
 FPPS_FN void fpps_grid_nearest(const float* s, const fpps_grid* g, int reach, float max_d2, int hint, int* best,
                                float* best_d2, fpps_u32* scanned) {
-  const float cell = g->cell, slack = 0.125f * cell;
   int c[3];
-  float lo[3], hi[3]; /* distance from s to its own cell's lower and upper faces */
-  for (int a = 0; a < 3; ++a) {
-    c[a] = fpps_cell_coord(s[a], g->origin[a], g->inv_cell);
-    lo[a] = s[a] - (g->origin[a] + (float)c[a] * cell);
-    hi[a] = (g->origin[a] + (float)(c[a] + 1) * cell) - s[a];
-  }
+  float lo[3], hi[3];
+  fpps_locate(s, g, c, lo, hi);
   *best = FPPS_NO_INDEX;
   *best_d2 = hint == FPPS_NO_INDEX ? INFINITY : fpps_distance2(s, g->tx[hint], g->ty[hint], g->tz[hint]);
   int best_original = FPPS_NO_INDEX;
@@ -296,29 +329,17 @@ FPPS_FN void fpps_grid_nearest(const float* s, const fpps_grid* g, int reach, fl
     if (begin != end) fpps_scan_span(s, g, begin, end, best, best_d2, &best_original);
   }
   for (int pass = 0; pass < 2; ++pass) {
-    /* Pass 0: the own row; pass 1: every row of the box around the ball. */
-    int y0 = c[1], y1 = c[1], z0 = c[2], z1 = c[2];
-    if (pass) {
-      const float limit = *best_d2 < max_d2 ? *best_d2 : max_d2, rho = FPPS_SQRT(limit) + slack;
-      y0 = fpps_clamp(fpps_cell_coord(s[1] - rho, g->origin[1], g->inv_cell), c[1] - reach, c[1]);
-      y1 = fpps_clamp(fpps_cell_coord(s[1] + rho, g->origin[1], g->inv_cell), c[1], c[1] + reach);
-      z0 = fpps_clamp(fpps_cell_coord(s[2] - rho, g->origin[2], g->inv_cell), c[2] - reach, c[2]);
-      z1 = fpps_clamp(fpps_cell_coord(s[2] + rho, g->origin[2], g->inv_cell), c[2], c[2] + reach);
-    }
-    for (int iz = z0; iz <= z1; ++iz)
-      for (int iy = y0; iy <= y1; ++iy) {
+    /* Pass 0: the own row; pass 1: every other row of the box around the ball. */
+    int box[4] = {c[1], c[1], c[2], c[2]};
+    if (pass) fpps_row_box(s, g, c, *best_d2 < max_d2 ? *best_d2 : max_d2, reach, box);
+    for (int iz = box[2]; iz <= box[3]; ++iz)
+      for (int iy = box[0]; iy <= box[1]; ++iy) {
         if (pass && iy == c[1] && iz == c[2]) continue;
-        const int oy = iy - c[1], oz = iz - c[2];
-        const float gy = (oy < 0 ? lo[1] + (float)(-oy - 1) * cell : (oy > 0 ? hi[1] + (float)(oy - 1) * cell : 0)) - slack;
-        const float gz = (oz < 0 ? lo[2] + (float)(-oz - 1) * cell : (oz > 0 ? hi[2] + (float)(oz - 1) * cell : 0)) - slack;
-        const float limit = *best_d2 < max_d2 ? *best_d2 : max_d2;
-        const float w2 = limit - (gy > 0 ? gy * gy : 0.0f) - (gz > 0 ? gz * gz : 0.0f);
-        if (w2 < 0) continue; /* the row's slab is beyond the ball */
-        const float w = FPPS_SQRT(w2) + slack;
-        const int x0 = fpps_clamp(fpps_cell_coord(s[0] - w, g->origin[0], g->inv_cell), c[0] - reach, c[0]);
-        const int x1 = fpps_clamp(fpps_cell_coord(s[0] + w, g->origin[0], g->inv_cell), c[0], c[0] + reach);
-        if (x1 < 0 || x0 >= g->dims[0]) continue; /* outside the grid */
-        for (int block = (x0 < 0 ? 0 : x0) >> FPPS_SEGMENT_BITS; block <= x1 >> FPPS_SEGMENT_BITS; ++block) {
+        int x0, x1;
+        if (!fpps_row_reach(s, g, c, lo, hi, iy - c[1], iz - c[2], *best_d2 < max_d2 ? *best_d2 : max_d2, reach, &x0,
+                            &x1))
+          continue;
+        for (int block = x0 >> FPPS_SEGMENT_BITS; block <= x1 >> FPPS_SEGMENT_BITS; ++block) {
           fpps_u32 begin, end;
           fpps_segment_span(g, iy, iz, block, x0, x1, &begin, &end);
           if (begin == end) continue;
@@ -327,6 +348,113 @@ FPPS_FN void fpps_grid_nearest(const float* s, const fpps_grid* g, int reach, fl
         }
       }
   }
+}
+
+/* ---- Normals: PCA of a point's neighbours within a radius ----
+ * Sums are taken about the query point in float, in the grid's order (rows
+ * z-major, then y, then x), and the eigenvectors by cyclic Jacobi rotations
+ * with + - * / and sqrt only: with contraction off (and correctly rounded
+ * division and square root on devices) host and devices give the same bits. */
+
+/* The unit eigenvector of the smallest eigenvalue of the symmetric matrix
+ * (a00 a01 a02 a11 a12 a22) in n, and the eigenvalues ascending in ev. */
+FPPS_FN void fpps_smallest_eigenvector(const float* a6, float* n, float* ev) {
+  float a[3][3] = {{a6[0], a6[1], a6[2]}, {a6[1], a6[3], a6[4]}, {a6[2], a6[4], a6[5]}};
+  float v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  for (int sweep = 0; sweep < 8; ++sweep) {
+    const float off = FPPS_ABS(a[0][1]) + FPPS_ABS(a[0][2]) + FPPS_ABS(a[1][2]);
+    if (!(off > 1e-7f * (FPPS_ABS(a[0][0]) + FPPS_ABS(a[1][1]) + FPPS_ABS(a[2][2])))) break; /* diagonal enough */
+    for (int p = 0; p < 2; ++p)
+      for (int q = p + 1; q < 3; ++q) {
+        const float apq = a[p][q];
+        if (apq == 0.0f) continue;
+        /* The rotation that zeroes a[p][q]: t = tan(phi), the smaller root. */
+        const float theta = (a[q][q] - a[p][p]) / (2.0f * apq);
+        const float at = theta < 0 ? -theta : theta;
+        float t = at > 1e18f ? 0.5f / at : 1.0f / (at + FPPS_SQRT(theta * theta + 1.0f));
+        if (theta < 0) t = -t;
+        const float c = 1.0f / FPPS_SQRT(t * t + 1.0f), sn = t * c;
+        for (int k = 0; k < 3; ++k) { /* A <- A J (columns p, q) */
+          const float akp = a[k][p], akq = a[k][q];
+          a[k][p] = c * akp - sn * akq;
+          a[k][q] = sn * akp + c * akq;
+        }
+        for (int k = 0; k < 3; ++k) { /* A <- J^T A (rows p, q) */
+          const float apk = a[p][k], aqk = a[q][k];
+          a[p][k] = c * apk - sn * aqk;
+          a[q][k] = sn * apk + c * aqk;
+        }
+        for (int k = 0; k < 3; ++k) { /* V <- V J */
+          const float vkp = v[k][p], vkq = v[k][q];
+          v[k][p] = c * vkp - sn * vkq;
+          v[k][q] = sn * vkp + c * vkq;
+        }
+      }
+  }
+  int order[3] = {0, 1, 2};
+  for (int i = 0; i < 2; ++i)
+    for (int j = 0; j < 2 - i; ++j)
+      if (a[order[j + 1]][order[j + 1]] < a[order[j]][order[j]]) {
+        const int t = order[j];
+        order[j] = order[j + 1];
+        order[j + 1] = t;
+      }
+  for (int k = 0; k < 3; ++k) {
+    ev[k] = a[order[k]][order[k]];
+    n[k] = v[k][order[0]];
+  }
+  const float len = FPPS_SQRT(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  for (int k = 0; k < 3; ++k) n[k] = n[k] / len;
+}
+
+/* The normal of p (xyz, then w = 1) from its neighbours within sqrt(r2) in
+ * grid g (whose cells, times reach, span the radius): PCL's convention, the
+ * smallest principal direction, turned towards the viewpoint. Fewer than
+ * min_neighbors neighbours, or collinear ones (the middle eigenvalue ~0 next
+ * to the largest), give no normal: a zero vector and w = 0. */
+FPPS_FN void fpps_point_normal(const float* p, const fpps_grid* g, int reach, float r2, int min_neighbors,
+                               const float* viewpoint, float* out) {
+  int c[3], box[4];
+  float lo[3], hi[3];
+  fpps_locate(p, g, c, lo, hi);
+  fpps_row_box(p, g, c, r2, reach, box);
+  float m[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}; /* sums of q and of q q^T (upper triangle), q = t - p */
+  int count = 0;
+  for (int a = 0; a < 4; ++a) out[a] = 0.0f;
+  for (int iz = box[2]; iz <= box[3]; ++iz)
+    for (int iy = box[0]; iy <= box[1]; ++iy) {
+      int x0, x1;
+      if (!fpps_row_reach(p, g, c, lo, hi, iy - c[1], iz - c[2], r2, reach, &x0, &x1)) continue;
+      for (int block = x0 >> FPPS_SEGMENT_BITS; block <= x1 >> FPPS_SEGMENT_BITS; ++block) {
+        fpps_u32 begin, end;
+        fpps_segment_span(g, iy, iz, block, x0, x1, &begin, &end);
+        for (fpps_u32 j = begin; j < end; ++j) {
+          const float q[3] = {g->tx[j] - p[0], g->ty[j] - p[1], g->tz[j] - p[2]};
+          if (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] > r2) continue;
+          m[0] += q[0];
+          m[1] += q[1];
+          m[2] += q[2];
+          m[3] += q[0] * q[0];
+          m[4] += q[0] * q[1];
+          m[5] += q[0] * q[2];
+          m[6] += q[1] * q[1];
+          m[7] += q[1] * q[2];
+          m[8] += q[2] * q[2];
+          ++count;
+        }
+      }
+    }
+  if (count < min_neighbors) return;
+  const float inv = 1.0f / (float)count, mean[3] = {m[0] * inv, m[1] * inv, m[2] * inv};
+  const float cov[6] = {m[3] * inv - mean[0] * mean[0], m[4] * inv - mean[0] * mean[1], m[5] * inv - mean[0] * mean[2],
+                        m[6] * inv - mean[1] * mean[1], m[7] * inv - mean[1] * mean[2], m[8] * inv - mean[2] * mean[2]};
+  float n[3], ev[3];
+  fpps_smallest_eigenvector(cov, n, ev);
+  if (!(ev[1] > 1e-6f * ev[2])) return;
+  const float view = n[0] * (viewpoint[0] - p[0]) + n[1] * (viewpoint[1] - p[1]) + n[2] * (viewpoint[2] - p[2]);
+  const float sign = view < 0 ? -1.0f : 1.0f;
+  for (int a = 0; a < 3; ++a) out[a] = sign * n[a];
+  out[3] = 1.0f;
 }
 
 #endif /* FPPS_COMMON_H */

@@ -1,0 +1,13 @@
+#pragma once
+// The grid normal estimation searches (cells of half the radius), shared by
+// the host's NormalField and the OpenCL normals kernel: the neighbours' sums
+// follow its order, so both give the same normals.
+#include "backend/target_grid.h"
+#include "fpps/normals.h"
+
+namespace fpps {
+
+constexpr int kNormalGridReach = 2;
+TargetGrid buildNormalGrid(const PointCloud& cloud, const NormalOptions& options);
+
+}  // namespace fpps
