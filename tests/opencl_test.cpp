@@ -10,6 +10,7 @@
 #include "backend/opencl/opencl_backend.h"
 #include "fpps/icp.h"
 #include "fpps/io.h"
+#include "fpps/normals.h"
 #include "fpps/opencl_devices.h"
 #include "fpps/sampling.h"
 #include "fpps/synthetic.h"
@@ -156,6 +157,70 @@ TEST(OpenCl, IcpEqualsFlannOnKitti) {
     EXPECT_LT(Eigen::AngleAxisd(dR).angle() * 180 / M_PI, 1e-4);
   }
   EXPECT_EQ(T[1], T[2]) << "grid and brute force find the same correspondences: identical results";
+}
+
+// The normals kernel against the host's NormalField (same arithmetic, same
+// order): equal, to the bit where the device rounds division and square root
+// correctly (PoCL does).
+TEST(OpenCl, NormalsKernelEqualsTheHostReference) {
+  FPPS_REQUIRE_FILE(test::kittiScan("07", 0));
+  const PointCloud target = readCloud(test::kittiScan("07", 0));
+  NormalOptions o;
+  const Normals host = estimateNormals(target, o);
+  OpenClBackend cl(variant(""));
+  cl.setTarget(target);
+  ASSERT_TRUE(cl.setPlaneNormals(nullptr, o));
+  const Normals device = cl.planeNormals();
+  ASSERT_EQ(device.nxyz.size(), host.nxyz.size());
+  EXPECT_EQ(device.valid, host.valid);
+  std::size_t exact = 0;
+  for (std::size_t i = 0; i < host.nxyz.size(); ++i) {
+    ASSERT_NEAR(device.nxyz[i], host.nxyz[i], 1e-5f) << "point " << i / 4;
+    exact += device.nxyz[i] == host.nxyz[i];
+  }
+  EXPECT_EQ(exact, host.nxyz.size()) << "PoCL divides and takes square roots correctly rounded";
+  EXPECT_GT(host.valid, target.size() * 9 / 10);
+  // Both kernel structures.
+  OpenClBackend task(variant("task"));
+  task.setTarget(target);
+  ASSERT_TRUE(task.setPlaneNormals(nullptr, o));
+  EXPECT_EQ(task.planeNormals().nxyz, device.nxyz);
+}
+
+// The fused point-to-plane pass against the host's system built from the
+// correspondences with the same normals: the same integer sums.
+TEST(OpenCl, FusedPlaneSumsEqualTheHostSystem) {
+  const PointCloud target = sampleStreetScene(40000, 3, 1), source = sampleStreetScene(3000, 3, 2);
+  const Normals normals = estimateNormals(target, NormalOptions{});
+  const Eigen::Matrix4f T = rigidMotion(0.01, 0.002, 0, {0.1, 0.05, 0});
+  const double max_sq = 1.0;
+  const PlaneScales k = PlaneScales::choose(100, max_sq, source.size());
+  for (const char* v : {"", "task"}) {
+    OpenClBackend cl(variant(v));
+    cl.setTarget(target);
+    cl.setSource(source);
+    ASSERT_TRUE(cl.setPlaneNormals(&normals, NormalOptions{}));
+    PlaneSums fused{};
+    ASSERT_TRUE(cl.accumulatePlane(T, max_sq, k, fused));
+    PlaneSums host{};
+    for (const Correspondence& c : cl.correspondences(T, max_sq)) {
+      const Eigen::Vector3f s = T.topLeftCorner<3, 3>() * source.point(c.source_index) + T.topRightCorner<3, 1>();
+      float sm[3];
+      const float m[12] = {T(0, 0), T(0, 1), T(0, 2), T(0, 3), T(1, 0), T(1, 1),
+                           T(1, 2), T(1, 3), T(2, 0), T(2, 1), T(2, 2), T(2, 3)};
+      (void)s;
+      const float* p = source.data() + 4 * c.source_index;
+      for (int r = 0; r < 3; ++r) sm[r] = m[4 * r] * p[0] + m[4 * r + 1] * p[1] + m[4 * r + 2] * p[2] + m[4 * r + 3];
+      addPlane(host, k, sm, target.data() + 4 * c.target_index, normals.nxyz.data() + 4 * c.target_index,
+               c.squared_distance);
+    }
+    EXPECT_EQ(fused, host) << "variant '" << v << "'";
+    EXPECT_GT(fused[0], 1000);
+  }
+  // Brute force has no fused pass: the caller is told to build the system itself.
+  OpenClBackend brute(variant("", 0, 0, "brute"));
+  brute.setTarget(target);
+  EXPECT_FALSE(brute.setPlaneNormals(nullptr, NormalOptions{}));
 }
 
 TEST(OpenCl, ErrorPathsNameTheProblem) {

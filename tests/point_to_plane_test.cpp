@@ -142,8 +142,10 @@ TEST(PointToPlane, BackendsAgree) {
       ref = T;
       ref_iterations = icp.getIterations();
     }
+    // The same normals (one arithmetic on host and device), the same integer
+    // sums (fused on the device or built on the host): the same bits.
     EXPECT_EQ(icp.getIterations(), ref_iterations) << backend;
-    EXPECT_LT((T - ref).norm(), 1e-5) << backend;
+    EXPECT_EQ(T, ref) << backend;
   }
 }
 

@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "fpps/moments.h"
+#include "fpps/normals.h"
+#include "fpps/plane_system.h"
 #include "fpps/point_cloud.h"
 
 namespace fpps {
@@ -45,6 +47,21 @@ class Backend {
   virtual Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) = 0;
   // The same correspondences one by one, in source order (for tests and tools).
   virtual Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) = 0;
+  // Point-to-plane in the backend's own fused pass (transform, search and
+  // the linear system's sums), where it can. setPlaneNormals gives the
+  // target's normals (given: 4 floats per target point, w = 0 where none;
+  // null: the backend estimates them with `options`, now, so the caller
+  // times it as preparation) and says whether the backend takes the method
+  // on; accumulatePlane then fills `sums` (same layout and scales as
+  // addPlane) or returns false where it cannot this time (a brute-force
+  // fallback, say): the caller builds the system from correspondences().
+  virtual bool setPlaneNormals(const Normals* /*given*/, const NormalOptions& /*options*/) { return false; }
+  virtual bool accumulatePlane(const Eigen::Matrix4f& /*T*/, double /*max_squared_distance*/,
+                               const PlaneScales& /*k*/, PlaneSums& /*sums*/) {
+    return false;
+  }
+  // The normals setPlaneNormals made the backend use (read back).
+  virtual Normals planeNormals() { return {}; }
   // A line describing what runs (device name, variant), for reports.
   virtual std::string description() const { return name(); }
 };

@@ -80,9 +80,10 @@ class IterativeClosestPoint {
   void setNormalOptions(const NormalOptions& o) { normal_options_ = o, normals_dirty_ = true; }
   void setTargetNormals(const std::vector<Eigen::Vector3f>& normals);
   // The normals in use, per finite target point (w = 0 where there is none).
-  // Estimated ones are computed on demand, only where a correspondence
-  // needed one: elsewhere they are still zero.
-  const Normals& getTargetNormals() const { return normal_field_ ? normal_field_->normals() : normals_; }
+  // Estimated on the host, they are computed on demand, only where a
+  // correspondence needed one (elsewhere still zero); a backend with its own
+  // point-to-plane pass (opencl's grid) estimates all of them.
+  const Normals& getTargetNormals();
 
   double getMaxCorrespondenceDistance() const { return max_distance_; }
   int getMaximumIterations() const { return max_iterations_; }
@@ -138,6 +139,7 @@ class IterativeClosestPoint {
   std::unique_ptr<NormalField> normal_field_;  // estimated on demand
   std::vector<Eigen::Vector3f> user_normals_;
   bool normals_dirty_ = true;
+  bool fused_plane_ = false;  // the backend accumulates the point-to-plane system itself
   double target_magnitude_ = 0;
   bool source_dirty_ = false, target_dirty_ = false, have_source_ = false, have_target_ = false;
   std::size_t skipped_source_ = 0, skipped_target_ = 0;

@@ -21,12 +21,15 @@ typedef std::int64_t fpps_i64;
 typedef std::uint32_t fpps_u32;
 typedef std::uint64_t fpps_u64;
 /* v rounded to the nearest integer, ties to even (what nearbyint gives in the
- * default mode and convert_long_sat_rte on devices), without a libm call: a
- * float of magnitude >= 2^22 is already an integer; below that, adding and
- * subtracting 1.5 * 2^23 rounds it exactly. The bounds keep |v| < 2^63. */
+ * default mode and convert_long_sat_rte on devices), mostly without a libm
+ * call: below 2^22 in magnitude, adding and subtracting 1.5 * 2^23 rounds
+ * exactly; from 2^23 on a float is an integer; between, halves need
+ * nearbyint. The bounds keep |v| < 2^63. */
 inline fpps_i64 fpps_round_even(float v) {
   const float magic = 12582912.0f;
-  return static_cast<fpps_i64>(v > -4194304.0f && v < 4194304.0f ? (v + magic) - magic : v);
+  if (v > -4194304.0f && v < 4194304.0f) return static_cast<fpps_i64>((v + magic) - magic);
+  if (v > -8388608.0f && v < 8388608.0f) return static_cast<fpps_i64>(std::nearbyint(v));
+  return static_cast<fpps_i64>(v);
 }
 #endif
 
@@ -116,17 +119,23 @@ FPPS_FN void fpps_add_plane(fpps_i64* acc, const float* s, const float* t, const
 }
 
 /* Records the match of source point i (sorted target `at`, reported as
- * `reported`) and adds it to acc if it is an inlier. */
+ * `reported`) and adds it to acc if it is an inlier: its 17 moments, or with
+ * target normals (indexed by reported index, 4 floats each) its 30 plane
+ * sums. */
 FPPS_FN void fpps_record(fpps_i64* acc, fpps_u32 i, const float* s, int at, int reported, float d2,
                          FPPS_GLOBAL const float* tx, FPPS_GLOBAL const float* ty, FPPS_GLOBAL const float* tz,
                          const float* o, const float* k, float max_d2, FPPS_GLOBAL int* best_index,
-                         FPPS_GLOBAL float* best_dist) {
+                         FPPS_GLOBAL float* best_dist, FPPS_GLOBAL const float* normals) {
   best_index[i] = reported;
   best_dist[i] = d2;
-  if (at != FPPS_NO_INDEX && d2 <= max_d2) {
-    const float t[3] = {tx[at], ty[at], tz[at]};
+  if (at == FPPS_NO_INDEX || !(d2 <= max_d2)) return;
+  const float t[3] = {tx[at], ty[at], tz[at]};
+  if (!normals) {
     fpps_add(acc, s, t, d2, o, k);
+    return;
   }
+  const float n[3] = {normals[4 * reported], normals[4 * reported + 1], normals[4 * reported + 2]};
+  fpps_add_plane(acc, s, t, n, d2, k);
 }
 
 /* ---- Uniform grid over the target (exact search within the max distance) ----
@@ -177,6 +186,20 @@ typedef struct {
   FPPS_GLOBAL const float *tx, *ty, *tz;
   FPPS_GLOBAL const int* original;
 } fpps_grid;
+
+#ifdef __OPENCL_C_VERSION__
+/* The grid as kernel arguments (grid_origin: xyz and cell size; grid_dims:
+ * cells per axis and the segment hash mask; inv_cell: 1 / cell), and the
+ * fpps_grid they make. One list for every kernel that searches the grid. */
+#define FPPS_GRID_PARAMS                                                                                        \
+  float4 grid_origin, float inv_cell, int4 grid_dims, int reach, __global const uint *restrict seg_table,     \
+      __global const ulong *restrict seg_keys, __global const uint *restrict span_start,                     \
+      __global const float *restrict tx, __global const float *restrict ty, __global const float *restrict tz, \
+      __global const int *restrict original
+#define FPPS_GRID_FROM_PARAMS                                                                                    \
+  {{grid_origin.x, grid_origin.y, grid_origin.z}, grid_origin.w, inv_cell, {grid_dims.x, grid_dims.y, grid_dims.z}, \
+   (uint)grid_dims.w, seg_table, seg_keys, span_start, tx, ty, tz, original}
+#endif
 
 /* Cell coordinate along one axis, clamped so far-away points stay representable
  * (any value outside [0, dims) has no cell). */

@@ -1,7 +1,9 @@
 /* Exact grid search, fused like nn_accumulate.cl: transform each source point,
  * find its nearest target within the max distance among the grid cells around
  * it (fpps_grid_nearest: the same correspondences as brute force, ties to the
- * lowest original index), and accumulate the inliers' fixed-point moments.
+ * lowest original index), and accumulate the inliers: their 17 fixed-point
+ * moments (point-to-point), or, given target normals, the 30 sums of the
+ * point-to-plane linear system (fpps_add_plane).
  *   default     NDRange: FPPS_ROWS source points per work-item, own partials.
  *   FPPS_TASK   single-work-item task for HLS: one loop over all sources.
  * Each work-item starts from its point's previous match (`hints`, a sorted
@@ -9,31 +11,19 @@
 #pragma OPENCL FP_CONTRACT OFF
 #include "fpps_common.h"
 
-
-/* grid_origin: xyz and cell size; grid_dims: cells per axis and segment
- * hash mask; reach: cells searched each side; inv_cell: 1 / cell; the rest of the
- * grid as fpps_common.h describes it. */
-__kernel FPPS_TASK_ATTR void grid_accumulate(
-    __global const float4* restrict source, uint n_source, float4 grid_origin, float inv_cell, int4 grid_dims,
-    int reach, __global const uint* restrict seg_table, __global const ulong* restrict seg_keys,
-    __global const uint* restrict span_start, __global const float* restrict tx, __global const float* restrict ty,
-    __global const float* restrict tz, __global const int* restrict original, float4 r0, float4 r1, float4 r2,
-    float4 origin, float4 scales, __global long* restrict partials, __global int* restrict hints,
-    __global int* restrict best_index, __global float* restrict best_dist) {
+/* r0..r2: the transform's top rows; origin and scales (xyz; w: the max
+ * squared distance) of the sums; normals: 4 floats per target point (by
+ * original index) for point-to-plane, or null for point-to-point. Partials
+ * are 17 or 30 sums per work-item. */
+__kernel FPPS_TASK_ATTR void grid_accumulate(__global const float4* restrict source, uint n_source, FPPS_GRID_PARAMS,
+                                             float4 r0, float4 r1, float4 r2, float4 origin, float4 scales,
+                                             __global const float* restrict normals, __global long* restrict partials,
+                                             __global int* restrict hints, __global int* restrict best_index,
+                                             __global float* restrict best_dist) {
   const float m[12] = {r0.x, r0.y, r0.z, r0.w, r1.x, r1.y, r1.z, r1.w, r2.x, r2.y, r2.z, r2.w};
   const float o[3] = {origin.x, origin.y, origin.z}, k[3] = {scales.x, scales.y, scales.z};
-  const fpps_grid g = {{grid_origin.x, grid_origin.y, grid_origin.z},
-                       grid_origin.w,
-                       inv_cell,
-                       {grid_dims.x, grid_dims.y, grid_dims.z},
-                       (uint)grid_dims.w,
-                       seg_table,
-                       seg_keys,
-                       span_start,
-                       tx,
-                       ty,
-                       tz,
-                       original};
+  const fpps_grid g = FPPS_GRID_FROM_PARAMS;
+  const int slots = normals ? FPPS_PLANE_SLOTS : FPPS_SLOTS;
 #ifdef FPPS_TASK
   const uint item = 0, first = 0, last = n_source;
 #else
@@ -41,8 +31,8 @@ __kernel FPPS_TASK_ATTR void grid_accumulate(
   if (first >= n_source) return; /* padding work-items of the last group */
   const uint last = min(first + FPPS_ROWS, n_source);
 #endif
-  fpps_i64 acc[FPPS_SLOTS];
-  for (int j = 0; j < FPPS_SLOTS; ++j) acc[j] = 0;
+  fpps_i64 acc[FPPS_PLANE_SLOTS];
+  for (int j = 0; j < FPPS_PLANE_SLOTS; ++j) acc[j] = 0;
   for (uint i = first; i < last; ++i) {
     const float4 p = source[i];
     const float pp[3] = {p.x, p.y, p.z};
@@ -53,7 +43,7 @@ __kernel FPPS_TASK_ATTR void grid_accumulate(
     fpps_grid_nearest(s, &g, reach, scales.w, hints[i], &best, &d2, 0);
     hints[i] = best;
     fpps_record(acc, i, s, best, best == FPPS_NO_INDEX ? best : original[best], d2, tx, ty, tz, o, k, scales.w,
-                best_index, best_dist);
+                best_index, best_dist, normals);
   }
-  for (int j = 0; j < FPPS_SLOTS; ++j) partials[item * FPPS_SLOTS + j] = acc[j];
+  for (int j = 0; j < slots; ++j) partials[item * slots + j] = acc[j];
 }

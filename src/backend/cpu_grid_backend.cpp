@@ -69,7 +69,7 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
       hints_[std::size_t(i)] = best;  // an upper bound for the next call: prunes, never changes results
       kernel::fpps_record(acc.data(), std::uint32_t(i), s, best, best == FPPS_NO_INDEX ? best : g.original[best], d2,
                           g.x.data(), g.y.data(), g.z.data(), k.origin.data(), scales, limit, nearest_.data(),
-                          distances_.data());
+                          distances_.data(), nullptr);
     }
 #pragma omp critical
     for (int j = 0; j < kMomentSlots; ++j) total[j] += acc[j];

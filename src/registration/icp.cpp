@@ -119,14 +119,14 @@ double IterativeClosestPoint::prepare() {
                                              : "fpps: no target cloud set");
   hardwareInitialize();
   const auto start = std::chrono::steady_clock::now();
+  if (target_dirty_) normals_dirty_ = true;  // the backend forgets its normals with its target
   if (target_dirty_) backend_->setTarget(finite_target_);
   if (source_dirty_) backend_->setSource(finite_source_);
   if (target_dirty_ || source_dirty_) backend_->prepareSearch(max_distance_ * max_distance_);
   if (method_ == Method::PointToPlane && normals_dirty_) {
     normal_field_.reset();
-    if (user_normals_.empty()) {
-      normal_field_ = std::make_unique<NormalField>(finite_target_, normal_options_);
-    } else {
+    normals_ = Normals();
+    if (!user_normals_.empty()) {
       if (user_normals_.size() != target_.size())
         throw std::invalid_argument("fpps: " + std::to_string(user_normals_.size()) + " normals for a target of " +
                                     std::to_string(target_.size()) + " points");
@@ -141,6 +141,11 @@ double IterativeClosestPoint::prepare() {
         ++normals_.valid;
       }
     }
+    // The backend's own fused pass where it has one (normals estimated there
+    // now), else normals on demand on the host.
+    fused_plane_ = backend_->setPlaneNormals(user_normals_.empty() ? nullptr : &normals_, normal_options_);
+    if (!fused_plane_ && user_normals_.empty())
+      normal_field_ = std::make_unique<NormalField>(finite_target_, normal_options_);
     target_magnitude_ = 0;
     for (std::size_t i = 0; i < finite_target_.size(); ++i)
       target_magnitude_ = std::max(target_magnitude_, double(finite_target_.point(i).norm()));
@@ -203,6 +208,10 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
   // |s| <= |t| + d for every correspondence: the bound that keeps the sums in range.
   const PlaneScales k = PlaneScales::choose(
       target_magnitude_ + std::min(std::sqrt(max_sq), 2 * target_magnitude_ + 1e3), max_sq, finite_source_.size());
+  PlaneSums sums{};
+  if (fused_plane_ && backend_->accumulatePlane(Tf, max_sq, k, sums)) return toPlaneSystem(sums, k);
+  if (!normal_field_ && user_normals_.empty())  // the backend declined this time (a brute-force fallback)
+    normal_field_ = std::make_unique<NormalField>(finite_target_, normal_options_);
   const Correspondences matches = backend_->correspondences(Tf, max_sq);
   if (normal_field_) {
     std::vector<std::uint32_t> targets;
@@ -210,13 +219,18 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
     normal_field_->require(targets);
   }
   const float* normals = normal_field_ ? normal_field_->normal(0) : normals_.nxyz.data();
-  PlaneSums sums{};
   for (const Correspondence& c : matches) {
     float s[3];
     kernel::fpps_move(m.data(), finite_source_.data() + 4 * c.source_index, s);  // as the backend moved it
     addPlane(sums, k, s, finite_target_.data() + 4 * c.target_index, normals + 4 * c.target_index, c.squared_distance);
   }
   return toPlaneSystem(sums, k);
+}
+
+const Normals& IterativeClosestPoint::getTargetNormals() {
+  if (normal_field_) return normal_field_->normals();
+  if (fused_plane_ && user_normals_.empty()) normals_ = backend_->planeNormals();
+  return normals_;
 }
 
 Eigen::Matrix4f IterativeClosestPoint::align(PointCloud& output) {

@@ -8,6 +8,7 @@
 #include "backend/inliers.h"
 #include "backend/kernel_math.h"
 #include "backend/padded_target.h"
+#include "cloud/normal_grid.h"
 #include "embedded_kernels.h"
 #include "fpps/io.h"
 
@@ -75,7 +76,13 @@ void OpenClBackend::initialize() {
     throw ocl::Error("fpps: work-group size " + std::to_string(work_group_) + " exceeds the maximum of " + d.label() +
                      " (" + std::to_string(d.max_work_group) + ")");
   const std::string dir = kernelDir(options_);
+  // Correctly rounded division and square root, where the device offers
+  // them, make its normals the host's to the bit.
+  const cl_device_fp_config fp = ocl::guarded("querying the device's float support", [&] {
+    return d.device.getInfo<CL_DEVICE_SINGLE_FP_CONFIG>();
+  });
   build_options_ = "-cl-std=CL1.2 -DFPPS_ROWS=" + std::to_string(rows_) + (task_ ? " -DFPPS_TASK=1" : "") +
+                   ((fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT) ? " -cl-fp32-correctly-rounded-divide-sqrt" : "") +
                    (dir.empty() ? "" : " -I \"" + dir + "\"");
   session_ = std::move(session);
   // Build the default search's kernel now, so start-up cost and build errors come here.
@@ -122,6 +129,8 @@ void OpenClBackend::setTarget(const PointCloud& target) {
   target_ = target;
   brute_x_ = brute_y_ = brute_z_ = cl::Buffer();
   grid_.reset();
+  plane_ready_ = false;
+  plane_normals_ = cl::Buffer();
   resetHints();  // they refer to positions in the old target
 }
 
@@ -132,7 +141,7 @@ void OpenClBackend::setSource(const PointCloud& source) {
   source_ = upload(source.data(), source.size() * 4 * sizeof(float), "source cloud");
   n_source_ = source.size();
   items_ = task_ ? 1 : (n_source_ + rows_ - 1) / rows_;
-  partials_host_.assign(items_ * kMomentSlots, 0);
+  partials_host_.assign(items_ * FPPS_PLANE_SLOTS, 0);  // room for either method's sums
   ocl::guarded("allocating result buffers", [&] {
     partials_ = cl::Buffer(session_->context, CL_MEM_WRITE_ONLY, partials_host_.size() * sizeof(cl_long));
     best_index_ = cl::Buffer(session_->context, CL_MEM_WRITE_ONLY, n_source_ * sizeof(cl_int));
@@ -195,17 +204,20 @@ void OpenClBackend::prepareSearch(double max_squared_distance) {
   if (!useGrid(max_squared_distance)) prepareBrute();
 }
 
-FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared_distance) {
+FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared_distance, const PlaneScales* plane) {
   if (!n_source_ || target_.empty()) throw std::logic_error("fpps: opencl backend needs a source and a target");
   const auto start = std::chrono::steady_clock::now();
   const FixedPointScales k = bounds_.scales(T, max_squared_distance);
   const bool grid = useGrid(max_squared_distance);
+  if (!grid && plane) throw std::logic_error("fpps: point-to-plane runs on the grid kernel only");
   if (!grid) prepareBrute();
   last_search_ = grid ? "grid" : "brute";
   cl::Kernel& kn = grid ? kernel("grid_accumulate.cl", "grid_accumulate") : kernel("nn_accumulate.cl", "nn_accumulate");
   const auto row = [&](int r) { return cl_float4{{T(r, 0), T(r, 1), T(r, 2), T(r, 3)}}; };
   const cl_float4 origin{{k.origin.x(), k.origin.y(), k.origin.z(), 0.0f}};
-  const cl_float4 scales{{k.linear, k.product, k.squared, floatThreshold(max_squared_distance)}};
+  const float limit = floatThreshold(max_squared_distance);
+  const cl_float4 scales = plane ? cl_float4{{plane->quadratic, plane->linear, plane->squared, limit}}
+                                 : cl_float4{{k.linear, k.product, k.squared, limit}};
   ocl::guarded("running the " + last_search_ + " kernel", [&] {
     int a = 0;
     kn.setArg(a++, source_);
@@ -225,6 +237,12 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
     for (int r = 0; r < 3; ++r) kn.setArg(a++, row(r));
     kn.setArg(a++, origin);
     kn.setArg(a++, scales);
+    if (grid) {
+      if (plane)
+        kn.setArg(a++, plane_normals_);
+      else
+        kn.setArg(a++, sizeof(cl_mem), nullptr);  // point-to-point
+    }
     kn.setArg(a++, partials_);
     if (grid) kn.setArg(a++, hints_);
     kn.setArg(a++, best_index_);
@@ -233,7 +251,8 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
     cl::Event done;
     session_->queue.enqueueNDRangeKernel(kn, cl::NullRange, cl::NDRange(global), cl::NDRange(work_group_), nullptr,
                                          &done);
-    session_->queue.enqueueReadBuffer(partials_, CL_TRUE, 0, partials_host_.size() * sizeof(cl_long),
+    const std::size_t slots = plane ? FPPS_PLANE_SLOTS : kMomentSlots;
+    session_->queue.enqueueReadBuffer(partials_, CL_TRUE, 0, items_ * slots * sizeof(cl_long),
                                       partials_host_.data());
     kernel_ms_ = 1e-6 * double(done.getProfilingInfo<CL_PROFILING_COMMAND_END>() -
                                done.getProfilingInfo<CL_PROFILING_COMMAND_START>());
@@ -261,6 +280,83 @@ Correspondences OpenClBackend::correspondences(const Eigen::Matrix4f& T, double 
     return 0;
   });
   return inlierCorrespondences(index, dist, target_.size(), floatThreshold(max_squared_distance));
+}
+
+bool OpenClBackend::setPlaneNormals(const Normals* given, const NormalOptions& options) {
+  if (options_.search != "grid") return false;  // brute force: the caller accumulates on the host
+  if (given && given->nxyz.size() != 4 * target_.size())
+    throw std::invalid_argument("fpps: " + std::to_string(given->nxyz.size() / 4) + " normals for a target of " +
+                                std::to_string(target_.size()) + " points");
+  given_normals_ = given ? given->nxyz : std::vector<float>();
+  normal_options_ = options;
+  plane_ = true;
+  plane_ready_ = false;
+  estimatePlaneNormals();
+  return true;
+}
+
+void OpenClBackend::estimatePlaneNormals() {
+  if (plane_ready_) return;
+  if (target_.empty()) throw std::logic_error("fpps: opencl backend needs a target before its normals");
+  const std::size_t n = target_.size(), bytes = 4 * n * sizeof(float);
+  if (!given_normals_.empty()) {
+    plane_normals_ = upload(given_normals_.data(), bytes, "target normals");
+    plane_ready_ = true;
+    return;
+  }
+  const TargetGrid g = buildNormalGrid(target_, normal_options_);  // the host's NormalField grid: the same sums
+  if (g.bytes() > session_->device.max_allocation)
+    throw std::length_error("fpps: normal grid of " + megabytes(double(g.bytes())) +
+                            " exceeds the device's buffer limit");
+  cl::Kernel& kn = kernel("normals.cl", "estimate_normals");
+  ocl::guarded("estimating target normals", [&] {
+    const cl::Context& c = session_->context;
+    plane_normals_ = cl::Buffer(c, CL_MEM_READ_WRITE, bytes);
+    const cl::Buffer seg_table = readOnly(c, g.seg_table), seg_keys = readOnly(c, g.seg_keys),
+                     span_start = readOnly(c, g.span_start), x = readOnly(c, g.x), y = readOnly(c, g.y),
+                     z = readOnly(c, g.z), original = readOnly(c, g.original);
+    int a = 0;
+    kn.setArg(a++, cl_uint(n));
+    kn.setArg(a++, cl_float4{{g.origin[0], g.origin[1], g.origin[2], g.cell}});
+    kn.setArg(a++, g.inv_cell);
+    kn.setArg(a++, cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.seg_mask)}});
+    kn.setArg(a++, cl_int(g.reach));
+    for (const cl::Buffer* b : {&seg_table, &seg_keys, &span_start, &x, &y, &z, &original}) kn.setArg(a++, *b);
+    kn.setArg(a++, cl_float2{{float(normal_options_.radius * normal_options_.radius),
+                              float(normal_options_.min_neighbors)}});
+    const Eigen::Vector3f& v = normal_options_.viewpoint;
+    kn.setArg(a++, cl_float4{{v.x(), v.y(), v.z(), 0.0f}});
+    kn.setArg(a++, plane_normals_);
+    const std::size_t global = task_ ? 1 : (n + work_group_ - 1) / work_group_ * work_group_;
+    session_->queue.enqueueNDRangeKernel(kn, cl::NullRange, cl::NDRange(global), cl::NDRange(work_group_));
+    session_->queue.finish();
+    return 0;
+  });
+  plane_ready_ = true;
+}
+
+bool OpenClBackend::accumulatePlane(const Eigen::Matrix4f& T, double max_squared_distance, const PlaneScales& k,
+                                    PlaneSums& sums) {
+  if (!plane_ || !useGrid(max_squared_distance)) return false;
+  estimatePlaneNormals();
+  run(T, max_squared_distance, &k);
+  sums.fill(0);
+  for (std::size_t item = 0; item < items_; ++item)  // integer sums: any order gives the same result
+    for (int s = 0; s < FPPS_PLANE_SLOTS; ++s) sums[std::size_t(s)] += partials_host_[item * FPPS_PLANE_SLOTS + s];
+  return true;
+}
+
+Normals OpenClBackend::planeNormals() {
+  Normals out;
+  if (!plane_) return out;
+  estimatePlaneNormals();
+  out.nxyz.resize(4 * target_.size());
+  ocl::guarded("reading target normals", [&] {
+    session_->queue.enqueueReadBuffer(plane_normals_, CL_TRUE, 0, out.nxyz.size() * sizeof(float), out.nxyz.data());
+    return 0;
+  });
+  for (std::size_t i = 0; i < target_.size(); ++i) out.valid += out.nxyz[4 * i + 3] > 0;
+  return out;
 }
 
 }  // namespace fpps

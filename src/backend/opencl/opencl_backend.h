@@ -27,6 +27,13 @@ class OpenClBackend : public Backend {
   void prepareSearch(double max_squared_distance) override;
   Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) override;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
+  // Point-to-plane on the grid kernel: normals estimated by
+  // kernels/cl/normals.cl (or the given ones uploaded), the system's sums
+  // accumulated in the same pass as transform and search.
+  bool setPlaneNormals(const Normals* given, const NormalOptions& options) override;
+  bool accumulatePlane(const Eigen::Matrix4f& T, double max_squared_distance, const PlaneScales& k,
+                       PlaneSums& sums) override;
+  Normals planeNormals() override;
 
   // Of the last call: device time of the kernel (profiling events), wall time
   // from argument setting to read-back, and the search that ran.
@@ -46,7 +53,9 @@ class OpenClBackend : public Backend {
   void resetHints();
   void prepareBrute();
   void uploadGrid();
-  FixedPointScales run(const Eigen::Matrix4f& T, double max_squared_distance);
+  // Runs the search kernel: point-to-point with `plane` null, else point-to-plane with those scales.
+  FixedPointScales run(const Eigen::Matrix4f& T, double max_squared_distance, const PlaneScales* plane = nullptr);
+  void estimatePlaneNormals();
 
   BackendOptions options_;
   std::unique_ptr<ocl::Session> session_;
@@ -63,6 +72,10 @@ class OpenClBackend : public Backend {
   cl::Buffer grid_seg_table_, grid_seg_keys_, grid_span_start_, grid_x_, grid_y_, grid_z_, grid_original_;
   std::string fallback_reason_, last_search_;
   std::vector<cl_long> partials_host_;
+  std::vector<float> given_normals_;  // point-to-plane: uploaded as they are, if given
+  NormalOptions normal_options_;
+  bool plane_ = false, plane_ready_ = false;
+  cl::Buffer plane_normals_;
   double kernel_ms_ = 0, call_ms_ = 0;
 };
 
