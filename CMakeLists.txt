@@ -31,7 +31,7 @@ endif()
 
 if(FPPS_WITH_PCL)
   set(CMAKE_DISABLE_FIND_PACKAGE_VTK ON)  # PCL's registration needs no VTK; VTK's config breaks generation
-  find_package(PCL 1.13 QUIET COMPONENTS common kdtree search registration)
+  find_package(PCL 1.13 QUIET COMPONENTS common kdtree search registration features)
 endif()
 if(FPPS_REQUIRE_PCL AND NOT PCL_FOUND)
   message(FATAL_ERROR "FPPS_REQUIRE_PCL is ON but PCL 1.13 was not found (apt-get install libpcl-dev)")

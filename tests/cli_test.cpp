@@ -1,9 +1,16 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <Eigen/LU>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_helpers.h"
 #include "fpps/backend.h"
+#include "fpps/io.h"
+#include "fpps/normals.h"
+#include "fpps/synthetic.h"
 #include "test_data.h"
 
 namespace fpps {
@@ -56,6 +63,41 @@ TEST(Cli, SamplingInitAndOutputFiles) {
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(nlohmann::json::parse(r.out)["source_points"], 100);
   EXPECT_NE(test::slurp(out).find("element vertex 100"), std::string::npos);
+}
+
+TEST(Cli, PointToPlaneWithNormalsFromAPcd) {
+  // A scene of planes with exact normals, written as PCL writes PointNormal clouds.
+  const PointCloud target = sampleStreetScene(20000, 5, 1);
+  const Normals n = estimateNormals(target, NormalOptions{});
+  const std::string base = ::testing::TempDir() + "fpps_normals_" + std::to_string(::getpid());
+  std::ofstream t(base + "_target.pcd");
+  t << "FIELDS x y z normal_x normal_y normal_z\nSIZE 4 4 4 4 4 4\nTYPE F F F F F F\nCOUNT 1 1 1 1 1 1\n"
+    << "WIDTH " << target.size() << "\nHEIGHT 1\nPOINTS " << target.size() << "\nDATA ascii\n";
+  for (std::size_t i = 0; i < target.size(); ++i) {
+    const Eigen::Vector3f p = target.point(i);
+    t << p.x() << " " << p.y() << " " << p.z();
+    for (int a = 0; a < 3; ++a)
+      if (n.nxyz[4 * i + 3] > 0)
+        t << " " << n.nxyz[4 * i + std::size_t(a)];
+      else
+        t << " nan";
+    t << "\n";
+  }
+  t.close();
+  const Eigen::Matrix4f motion = rigidMotion(0.01, 0, 0, {0.3, 0, 0});
+  writeCloud(base + "_source.pcd", transformed(sampleStreetScene(3000, 5, 2), motion));
+  const auto r = runCli("align --source " + base + "_source.pcd --target " + base + "_target.pcd --target-normals " +
+                        base + "_target.pcd --method point-to-plane --max-iterations 50 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  const std::vector<double> m = j["transformation"].get<std::vector<double>>();
+  const Eigen::Matrix4f expected = motion.inverse();
+  for (int r = 0; r < 3; ++r) EXPECT_NEAR(m[std::size_t(4 * r + 3)], expected(r, 3), 0.02) << "translation " << r;
+  const auto wrong = runCli("align --source " + base + "_source.pcd --target " + base +
+                            "_target.pcd --target-normals " + base + "_source.pcd --method point-to-plane");
+  EXPECT_NE(wrong.status, 0);
+  EXPECT_NE(wrong.err.find("normal_x"), std::string::npos) << wrong.err;
 }
 
 TEST(Cli, ErrorsAreOneClearLineAndNonZero) {

@@ -85,6 +85,27 @@ TEST(Io, PcdAsciiWithNanAndExtraFields) {
   EXPECT_EQ(c.countNonFinite(), 1u);
 }
 
+TEST(Io, PcdNormalFieldsAreReadAsUserNormals) {
+  const std::string header =
+      "FIELDS x y z normal_x normal_y normal_z curvature\nSIZE 4 4 4 4 4 4 4\nTYPE F F F F F F F\n"
+      "COUNT 1 1 1 1 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n";
+  for (const std::string& data : {std::string("DATA ascii\n1 2 3 0 0 1 0\n4 5 6 nan nan nan 0\n"),
+                                   "DATA binary\n" + floats({1, 2, 3, 0, 0, 1, 0, 4, 5, 6, NAN, NAN, NAN, 0})}) {
+    const std::vector<Eigen::Vector3f> n = parsePcdNormals(header + data, "t");
+    ASSERT_EQ(n.size(), 2u);
+    EXPECT_EQ(n[0], Eigen::Vector3f(0, 0, 1));
+    EXPECT_TRUE(std::isnan(n[1].x())) << "PCL's missing normal stays NaN (ICP skips it)";
+    EXPECT_EQ(parsePcd(header + data, "t").point(1), Eigen::Vector3f(4, 5, 6));
+  }
+  try {
+    parsePcdNormals(kPcdHeader + "DATA ascii\n1 2 3 9\n", "plain.pcd");
+    FAIL() << "no normal fields";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("normal_x"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(readNormals("cloud.ply"), IoError);
+}
+
 TEST(Io, PcdBinaryCompressedDecodesLzfColumns) {
   // Field-major columns x x y y z z i i, stored as LZF literal runs.
   const std::string raw = floats({1, 4, 2, 5, 3, 6, 0, 0});

@@ -25,6 +25,13 @@ PointCloud parseKittiBin(const std::string& bytes, const std::string& name);
 PointCloud parsePcd(const std::string& bytes, const std::string& name);
 PointCloud parsePly(const std::string& bytes, const std::string& name);
 
+// User-supplied normals for point-to-plane ICP: the normal_x normal_y
+// normal_z fields of a PCD file (PCL's PointNormal and friends), one per
+// point, in the file's point order (NaN where PCL had none). IoError if the
+// file is not a .pcd or lacks the fields.
+std::vector<Eigen::Vector3f> readNormals(const std::string& path);
+std::vector<Eigen::Vector3f> parsePcdNormals(const std::string& bytes, const std::string& name);
+
 // A 4x4 or 3x4 row-major matrix of whitespace-separated numbers.
 Eigen::Matrix4f readMatrix(const std::string& path);
 Eigen::Matrix4f parseMatrix(const std::string& text, const std::string& name);

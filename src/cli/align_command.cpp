@@ -14,7 +14,7 @@ namespace fpps::cli {
 namespace {
 
 struct AlignFlags {
-  std::string source, target, init, output;
+  std::string source, target, init, output, target_normals;
   std::size_t sample = 0;
   std::uint64_t seed = 1;
   int repeat = 1;
@@ -126,6 +126,7 @@ int runPair(AlignFlags& f) {
   IterativeClosestPoint icp(f.icp.backend, f.icp.options);
   f.icp.apply(icp);
   if (!f.init.empty()) icp.setTransformationMatrix(readMatrix(f.init));
+  if (!f.target_normals.empty()) icp.setTargetNormals(readNormals(f.target_normals));
   icp.setInputSource(source);
   const Run r = runAlign(icp, target, f.repeat);
   const nlohmann::json j = report(icp, f, source.size(), target.size(), r);
@@ -151,6 +152,8 @@ Verb addAlign(CLI::App& app) {
   cmd->add_option("--sample", f->sample, "use N randomly chosen source points");
   cmd->add_option("--seed", f->seed, "seed for --sample");
   cmd->add_option("--init", f->init, "initial guess: file with a 4x4 or 3x4 row-major matrix");
+  cmd->add_option("--target-normals", f->target_normals,
+                  "point-to-plane: the target's normals, from a .pcd's normal_x normal_y normal_z fields");
   cmd->add_option("--output", f->output, "write the aligned source here");
   cmd->add_option("--repeat", f->repeat, "run R times, report the median time")->check(CLI::PositiveNumber);
   cmd->add_flag("--json", f->json, "print one JSON object");

@@ -58,12 +58,17 @@ class Engine {
     icp_->hardwareInitialize();
   }
   const std::string& name() const { return name_; }
-  std::string description() const { return icp_ ? icp_->backend().description() : "PCL 1.13 IterativeClosestPoint"; }
+  std::string description() const {
+    if (icp_) return icp_->backend().description();
+    return plane() ? "PCL 1.13 NormalEstimation (radius " + std::to_string(flags_.normal_radius) +
+                         " m) + IterativeClosestPointWithNormals (point-to-plane LLS)"
+                   : "PCL 1.13 IterativeClosestPoint";
+  }
 
   Run run(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess) {
     if (!icp_) {
-      const PclRun p =
-          runPclIcp(source, target, guess, flags_.max_iterations, flags_.max_distance, flags_.transformation_epsilon);
+      const PclRun p = runPclIcp(source, target, guess, flags_.max_iterations, flags_.max_distance,
+                                 flags_.transformation_epsilon, plane() ? flags_.normal_radius : 0.0);
       return {p.align_ms, p.prep_ms, p.iterations, p.rmse, p.transform};
     }
     icp_->setInputTarget(target);
@@ -77,6 +82,7 @@ class Engine {
   }
 
  private:
+  bool plane() const { return flags_.method == "point-to-plane"; }
   std::string name_;
   IcpFlags flags_;
   std::unique_ptr<IterativeClosestPoint> icp_;

@@ -5,6 +5,8 @@
 #include <stdexcept>
 
 #ifdef FPPS_WITH_PCL_BASELINE
+#include <pcl/common/io.h>
+#include <pcl/features/normal_3d.h>
 #include <pcl/point_types.h>
 #include <pcl/registration/icp.h>
 #include <pcl/search/kdtree.h>
@@ -21,9 +23,27 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr toPcl(const PointCloud& c) {
   return out;
 }
 // PCL 1.13 keeps its iteration count protected.
-struct CountingIcp : pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ> {
-  int iterations() const { return nr_iterations_; }
+template <typename Icp>
+struct Counting : Icp {
+  int iterations() const { return this->nr_iterations_; }
 };
+
+template <typename Point, typename Icp>
+void runAndReport(Icp& icp, const typename pcl::PointCloud<Point>::Ptr& src,
+                  const typename pcl::PointCloud<Point>::Ptr& tgt, const Eigen::Matrix4f& guess, int max_iterations,
+                  double max_distance, double epsilon, PclRun& r) {
+  icp.setInputSource(src);
+  icp.setInputTarget(tgt);
+  icp.setMaximumIterations(max_iterations);
+  icp.setMaxCorrespondenceDistance(max_distance);
+  icp.setTransformationEpsilon(epsilon);
+  pcl::PointCloud<Point> out;
+  icp.align(out, guess);  // builds its own tree, as every PCL user's align does
+  r.iterations = icp.iterations();
+  r.converged = icp.hasConverged();
+  r.rmse = std::sqrt(icp.getFitnessScore(max_distance * max_distance));
+  r.transform = icp.getFinalTransformation();
+}
 double ms(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
@@ -34,34 +54,43 @@ bool pclAvailable() {
 }
 
 PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess, int max_iterations,
-                 double max_distance, double epsilon) {
+                 double max_distance, double epsilon, double normal_radius) {
   const auto src = toPcl(source), tgt = toPcl(target);
   PclRun r;
   auto t0 = std::chrono::steady_clock::now();
-  pcl::search::KdTree<pcl::PointXYZ> tree;
-  tree.setInputCloud(tgt);
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(tgt);
   r.prep_ms = ms(t0);
-  CountingIcp icp;
-  icp.setInputSource(src);
-  icp.setInputTarget(tgt);
-  icp.setMaximumIterations(max_iterations);
-  icp.setMaxCorrespondenceDistance(max_distance);
-  icp.setTransformationEpsilon(epsilon);
-  pcl::PointCloud<pcl::PointXYZ> out;
+  if (!(normal_radius > 0)) {
+    Counting<pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>> icp;
+    t0 = std::chrono::steady_clock::now();
+    runAndReport<pcl::PointXYZ>(icp, src, tgt, guess, max_iterations, max_distance, epsilon, r);
+    r.align_ms = ms(t0);
+    return r;
+  }
   t0 = std::chrono::steady_clock::now();
-  icp.align(out, guess);  // builds its own tree, as every PCL user's align does
+  pcl::NormalEstimation<pcl::PointXYZ, pcl::Normal> ne;
+  ne.setInputCloud(tgt);
+  ne.setSearchMethod(tree);
+  ne.setRadiusSearch(normal_radius);
+  ne.setViewPoint(0, 0, 0);
+  pcl::PointCloud<pcl::Normal> normals;
+  ne.compute(normals);
+  pcl::PointCloud<pcl::PointNormal>::Ptr tn(new pcl::PointCloud<pcl::PointNormal>),
+      sn(new pcl::PointCloud<pcl::PointNormal>);
+  pcl::concatenateFields(*tgt, normals, *tn);
+  pcl::copyPointCloud(*src, *sn);
+  r.prep_ms = ms(t0);  // the normals: the preparation point-to-plane adds
+  Counting<pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal>> icp;
+  runAndReport<pcl::PointNormal>(icp, sn, tn, guess, max_iterations, max_distance, epsilon, r);
   r.align_ms = ms(t0);
-  r.iterations = icp.iterations();
-  r.converged = icp.hasConverged();
-  r.rmse = std::sqrt(icp.getFitnessScore(max_distance * max_distance));
-  r.transform = icp.getFinalTransformation();
   return r;
 }
 #else
 bool pclAvailable() {
   return false;
 }
-PclRun runPclIcp(const PointCloud&, const PointCloud&, const Eigen::Matrix4f&, int, double, double) {
+PclRun runPclIcp(const PointCloud&, const PointCloud&, const Eigen::Matrix4f&, int, double, double, double) {
   throw std::runtime_error("fpps: this build has no PCL (install libpcl-dev and reconfigure)");
 }
 #endif

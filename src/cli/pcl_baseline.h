@@ -15,8 +15,12 @@ struct PclRun {
 };
 
 bool pclAvailable();
-// Paper settings: 50 iterations, 1.0 m, 1e-5 (passed explicitly).
+// Paper settings: 50 iterations, 1.0 m, 1e-5 (passed explicitly). With a
+// normal radius > 0, point-to-plane instead: PCL's NormalEstimation on the
+// target (radius search, viewpoint at the origin; inside align_ms, as fpps
+// estimates its normals inside align) and IterativeClosestPointWithNormals
+// (TransformationEstimationPointToPlaneLLS).
 PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess, int max_iterations,
-                 double max_distance, double epsilon);
+                 double max_distance, double epsilon, double normal_radius = 0);
 
 }  // namespace fpps::cli

@@ -46,6 +46,11 @@ PointCloud readCloud(const std::string& path) {
   throw IoError(path + ": unknown point-cloud extension '." + ext + "' (use .bin, .pcd or .ply)");
 }
 
+std::vector<Eigen::Vector3f> readNormals(const std::string& path) {
+  if (extension(path) != "pcd") throw IoError(path + ": normals are read from .pcd files (normal_x normal_y normal_z)");
+  return parsePcdNormals(readFileBytes(path), path);
+}
+
 void writeCloud(const std::string& path, const PointCloud& cloud) {
   const std::string ext = extension(path), n = std::to_string(cloud.size());
   if (ext == "bin") return writeBytes(path, "", packedFloats(cloud, 4));  // reflectance 0

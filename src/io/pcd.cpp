@@ -179,15 +179,32 @@ PointCloud parseCompressed(const std::string& bytes, std::size_t pos, const Head
 
 }  // namespace
 
-PointCloud parsePcd(const std::string& bytes, const std::string& name) {
+namespace {
+// Three float fields of every point (x y z, or PCL's normal_x normal_y normal_z), as a cloud.
+PointCloud parseFields(const std::string& bytes, const std::string& name, const char* const fields[3]) {
   std::size_t pos = 0;
   const Header h = parseHeader(bytes, name, pos);
-  const Field* xyz[3] = {&findField(h, "x", name), &findField(h, "y", name), &findField(h, "z", name)};
+  const Field* xyz[3] = {&findField(h, fields[0], name), &findField(h, fields[1], name),
+                         &findField(h, fields[2], name)};
   if (pos > bytes.size()) pos = bytes.size();
   if (h.data == "ascii") return parseAscii(bytes, pos, h, xyz, name);
   if (h.data == "binary") return parseBinary(bytes.data() + pos, bytes.size() - pos, h, xyz, name);
   if (h.data == "binary_compressed") return parseCompressed(bytes, pos, h, xyz, name);
   fail(name, "has unknown DATA type '" + h.data + "'");
+}
+}  // namespace
+
+PointCloud parsePcd(const std::string& bytes, const std::string& name) {
+  static const char* const xyz[3] = {"x", "y", "z"};
+  return parseFields(bytes, name, xyz);
+}
+
+std::vector<Eigen::Vector3f> parsePcdNormals(const std::string& bytes, const std::string& name) {
+  static const char* const normal[3] = {"normal_x", "normal_y", "normal_z"};
+  const PointCloud n = parseFields(bytes, name, normal);
+  std::vector<Eigen::Vector3f> out(n.size());
+  for (std::size_t i = 0; i < n.size(); ++i) out[i] = n.point(i);
+  return out;
 }
 
 }  // namespace fpps
