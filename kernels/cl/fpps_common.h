@@ -178,6 +178,7 @@ constexpr fpps_u64 FPPS_GRID_EMPTY_KEY_VALUE = FPPS_GRID_EMPTY_KEY;
 /* Everything the grid search reads, as one argument. */
 typedef struct {
   float origin[3], cell, inv_cell;
+  float slack; /* how far float round-off can put a point outside its cell: bounds subtract it */
   int dims[3];
   fpps_u32 seg_mask; /* 0: dense segment table, else hash slots - 1 */
   FPPS_GLOBAL const fpps_u32* seg_table; /* two words a slot */
@@ -188,16 +189,18 @@ typedef struct {
 } fpps_grid;
 
 #ifdef __OPENCL_C_VERSION__
-/* The grid as kernel arguments (grid_origin: xyz and cell size; grid_dims:
- * cells per axis and the segment hash mask; inv_cell: 1 / cell), and the
+/* The grid as kernel arguments (grid_origin: xyz and cell size; grid_scale:
+ * 1 / cell and the slack; grid_dims: cells per axis and the segment hash
+ * mask), and the
  * fpps_grid they make. One list for every kernel that searches the grid. */
 #define FPPS_GRID_PARAMS                                                                                        \
-  float4 grid_origin, float inv_cell, int4 grid_dims, int reach, __global const uint *restrict seg_table,     \
+  float4 grid_origin, float2 grid_scale, int4 grid_dims, int reach, __global const uint *restrict seg_table,     \
       __global const ulong *restrict seg_keys, __global const uint *restrict span_start,                     \
       __global const float *restrict tx, __global const float *restrict ty, __global const float *restrict tz, \
       __global const int *restrict original
 #define FPPS_GRID_FROM_PARAMS                                                                                    \
-  {{grid_origin.x, grid_origin.y, grid_origin.z}, grid_origin.w, inv_cell, {grid_dims.x, grid_dims.y, grid_dims.z}, \
+  {{grid_origin.x, grid_origin.y, grid_origin.z}, grid_origin.w, grid_scale.x, grid_scale.y,                 \
+   {grid_dims.x, grid_dims.y, grid_dims.z},                                                                  \
    (uint)grid_dims.w, seg_table, seg_keys, span_start, tx, ty, tz, original}
 #endif
 
@@ -253,10 +256,22 @@ FPPS_FN void fpps_segment_span(const fpps_grid* g, int iy, int iz, int block, in
   *end = g->span_start[run + (fpps_u32)i1];
 }
 
+/* The bits of a non-negative float, which order as the floats do. */
+#ifdef __OPENCL_C_VERSION__
+#define FPPS_FLOAT_BITS(v) as_uint(v)
+#else
+inline fpps_u32 fpps_float_bits(float v) {
+  fpps_u32 u;
+  __builtin_memcpy(&u, &v, sizeof u);
+  return u;
+}
+#define FPPS_FLOAT_BITS(v) fpps_float_bits(v)
+#endif
+
 /* The nearest target to s among the points [begin, end), folded into *best
- * (ties to the lowest original index): the minimum first, then the lowest
- * original index at it (both vectorisable loops) only when that minimum can
- * win, then where that point lies. */
+ * (ties to the lowest original index): one pass keeping the least key
+ * (distance bits, original index), which orders exactly as (distance, index),
+ * then, only when that beats the best so far, where its point lies. */
 FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, int* best,
                             float* best_d2, int* best_original) {
   FPPS_GLOBAL const float* rx = g->tx + begin;
@@ -265,25 +280,19 @@ FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, 
   FPPS_GLOBAL const int* ro = g->original + begin;
   const float sx = s[0], sy = s[1], sz = s[2];
   const int count = (int)(end - begin);
-  float dmin = INFINITY;
-  FPPS_SIMD_MIN
+  fpps_u64 least = ((fpps_u64)FPPS_FLOAT_BITS(*best_d2) << 32) | (fpps_u32)*best_original;
+  const fpps_u64 before = least;
   for (int j = 0; j < count; ++j) {
     const float dx = sx - rx[j], dy = sy - ry[j], dz = sz - rz[j];
     const float d = dx * dx + dy * dy + dz * dz; /* as fpps_distance2 */
-    dmin = d < dmin ? d : dmin;
+    const fpps_u64 key = ((fpps_u64)FPPS_FLOAT_BITS(d) << 32) | (fpps_u32)ro[j];
+    least = key < least ? key : least;
   }
-  if (dmin > *best_d2) return;
-  int omin = FPPS_NO_INDEX;
-  FPPS_SIMD_MIN_INT
-  for (int j = 0; j < count; ++j) {
-    const float dx = sx - rx[j], dy = sy - ry[j], dz = sz - rz[j];
-    const float d = dx * dx + dy * dy + dz * dz;
-    omin = d == dmin && ro[j] < omin ? ro[j] : omin;
-  }
-  if (dmin == *best_d2 && omin >= *best_original) return; /* a tie the best so far wins (the hint's own) */
+  if (least == before) return;
+  const int omin = (int)(least & 0xffffffffu);
   int at = 0;
   while (ro[at] != omin) ++at;
-  *best_d2 = dmin;
+  *best_d2 = fpps_distance2(s, rx[at], ry[at], rz[at]);
   *best = (int)begin + at;
   *best_original = omin;
 }
@@ -293,12 +302,10 @@ FPPS_FN int fpps_clamp(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? h
 /* The cells x0 .. x1 of row (c[1] + oy, c[2] + oz) that a ball of squared
  * radius `limit` about s can reach (within `reach` of the own cell c; lo and
  * hi: s's distances to its own cell's faces); 0 when none can. Gaps are
- * loosened by an eighth of a cell: float round-off can place a point that far
- * outside the cell it was sorted into (the grid keeps cells >= 1e-6 of the
- * extent), and a bound must never exceed a true distance. */
+ * loosened by the grid's slack (a bound must never exceed a true distance). */
 FPPS_FN int fpps_row_reach(const float* s, const fpps_grid* g, const int* c, const float* lo, const float* hi, int oy,
                            int oz, float limit, int reach, int* x0, int* x1) {
-  const float cell = g->cell, slack = 0.125f * cell;
+  const float cell = g->cell, slack = g->slack;
   const float gy = (oy < 0 ? lo[1] + (float)(-oy - 1) * cell : (oy > 0 ? hi[1] + (float)(oy - 1) * cell : 0)) - slack;
   const float gz = (oz < 0 ? lo[2] + (float)(-oz - 1) * cell : (oz > 0 ? hi[2] + (float)(oz - 1) * cell : 0)) - slack;
   const float w2 = limit - (gy > 0 ? gy * gy : 0.0f) - (gz > 0 ? gz * gz : 0.0f);
@@ -321,7 +328,7 @@ FPPS_FN void fpps_locate(const float* s, const fpps_grid* g, int* c, float* lo, 
 
 /* The rows (y0..y1, z0..z1) a ball of squared radius `limit` about s can reach. */
 FPPS_FN void fpps_row_box(const float* s, const fpps_grid* g, const int* c, float limit, int reach, int* box) {
-  const float rho = FPPS_SQRT(limit) + 0.125f * g->cell;
+  const float rho = FPPS_SQRT(limit) + g->slack;
   box[0] = fpps_clamp(fpps_cell_coord(s[1] - rho, g->origin[1], g->inv_cell), c[1] - reach, c[1]);
   box[1] = fpps_clamp(fpps_cell_coord(s[1] + rho, g->origin[1], g->inv_cell), c[1], c[1] + reach);
   box[2] = fpps_clamp(fpps_cell_coord(s[2] - rho, g->origin[2], g->inv_cell), c[2] - reach, c[2]);

@@ -29,6 +29,7 @@ kernel::fpps_grid TargetGrid::view() const {
   }
   g.cell = cell;
   g.inv_cell = inv_cell;
+  g.slack = slack;
   g.seg_mask = seg_mask;
   g.seg_table = seg_table.data();
   g.seg_keys = seg_keys.data();
@@ -77,8 +78,7 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
   double extent = 0;
   for (int a = 0; a < 3; ++a) extent = std::max({extent, std::fabs(double(lo[a])), std::fabs(double(hi[a]))});
   // reach cells must span a little more than r, by more than float round-off
-  // of cell coordinates; and no cell is under 2e-6 of the extent, which keeps
-  // round-off within the search's slack of an eighth of a cell.
+  // of cell coordinates; no cell is under 2e-6 of the extent.
   g.cell = float(std::max((radius + std::max(1e-4 * radius, 1e-6 * extent)) / reach, 2e-6 * extent));
   g.inv_cell = 1.0f / g.cell;
   for (int a = 0; a < 3; ++a) {
@@ -88,6 +88,11 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
       throw std::length_error("fpps: grid would need " + std::to_string(cells) + " cells along an axis (over 2^21)");
     g.dims[a] = int(cells);
   }
+  // A cell coordinate (x - origin) / cell and a face origin + c * cell are
+  // each a few roundings of magnitudes up to the extent or the grid's span:
+  // relative error ~2^-24 each, so a point can seem up to ~2e-7 x (extent +
+  // span) outside its cell. Bounds subtract ten times that.
+  g.slack = float(2e-6 * (extent + double(std::max({g.dims[0], g.dims[1], g.dims[2]})) * g.cell) + 1e-6 * g.cell);
   const std::size_t blocks = std::size_t(g.dims[0] + FPPS_SEGMENT - 1) >> FPPS_SEGMENT_BITS;
   const std::size_t table = std::size_t(g.dims[1]) * std::size_t(g.dims[2]) * blocks;
   const bool dense = table <= kDenseSegmentLimit;

@@ -19,6 +19,7 @@ namespace fpps {
 struct TargetGrid {
   float origin[3] = {0, 0, 0};
   float cell = 0, inv_cell = 0;
+  float slack = 0;  // float round-off of cell coordinates and faces, bounded (m)
   int reach = 1;  // cells searched on each side: cell = r / reach (a little more)
   int dims[3] = {0, 0, 0};
   std::uint32_t seg_mask = 0;           // 0: dense segment table
