@@ -24,7 +24,7 @@ void CpuGridBackend::setTarget(const PointCloud& target) {
   if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
   bounds_.setTarget(target);
   target_ = target;
-  grid_.reset();
+  if (grid_) grid_->radius = 0;  // stale: rebuilt in its own memory
   flann_.reset();
 }
 

@@ -11,7 +11,8 @@
 namespace fpps {
 
 std::size_t TargetGrid::bytes() const {
-  return seg_table.size() * 4 + seg_keys.size() * sizeof(std::uint64_t) + span_start.size() * 4 + x.size() * 3 * sizeof(float) + original.size() * sizeof(int);
+  return seg_table.size() * 4 + seg_keys.size() * sizeof(std::uint64_t) + span_start.size() * 4 +
+         x.size() * 3 * sizeof(float) + original.size() * sizeof(int);
 }
 
 std::string TargetGrid::describe() const {
@@ -43,16 +44,30 @@ kernel::fpps_grid TargetGrid::view() const {
 
 namespace {
 // Stable counting sort of `order` by key[order[i]] in [0, buckets).
-void countingSort(std::vector<std::uint32_t>& order, const std::vector<std::uint32_t>& key, std::size_t buckets) {
-  std::vector<std::uint32_t> start(buckets + 1, 0), sorted(order.size());
-  for (std::uint32_t i : order) ++start[key[i] + 1];
-  for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
-  for (std::uint32_t i : order) sorted[start[key[i]]++] = i;
-  order.swap(sorted);
+// Working arrays of a build, kept per thread so that building a grid per
+// scan (odometry) does not fault in fresh pages each time.
+struct Scratch {
+  std::vector<std::uint32_t> cx, seg, order, sorted, start, seen_seg, segment_id, entry;
+  std::vector<std::uint64_t> seg_key, seen_key;
+};
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+// Stable counting sort of `order` by key[order[i]] in [0, buckets).
+void countingSort(std::vector<std::uint32_t>& order, const std::vector<std::uint32_t>& key, std::size_t buckets,
+                  Scratch& w) {
+  w.start.assign(buckets + 1, 0);
+  w.sorted.resize(order.size());
+  for (std::uint32_t i : order) ++w.start[key[i] + 1];
+  for (std::size_t b = 0; b < buckets; ++b) w.start[b + 1] += w.start[b];
+  for (std::uint32_t i : order) w.sorted[w.start[key[i]]++] = i;
+  order.swap(w.sorted);
 }
 }  // namespace
 
-TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
+TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, TargetGrid recycled) {
   const auto start = std::chrono::steady_clock::now();
   if (!(radius > 0) || !std::isfinite(radius))
     throw std::invalid_argument("fpps: a grid needs a finite, positive max correspondence distance");
@@ -60,7 +75,10 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
   if (reach < 1 || reach > 4) throw std::invalid_argument("fpps: grid reach must be 1 to 4 cells");
   const std::size_t n = target.size();
   if (n >= std::size_t(FPPS_NO_INDEX)) throw std::length_error("fpps: a grid holds under 2^31 points");
-  TargetGrid g;
+  TargetGrid g = std::move(recycled);  // its arrays' memory, nothing else
+  for (auto* v : {&g.seg_table, &g.span_start}) v->clear();
+  g.seg_keys.clear();
+  g.occupied_cells = g.segments = 0;
   g.radius = radius;
   g.reach = reach;
   const float* p = target.data();
@@ -104,12 +122,16 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
   // Each point's cell, with the kernels' arithmetic, and its row segment:
   // numbered by linear index when dense (so sorted (z, y, x)), else in order
   // of appearance.
-  std::vector<std::uint32_t> cx(n), seg(n);
-  std::vector<std::uint64_t> seg_key;  // hashed: segment -> packed key
+  Scratch& w = scratch();
+  std::vector<std::uint32_t>&cx = w.cx, &seg = w.seg, &seen_seg = w.seen_seg;
+  std::vector<std::uint64_t>&seg_key = w.seg_key, &seen_key = w.seen_key;  // hashed: segment -> packed key
+  cx.resize(n);
+  seg.resize(n);
+  seg_key.clear();
   std::size_t slots = 16;
   while (!dense && slots < 2 * n) slots <<= 1;
-  std::vector<std::uint64_t> seen_key(dense ? 0 : slots, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
-  std::vector<std::uint32_t> seen_seg(dense ? 0 : slots);
+  seen_key.assign(dense ? 0 : slots, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
+  seen_seg.resize(dense ? 0 : slots);
   const long points = long(n);
 #pragma omp parallel for schedule(static) if (dense && n > 50000)
   for (long i = 0; i < points; ++i) {
@@ -135,10 +157,11 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
     seg[i] = seen_seg[slot];
   }
   // Stable order by (segment, x): counting sorts, least significant key first.
-  std::vector<std::uint32_t> order(n);
+  std::vector<std::uint32_t>& order = w.order;
+  order.resize(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = std::uint32_t(i);
-  countingSort(order, cx, std::size_t(g.dims[0]));
-  countingSort(order, seg, dense ? table : seg_key.size());
+  countingSort(order, cx, std::size_t(g.dims[0]), w);
+  countingSort(order, seg, dense ? table : seg_key.size(), w);
 
   // Occupied segments with their per-cell starts (empty cells point at the
   // next occupied one), and the sorted points.
@@ -154,7 +177,9 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach) {
     g.z[std::size_t(j)] = p[4 * i + 2];
     g.original[std::size_t(j)] = int(i);
   }
-  std::vector<std::uint32_t> segment_id, entry;  // occupied segment -> id, its two words
+  std::vector<std::uint32_t>&segment_id = w.segment_id, &entry = w.entry;  // occupied segment -> id, its two words
+  segment_id.clear();
+  entry.clear();
   for (std::size_t j = 0; j < n; ++j) {
     const std::uint32_t i = order[j];
     if (j == 0 || seg[i] != seg[order[j - 1]]) {
@@ -243,7 +268,8 @@ GridState ensureGrid(std::unique_ptr<TargetGrid>& grid, const PointCloud& target
   const double r = std::sqrt(max_squared_distance);
   if (grid && grid->radius == r) return GridState::Reused;
   try {
-    grid = std::make_unique<TargetGrid>(buildTargetGrid(target, r));
+    grid =
+        std::make_unique<TargetGrid>(buildTargetGrid(target, r, kDefaultReach, grid ? std::move(*grid) : TargetGrid{}));
     return GridState::Rebuilt;
   } catch (const std::length_error& e) {
     why = e.what();

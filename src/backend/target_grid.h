@@ -4,8 +4,8 @@
 // neighbour within r of any point lies within `reach` cells of the point's
 // own cell. Built on the host by counting sorts: points in (z, y, x) cell
 // order, so a run of cells in a row is one contiguous range, found through
-// a table of row segments (dense, or a hash when that would be too large). Shared by the OpenCL grid kernel, the native "cpu" backend and the
-// normal estimation; the search itself is fpps_grid_nearest in fpps_common.h.
+// a table of row segments (dense, or a hash when that would be too large). Shared by the OpenCL grid kernel, the native
+// "cpu" backend and the normal estimation; the search itself is fpps_grid_nearest in fpps_common.h.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -20,9 +20,9 @@ struct TargetGrid {
   float origin[3] = {0, 0, 0};
   float cell = 0, inv_cell = 0;
   float slack = 0;  // float round-off of cell coordinates and faces, bounded (m)
-  int reach = 1;  // cells searched on each side: cell = r / reach (a little more)
+  int reach = 1;    // cells searched on each side: cell = r / reach (a little more)
   int dims[3] = {0, 0, 0};
-  std::uint32_t seg_mask = 0;           // 0: dense segment table
+  std::uint32_t seg_mask = 0;             // 0: dense segment table
   std::vector<std::uint32_t> seg_table;   // two words a slot (fpps_common.h); dense or hashed
   std::vector<std::uint64_t> seg_keys;    // hash only: slot -> packed key (one dummy entry when dense)
   std::size_t segments = 0;               // occupied row segments
@@ -46,7 +46,10 @@ constexpr std::size_t kGridMemoryLimit = std::size_t(2) << 30;
 // Throws std::invalid_argument for a non-finite or non-positive radius and
 // std::length_error when the grid would exceed the memory limit or the
 // 2^21-cells-per-axis key range (callers fall back to brute force).
-TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = 3);
+// `recycled` lends its arrays' memory (a grid being replaced).
+constexpr int kDefaultReach = 3;
+TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = kDefaultReach,
+                           TargetGrid recycled = {});
 
 // The points' indices in Morton (Z-curve) order: queries visited in this
 // order touch neighbouring cells one after another, so the grid stays in
@@ -54,7 +57,8 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = 
 std::vector<std::uint32_t> spatialOrder(const PointCloud& points);
 
 // Keeps `grid` fit for an exact search within sqrt(max_squared_distance) of
-// `target`: Reused, Rebuilt (callers reset what refers to sorted positions),
+// `target` (a grid with radius 0 is stale: callers mark it so on a new
+// target, keeping its memory): Reused, Rebuilt (callers reset what refers to sorted positions),
 // or Unusable with `why` set (no finite distance, or too large: callers fall
 // back to another search and report `why`).
 enum class GridState { Reused, Rebuilt, Unusable };

@@ -128,7 +128,7 @@ void OpenClBackend::setTarget(const PointCloud& target) {
   bounds_.setTarget(target);
   target_ = target;
   brute_x_ = brute_y_ = brute_z_ = cl::Buffer();
-  grid_.reset();
+  if (grid_) grid_->radius = 0;  // stale: rebuilt in its own memory
   plane_ready_ = false;
   plane_normals_ = cl::Buffer();
   resetHints();  // they refer to positions in the old target
