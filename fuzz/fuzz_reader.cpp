@@ -13,7 +13,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 #if FPPS_FUZZ_READER == 1
     fpps::parseKittiBin(bytes, "fuzz.bin");
 #elif FPPS_FUZZ_READER == 2
-    fpps::parsePcd(bytes, "fuzz.pcd");
+    try {
+      fpps::parsePcd(bytes, "fuzz.pcd");
+    } catch (const fpps::IoError&) {
+    }
+    fpps::parsePcdNormals(bytes, "fuzz.pcd");
 #elif FPPS_FUZZ_READER == 3
     fpps::parsePly(bytes, "fuzz.ply");
 #elif FPPS_FUZZ_READER == 4

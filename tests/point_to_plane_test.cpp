@@ -1,8 +1,11 @@
 // Point-to-plane ICP: normals, the linear system, degeneracy, accuracy.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <random>
 
+#include "backend/kernel_math.h"
 #include "fpps/evaluation.h"
 #include "fpps/icp.h"
 #include "fpps/io.h"
@@ -53,6 +56,28 @@ TEST(Normals, PlanesSpheresAndDegenerateNeighbourhoods) {
     EXPECT_NEAR(std::fabs(Eigen::Vector3f(s.nxyz[4 * k], s.nxyz[4 * k + 1], s.nxyz[4 * k + 2]).dot(sphere[k])), 1.0f,
                 0.02f);
   EXPECT_THROW(estimateNormals(PointCloud(pts), NormalOptions{0.0}), std::invalid_argument);
+}
+
+// The shared Jacobi eigen-solver (host and devices) against Eigen's, on
+// covariances of random flattened neighbourhoods.
+TEST(Normals, JacobiEigenvectorsEqualEigens) {
+  std::mt19937 rng(11);
+  std::normal_distribution<float> g(0, 1);
+  for (int trial = 0; trial < 2000; ++trial) {
+    Eigen::Matrix3f A = Eigen::Matrix3f::Zero();
+    const Eigen::Vector3f scale(1.0f, 0.3f + 0.7f * std::fabs(g(rng)), 0.01f + 0.05f * std::fabs(g(rng)));
+    const Eigen::Matrix3f R = Eigen::Quaternionf(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix();
+    for (int k = 0; k < 40; ++k) {
+      const Eigen::Vector3f q = R * Eigen::Vector3f(g(rng), g(rng), g(rng)).cwiseProduct(scale);
+      A += q * q.transpose() / 40.0f;
+    }
+    const float a6[6] = {A(0, 0), A(0, 1), A(0, 2), A(1, 1), A(1, 2), A(2, 2)};
+    float n[3], ev[3];
+    kernel::fpps_smallest_eigenvector(a6, n, ev);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> ref(A);
+    EXPECT_NEAR(std::fabs(Eigen::Vector3f(n[0], n[1], n[2]).dot(ref.eigenvectors().col(0))), 1.0f, 1e-4f) << trial;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(ev[k], ref.eigenvalues()(k), 1e-5f * ref.eigenvalues()(2)) << trial;
+  }
 }
 
 class PointToPlane : public ::testing::TestWithParam<std::string> {};
