@@ -24,7 +24,7 @@ find_package(OpenMP COMPONENTS CXX)
 
 # Host float arithmetic must not be contracted into FMAs: the kernels run with
 # FP_CONTRACT OFF and both sides must compute bit-identical distances.
-add_compile_options(-Wall -Wextra -ffp-contract=off)
+add_compile_options(-Wall -Wextra -ffp-contract=off -fno-trapping-math)
 if(FPPS_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -442,15 +442,25 @@ FPPS_FN void fpps_smallest_eigenvector(const float* a6, float* n, float* ev) {
  * smallest principal direction, turned towards the viewpoint. Fewer than
  * min_neighbors neighbours, or collinear ones (the middle eigenvalue ~0 next
  * to the largest), give no normal: a zero vector and w = 0. */
+#define FPPS_LANES 8 /* the grid pads its coordinate arrays by this many */
 FPPS_FN void fpps_point_normal(const float* p, const fpps_grid* g, int reach, float r2, int min_neighbors,
                                const float* viewpoint, float* out) {
   int c[3], box[4];
   float lo[3], hi[3];
   fpps_locate(p, g, c, lo, hi);
   fpps_row_box(p, g, c, r2, reach, box);
-  float m[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0}; /* sums of q and of q q^T (upper triangle), q = t - p */
-  int count = 0;
+  /* Sums of q and of q q^T (upper triangle), q = t - p, in FPPS_LANES
+   * interleaved partial sums (a span's k-th point into lane k mod
+   * FPPS_LANES; a far point, or a lane past the span's end, adds zeros: the
+   * grid pads its arrays for that), combined in a fixed order: a loop that
+   * vectorises, with a result independent of the vector width. */
+  float m[9][FPPS_LANES], counts[FPPS_LANES];
+  for (int l = 0; l < FPPS_LANES; ++l) {
+    counts[l] = 0.0f;
+    for (int k = 0; k < 9; ++k) m[k][l] = 0.0f;
+  }
   for (int a = 0; a < 4; ++a) out[a] = 0.0f;
+  const float px = p[0], py = p[1], pz = p[2];
   for (int iz = box[2]; iz <= box[3]; ++iz)
     for (int iy = box[0]; iy <= box[1]; ++iy) {
       int x0, x1;
@@ -458,26 +468,43 @@ FPPS_FN void fpps_point_normal(const float* p, const fpps_grid* g, int reach, fl
       for (int block = x0 >> FPPS_SEGMENT_BITS; block <= x1 >> FPPS_SEGMENT_BITS; ++block) {
         fpps_u32 begin, end;
         fpps_segment_span(g, iy, iz, block, x0, x1, &begin, &end);
-        for (fpps_u32 j = begin; j < end; ++j) {
-          const float q[3] = {g->tx[j] - p[0], g->ty[j] - p[1], g->tz[j] - p[2]};
-          if (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] > r2) continue;
-          m[0] += q[0];
-          m[1] += q[1];
-          m[2] += q[2];
-          m[3] += q[0] * q[0];
-          m[4] += q[0] * q[1];
-          m[5] += q[0] * q[2];
-          m[6] += q[1] * q[1];
-          m[7] += q[1] * q[2];
-          m[8] += q[2] * q[2];
-          ++count;
+        for (fpps_u32 j0 = begin; j0 < end; j0 += FPPS_LANES) {
+          FPPS_GLOBAL const float* rx = g->tx + j0;
+          FPPS_GLOBAL const float* ry = g->ty + j0;
+          FPPS_GLOBAL const float* rz = g->tz + j0;
+          const int left = (int)(end - j0);
+          for (int l = 0; l < FPPS_LANES; ++l) {
+            const float qx = rx[l] - px, qy = ry[l] - py, qz = rz[l] - pz;
+            const float in = l < left && qx * qx + qy * qy + qz * qz <= r2 ? 1.0f : 0.0f;
+            const float wx = in * qx, wy = in * qy, wz = in * qz;
+            m[0][l] += wx;
+            m[1][l] += wy;
+            m[2][l] += wz;
+            m[3][l] += wx * qx;
+            m[4][l] += wx * qy;
+            m[5][l] += wx * qz;
+            m[6][l] += wy * qy;
+            m[7][l] += wy * qz;
+            m[8][l] += wz * qz;
+            counts[l] += in;
+          }
         }
       }
     }
+  float sum[10];
+  for (int k = 0; k < 10; ++k) { /* lanes added pairwise, in a fixed order */
+    float v[FPPS_LANES];
+    for (int l = 0; l < FPPS_LANES; ++l) v[l] = k < 9 ? m[k][l] : counts[l];
+    for (int width = FPPS_LANES / 2; width > 0; width /= 2)
+      for (int l = 0; l < width; ++l) v[l] = v[l] + v[l + width];
+    sum[k] = v[0];
+  }
+  const int count = (int)sum[9]; /* exact: whole numbers below 2^24 */
   if (count < min_neighbors) return;
-  const float inv = 1.0f / (float)count, mean[3] = {m[0] * inv, m[1] * inv, m[2] * inv};
-  const float cov[6] = {m[3] * inv - mean[0] * mean[0], m[4] * inv - mean[0] * mean[1], m[5] * inv - mean[0] * mean[2],
-                        m[6] * inv - mean[1] * mean[1], m[7] * inv - mean[1] * mean[2], m[8] * inv - mean[2] * mean[2]};
+  const float inv = 1.0f / (float)count, mean[3] = {sum[0] * inv, sum[1] * inv, sum[2] * inv};
+  const float cov[6] = {sum[3] * inv - mean[0] * mean[0], sum[4] * inv - mean[0] * mean[1],
+                        sum[5] * inv - mean[0] * mean[2], sum[6] * inv - mean[1] * mean[1],
+                        sum[7] * inv - mean[1] * mean[2], sum[8] * inv - mean[2] * mean[2]};
   float n[3], ev[3];
   fpps_smallest_eigenvector(cov, n, ev);
   if (!(ev[1] > 1e-6f * ev[2])) return;

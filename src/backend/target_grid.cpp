@@ -165,9 +165,9 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
 
   // Occupied segments with their per-cell starts (empty cells point at the
   // next occupied one), and the sorted points.
-  g.x.resize(n);
-  g.y.resize(n);
-  g.z.resize(n);
+  // Coordinates padded for the normals' lanes (fpps_point_normal reads up to
+  // FPPS_LANES - 1 past a span, and adds zeros for them).
+  for (auto* v : {&g.x, &g.y, &g.z}) v->assign(n + FPPS_LANES, 0.0f);
   g.original.resize(n);
 #pragma omp parallel for schedule(static) if (n > 50000)
   for (long j = 0; j < points; ++j) {
