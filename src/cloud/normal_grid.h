@@ -1,5 +1,5 @@
 #pragma once
-// The grid normal estimation searches (cells of half the radius), shared by
+// The grid normal estimation searches (cells of the radius), shared by
 // the host's NormalField and the OpenCL normals kernel: the neighbours' sums
 // follow its order, so both give the same normals.
 #include "backend/target_grid.h"
@@ -7,7 +7,7 @@
 
 namespace fpps {
 
-constexpr int kNormalGridReach = 2;
+constexpr int kNormalGridReach = 1;
 TargetGrid buildNormalGrid(const PointCloud& cloud, const NormalOptions& options);
 
 }  // namespace fpps
