@@ -128,16 +128,15 @@ TEST(Grid, ResultsDoNotDependOnThreadCount) {
 // float halves and negative values make them differ if anything does.
 TEST(KernelMath, RoundingAndFloorEqualLibm) {
   std::mt19937 rng(3);
-  std::vector<float> values = {0.5f, -0.5f, 1.5f, -2.5f, 4194303.5f, 4194304.5f, -4194304.5f, 8388607.5f,
-                               -8388607.5f, 8388608.0f, 1e12f, -1e12f, 0.0f, -0.0f};
+  std::vector<float> values = {0.5f,       -0.5f,       1.5f,       -2.5f, 4194303.5f, 4194304.5f, -4194304.5f,
+                               8388607.5f, -8388607.5f, 8388608.0f, 1e12f, -1e12f,     0.0f,       -0.0f};
   for (int e = -4; e < 40; ++e)
-    for (int k = 0; k < 200; ++k)
-      values.push_back(std::ldexp(std::uniform_real_distribution<float>(-1, 1)(rng), e));
+    for (int k = 0; k < 200; ++k) values.push_back(std::ldexp(std::uniform_real_distribution<float>(-1, 1)(rng), e));
   for (float v : values) {
     EXPECT_EQ(kernel::fpps_round_even(v), static_cast<std::int64_t>(std::nearbyint(v))) << v;
     const float w = std::fmod(v, 3000.0f);
-    EXPECT_EQ(kernel::fpps_cell_coord(w, 0.0f, 1.0f),
-              std::max(-2, int(std::min(std::floor(double(w)), 4194304.0)))) << w;
+    EXPECT_EQ(kernel::fpps_cell_coord(w, 0.0f, 1.0f), std::max(-2, int(std::min(std::floor(double(w)), 4194304.0))))
+        << w;
   }
 }
 

@@ -90,7 +90,7 @@ TEST(Io, PcdNormalFieldsAreReadAsUserNormals) {
       "FIELDS x y z normal_x normal_y normal_z curvature\nSIZE 4 4 4 4 4 4 4\nTYPE F F F F F F F\n"
       "COUNT 1 1 1 1 1 1 1\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n";
   for (const std::string& data : {std::string("DATA ascii\n1 2 3 0 0 1 0\n4 5 6 nan nan nan 0\n"),
-                                   "DATA binary\n" + floats({1, 2, 3, 0, 0, 1, 0, 4, 5, 6, NAN, NAN, NAN, 0})}) {
+                                  "DATA binary\n" + floats({1, 2, 3, 0, 0, 1, 0, 4, 5, 6, NAN, NAN, NAN, 0})}) {
     const std::vector<Eigen::Vector3f> n = parsePcdNormals(header + data, "t");
     ASSERT_EQ(n.size(), 2u);
     EXPECT_EQ(n[0], Eigen::Vector3f(0, 0, 1));

@@ -56,8 +56,8 @@ class Backend {
   // addPlane) or returns false where it cannot this time (a brute-force
   // fallback, say): the caller builds the system from correspondences().
   virtual bool setPlaneNormals(const Normals* /*given*/, const NormalOptions& /*options*/) { return false; }
-  virtual bool accumulatePlane(const Eigen::Matrix4f& /*T*/, double /*max_squared_distance*/,
-                               const PlaneScales& /*k*/, PlaneSums& /*sums*/) {
+  virtual bool accumulatePlane(const Eigen::Matrix4f& /*T*/, double /*max_squared_distance*/, const PlaneScales& /*k*/,
+                               PlaneSums& /*sums*/) {
     return false;
   }
   // The normals setPlaneNormals made the backend use (read back).

@@ -180,7 +180,7 @@ typedef struct {
   float origin[3], cell, inv_cell;
   float slack; /* how far float round-off can put a point outside its cell: bounds subtract it */
   int dims[3];
-  fpps_u32 seg_mask; /* 0: dense segment table, else hash slots - 1 */
+  fpps_u32 seg_mask;                     /* 0: dense segment table, else hash slots - 1 */
   FPPS_GLOBAL const fpps_u32* seg_table; /* two words a slot */
   FPPS_GLOBAL const fpps_u64* seg_keys;
   FPPS_GLOBAL const fpps_u32* span_start;
@@ -193,15 +193,17 @@ typedef struct {
  * 1 / cell and the slack; grid_dims: cells per axis and the segment hash
  * mask), and the
  * fpps_grid they make. One list for every kernel that searches the grid. */
-#define FPPS_GRID_PARAMS                                                                                        \
-  float4 grid_origin, float2 grid_scale, int4 grid_dims, int reach, __global const uint *restrict seg_table,     \
-      __global const ulong *restrict seg_keys, __global const uint *restrict span_start,                     \
+#define FPPS_GRID_PARAMS                                                                                       \
+  float4 grid_origin, float2 grid_scale, int4 grid_dims, int reach, __global const uint *restrict seg_table,   \
+      __global const ulong *restrict seg_keys, __global const uint *restrict span_start,                       \
       __global const float *restrict tx, __global const float *restrict ty, __global const float *restrict tz, \
       __global const int *restrict original
 #define FPPS_GRID_FROM_PARAMS                                                                                    \
-  {{grid_origin.x, grid_origin.y, grid_origin.z}, grid_origin.w, grid_scale.x, grid_scale.y,                 \
-   {grid_dims.x, grid_dims.y, grid_dims.z},                                                                  \
-   (uint)grid_dims.w, seg_table, seg_keys, span_start, tx, ty, tz, original}
+  {                                                                                                              \
+    {grid_origin.x, grid_origin.y, grid_origin.z}, grid_origin.w, grid_scale.x, grid_scale.y,                    \
+        {grid_dims.x, grid_dims.y, grid_dims.z}, (uint)grid_dims.w, seg_table, seg_keys, span_start, tx, ty, tz, \
+        original                                                                                                 \
+  }
 #endif
 
 /* Cell coordinate along one axis, clamped so far-away points stay representable
@@ -225,7 +227,9 @@ FPPS_FN fpps_u32 fpps_hash(fpps_u64 key) {
   return (fpps_u32)key;
 }
 
-FPPS_FN int fpps_blocks(const fpps_grid* g) { return (g->dims[0] + FPPS_SEGMENT - 1) >> FPPS_SEGMENT_BITS; }
+FPPS_FN int fpps_blocks(const fpps_grid* g) {
+  return (g->dims[0] + FPPS_SEGMENT - 1) >> FPPS_SEGMENT_BITS;
+}
 
 /* The table slot of segment (iy, iz, block), or -1 where it is empty. */
 FPPS_FN fpps_i64 fpps_find_segment(const fpps_grid* g, int iy, int iz, int block) {
@@ -272,8 +276,8 @@ inline fpps_u32 fpps_float_bits(float v) {
  * (ties to the lowest original index): one pass keeping the least key
  * (distance bits, original index), which orders exactly as (distance, index),
  * then, only when that beats the best so far, where its point lies. */
-FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, int* best,
-                            float* best_d2, int* best_original) {
+FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, int* best, float* best_d2,
+                            int* best_original) {
   FPPS_GLOBAL const float* rx = g->tx + begin;
   FPPS_GLOBAL const float* ry = g->ty + begin;
   FPPS_GLOBAL const float* rz = g->tz + begin;
@@ -297,7 +301,9 @@ FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, 
   *best_original = omin;
 }
 
-FPPS_FN int fpps_clamp(int v, int lo, int hi) { return v < lo ? lo : (v > hi ? hi : v); }
+FPPS_FN int fpps_clamp(int v, int lo, int hi) {
+  return v < lo ? lo : (v > hi ? hi : v);
+}
 
 /* The cells x0 .. x1 of row (c[1] + oy, c[2] + oz) that a ball of squared
  * radius `limit` about s can reach (within `reach` of the own cell c; lo and

@@ -60,8 +60,8 @@ FPPS_FN void fpps_pe_array_nn(FPPS_GLOBAL const float* source, fpps_u32 n_source
       }
     }
     for (int p = 0; p < FPPS_PE && base + (fpps_u32)p < n_source; ++p)
-      fpps_record(acc, base + (fpps_u32)p, q[p], bi[p], bi[p], bd[p], tx, ty, tz, o, k, max_d2, best_index,
-                  best_dist, 0);
+      fpps_record(acc, base + (fpps_u32)p, q[p], bi[p], bi[p], bd[p], tx, ty, tz, o, k, max_d2, best_index, best_dist,
+                  0);
   }
   for (int j = 0; j < FPPS_SLOTS; ++j) partials[j] = acc[j];
 }

@@ -19,18 +19,17 @@
 #include "fpps_common.h"
 #include "fpps_pe_array.h"
 
-
 /* The per-iteration arguments, unpacked into the arrays fpps_common.h takes. */
-#define FPPS_UNPACK_ARGS                                                                                  \
-  const float m[12] = {r0.x, r0.y, r0.z, r0.w, r1.x, r1.y, r1.z, r1.w, r2.x, r2.y, r2.z, r2.w};          \
-  const float o[3] = {origin.x, origin.y, origin.z}, k[3] = {scales.x, scales.y, scales.z};              \
+#define FPPS_UNPACK_ARGS                                                                        \
+  const float m[12] = {r0.x, r0.y, r0.z, r0.w, r1.x, r1.y, r1.z, r1.w, r2.x, r2.y, r2.z, r2.w}; \
+  const float o[3] = {origin.x, origin.y, origin.z}, k[3] = {scales.x, scales.y, scales.z};     \
   const float max_d2 = scales.w
 
-#define FPPS_ARGS                                                                                            \
-  __global const float4 *restrict source, uint n_source, __global const float *restrict tx,                 \
-      __global const float *restrict ty, __global const float *restrict tz, uint n_blocks, float4 r0,      \
-      float4 r1, float4 r2, float4 origin, float4 scales, __global long *restrict partials,                 \
-      __global int *restrict best_index, __global float *restrict best_dist
+#define FPPS_ARGS                                                                                                   \
+  __global const float4 *restrict source, uint n_source, __global const float *restrict tx,                         \
+      __global const float *restrict ty, __global const float *restrict tz, uint n_blocks, float4 r0, float4 r1,    \
+      float4 r2, float4 origin, float4 scales, __global long *restrict partials, __global int *restrict best_index, \
+      __global float *restrict best_dist
 
 #ifndef FPPS_TASK
 

@@ -78,9 +78,8 @@ void OpenClBackend::initialize() {
   const std::string dir = kernelDir(options_);
   // Correctly rounded division and square root, where the device offers
   // them, make its normals the host's to the bit.
-  const cl_device_fp_config fp = ocl::guarded("querying the device's float support", [&] {
-    return d.device.getInfo<CL_DEVICE_SINGLE_FP_CONFIG>();
-  });
+  const cl_device_fp_config fp = ocl::guarded("querying the device's float support",
+                                              [&] { return d.device.getInfo<CL_DEVICE_SINGLE_FP_CONFIG>(); });
   build_options_ = "-cl-std=CL1.2 -DFPPS_ROWS=" + std::to_string(rows_) + (task_ ? " -DFPPS_TASK=1" : "") +
                    ((fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT) ? " -cl-fp32-correctly-rounded-divide-sqrt" : "") +
                    (dir.empty() ? "" : " -I \"" + dir + "\"");
@@ -228,7 +227,8 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
       kn.setArg(a++, cl_float2{{g.inv_cell, g.slack}});
       kn.setArg(a++, cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.seg_mask)}});
       kn.setArg(a++, cl_int(g.reach));
-      for (cl::Buffer* b : {&grid_seg_table_, &grid_seg_keys_, &grid_span_start_, &grid_x_, &grid_y_, &grid_z_, &grid_original_})
+      for (cl::Buffer* b :
+           {&grid_seg_table_, &grid_seg_keys_, &grid_span_start_, &grid_x_, &grid_y_, &grid_z_, &grid_original_})
         kn.setArg(a++, *b);
     } else {
       for (cl::Buffer* b : {&brute_x_, &brute_y_, &brute_z_}) kn.setArg(a++, *b);
@@ -252,8 +252,7 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
     session_->queue.enqueueNDRangeKernel(kn, cl::NullRange, cl::NDRange(global), cl::NDRange(work_group_), nullptr,
                                          &done);
     const std::size_t slots = plane ? FPPS_PLANE_SLOTS : kMomentSlots;
-    session_->queue.enqueueReadBuffer(partials_, CL_TRUE, 0, items_ * slots * sizeof(cl_long),
-                                      partials_host_.data());
+    session_->queue.enqueueReadBuffer(partials_, CL_TRUE, 0, items_ * slots * sizeof(cl_long), partials_host_.data());
     kernel_ms_ = 1e-6 * double(done.getProfilingInfo<CL_PROFILING_COMMAND_END>() -
                                done.getProfilingInfo<CL_PROFILING_COMMAND_START>());
     return 0;
@@ -322,8 +321,8 @@ void OpenClBackend::estimatePlaneNormals() {
     kn.setArg(a++, cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.seg_mask)}});
     kn.setArg(a++, cl_int(g.reach));
     for (const cl::Buffer* b : {&seg_table, &seg_keys, &span_start, &x, &y, &z, &original}) kn.setArg(a++, *b);
-    kn.setArg(a++, cl_float2{{float(normal_options_.radius * normal_options_.radius),
-                              float(normal_options_.min_neighbors)}});
+    kn.setArg(
+        a++, cl_float2{{float(normal_options_.radius * normal_options_.radius), float(normal_options_.min_neighbors)}});
     const Eigen::Vector3f& v = normal_options_.viewpoint;
     kn.setArg(a++, cl_float4{{v.x(), v.y(), v.z(), 0.0f}});
     kn.setArg(a++, plane_normals_);
