@@ -3,6 +3,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <random>
 
 #include "backend/kernel_math.h"
@@ -172,6 +173,48 @@ TEST(PointToPlane, BackendsAgree) {
     EXPECT_EQ(icp.getIterations(), ref_iterations) << backend;
     EXPECT_EQ(T, ref) << backend;
   }
+}
+
+// A Huber kernel against gross outliers (a quarter of the source moved by
+// 0.3-0.8 m, still within the max distance): plain least squares is pulled
+// off, Huber stays close; every backend gives the same bits.
+TEST(PointToPlane, HuberResistsOutliers) {
+  const Eigen::Matrix4f motion = rigidMotion(0.01, 0, 0.005, {0.25, -0.1, 0});
+  const PointCloud target = sampleStreetScene(30000, 4, 1), clean = sampleStreetScene(2000, 4, 2);
+  PointCloud source;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (std::size_t i = 0; i < clean.size(); ++i) {
+    Eigen::Vector3f p = clean.point(i);
+    if (i % 4 == 0) {
+      const Eigen::Vector3f dir = Eigen::Vector3f(u(rng), u(rng), u(rng)).normalized();
+      p += dir * (0.55f + 0.25f * u(rng));
+    }
+    source.push_back(p);
+  }
+  source = transformed(source, motion);
+  const Eigen::Matrix4f truth = motion.inverse();
+  const auto error = [&](const Eigen::Matrix4f& T) {
+    return (T.topRightCorner<3, 1>() - truth.topRightCorner<3, 1>()).norm();
+  };
+  Eigen::Matrix4f ref;
+  bool first = true;
+  for (const auto& backend : test::runnableBackends()) {
+    IterativeClosestPoint plain = planeIcp(backend), robust = planeIcp(backend);
+    robust.setHuberThreshold(0.05);
+    for (IterativeClosestPoint* icp : {&plain, &robust}) {
+      icp->setInputSource(source);
+      icp->setInputTarget(target);
+    }
+    const Eigen::Matrix4f Tp = plain.align(), Tr = robust.align();
+    EXPECT_LT(error(Tr), 0.5 * error(Tp)) << backend << ": plain " << error(Tp) << " m, Huber " << error(Tr) << " m";
+    EXPECT_LT(error(Tr), 0.02) << backend;
+    if (first) ref = Tr;
+    first = false;
+    EXPECT_EQ(Tr, ref) << backend;
+  }
+  IterativeClosestPoint icp = planeIcp("flann");
+  EXPECT_THROW(icp.setHuberThreshold(-1), std::invalid_argument);
 }
 
 }  // namespace

@@ -78,6 +78,12 @@ class IterativeClosestPoint {
   // preparation) with these options unless given with setTargetNormals, one
   // per point of the cloud passed to setInputTarget (zero or NaN: none).
   void setNormalOptions(const NormalOptions& o) { normal_options_ = o, normals_dirty_ = true; }
+  // Point-to-plane: a Huber robust kernel on the residuals n.(t - s) (m);
+  // rows beyond it weigh delta / |residual| (iteratively reweighted least
+  // squares, against outliers such as moving objects). 0 (default): PCL's
+  // plain least squares.
+  void setHuberThreshold(double delta);
+  double getHuberThreshold() const { return huber_; }
   void setTargetNormals(const std::vector<Eigen::Vector3f>& normals);
   // The normals in use, per finite target point (w = 0 where there is none).
   // Estimated on the host, they are computed on demand, only where a
@@ -140,6 +146,7 @@ class IterativeClosestPoint {
   std::vector<Eigen::Vector3f> user_normals_;
   bool normals_dirty_ = true;
   bool fused_plane_ = false;  // the backend accumulates the point-to-plane system itself
+  double huber_ = 0;
   double target_magnitude_ = 0;
   bool source_dirty_ = false, target_dirty_ = false, have_source_ = false, have_target_ = false;
   std::size_t skipped_source_ = 0, skipped_target_ = 0;

@@ -14,6 +14,7 @@ using PlaneSums = std::array<std::int64_t, 30>;  // layout: fpps_add_plane in ke
 
 struct PlaneScales {
   float quadratic = 1, linear = 1, squared = 1;  // powers of two for j j^T, j d, and squared distances
+  float huber = 0;  // robust threshold on point-to-plane residuals (m): beyond it a row weighs huber / |d|; 0: none
   // Bounds: |s| <= magnitude (absolute coordinates, as PCL linearises about the
   // origin), d^2 <= max_squared, at most n correspondences.
   static PlaneScales choose(double magnitude, double max_squared, std::size_t n);

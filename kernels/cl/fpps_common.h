@@ -10,6 +10,8 @@
 #define FPPS_GLOBAL __global
 #define FPPS_FN static inline
 #define FPPS_FIXED(v) convert_long_sat_rte(v)
+#define FPPS_SQRT(v) sqrt(v)
+#define FPPS_ABS(v) fabs(v)
 typedef long fpps_i64;
 typedef uint fpps_u32;
 typedef ulong fpps_u64;
@@ -17,6 +19,8 @@ typedef ulong fpps_u64;
 #define FPPS_GLOBAL
 #define FPPS_FN inline
 #define FPPS_FIXED(v) fpps_round_even(v)
+#define FPPS_SQRT(v) std::sqrt(v)
+#define FPPS_ABS(v) std::fabs(v)
 typedef std::int64_t fpps_i64;
 typedef std::uint32_t fpps_u32;
 typedef std::uint64_t fpps_u64;
@@ -94,23 +98,27 @@ FPPS_FN void fpps_add(fpps_i64* acc, const float* s, const float* t, float d2, c
  * correspondence s -> t with target normal n, the row of the linear system
  * j = (s x n, n) (with PCL's sign convention: a = nz sy - ny sz, ...) and
  * the right-hand side d = n.t - n.s. The 30 sums: count, the upper triangle
- * of sum j j^T (21, row-major), sum j d (6), sum |t - s|^2, sum d^2. A zero
- * normal (a neighbourhood too degenerate to have one) adds nothing but the
- * count and distance, as PCL skips NaN normals in its estimate. */
+ * of sum w j j^T (21, row-major), sum w j d (6), sum |t - s|^2, sum d^2. A
+ * zero normal (a neighbourhood too degenerate to have one) adds nothing but
+ * the count and distance, as PCL skips NaN normals in its estimate.
+ * k: scales (j j^T, j d, squared distances) and the Huber threshold k[3]:
+ * with k[3] > 0 a residual beyond it weighs w = k[3] / |d| (iteratively
+ * reweighted least squares; 0: w = 1, PCL's plain least squares). */
 #define FPPS_PLANE_SLOTS 30
 FPPS_FN void fpps_add_plane(fpps_i64* acc, const float* s, const float* t, const float* n, float d2, const float* k) {
   const float a = n[2] * s[1] - n[1] * s[2], b = n[0] * s[2] - n[2] * s[0], c = n[1] * s[0] - n[0] * s[1];
   const float d = n[0] * t[0] + n[1] * t[1] + n[2] * t[2] - n[0] * s[0] - n[1] * s[1] - n[2] * s[2];
   const float j[6] = {a, b, c, n[0], n[1], n[2]};
+  const float w = k[3] > 0 && FPPS_ABS(d) > k[3] ? k[3] / FPPS_ABS(d) : 1.0f, wd = w * d;
   int slot = 1;
   acc[0] += 1;
   for (int r = 0; r < 6; ++r)
     for (int q = r; q < 6; ++q) {
-      const float p = j[r] * j[q];
+      const float p = (w * j[r]) * j[q];
       acc[slot++] += FPPS_FIXED(p * k[0]);
     }
   for (int r = 0; r < 6; ++r) {
-    const float p = j[r] * d;
+    const float p = j[r] * wd;
     acc[22 + r] += FPPS_FIXED(p * k[1]);
   }
   acc[28] += FPPS_FIXED(d2 * k[2]);
@@ -156,23 +164,6 @@ FPPS_FN void fpps_record(fpps_i64* acc, fpps_u32 i, const float* s, int at, int 
 #define FPPS_GRID_EMPTY_KEY 0xffffffffffffffffUL
 #ifndef __OPENCL_C_VERSION__
 constexpr fpps_u64 FPPS_GRID_EMPTY_KEY_VALUE = FPPS_GRID_EMPTY_KEY;
-#endif
-
-#ifdef __OPENCL_C_VERSION__
-#define FPPS_SIMD_MIN
-#define FPPS_SIMD_MIN_INT
-#define FPPS_SQRT(v) sqrt(v)
-#define FPPS_ABS(v) fabs(v)
-#elif defined(_OPENMP)
-#define FPPS_SIMD_MIN _Pragma("omp simd reduction(min : dmin)")
-#define FPPS_SIMD_MIN_INT _Pragma("omp simd reduction(min : omin)")
-#define FPPS_SQRT(v) std::sqrt(v)
-#define FPPS_ABS(v) std::fabs(v)
-#else
-#define FPPS_SIMD_MIN
-#define FPPS_SIMD_MIN_INT
-#define FPPS_SQRT(v) std::sqrt(v)
-#define FPPS_ABS(v) std::fabs(v)
 #endif
 
 /* Everything the grid search reads, as one argument. */

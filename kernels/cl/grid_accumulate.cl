@@ -13,15 +13,15 @@
 
 /* r0..r2: the transform's top rows; origin and scales (xyz; w: the max
  * squared distance) of the sums; normals: 4 floats per target point (by
- * original index) for point-to-plane, or null for point-to-point. Partials
- * are 17 or 30 sums per work-item. */
+ * original index) for point-to-plane, or null for point-to-point; huber: its
+ * robust threshold (0: none). Partials are 17 or 30 sums per work-item. */
 __kernel FPPS_TASK_ATTR void grid_accumulate(__global const float4* restrict source, uint n_source, FPPS_GRID_PARAMS,
                                              float4 r0, float4 r1, float4 r2, float4 origin, float4 scales,
-                                             __global const float* restrict normals, __global long* restrict partials,
-                                             __global int* restrict hints, __global int* restrict best_index,
-                                             __global float* restrict best_dist) {
+                                             __global const float* restrict normals, float huber,
+                                             __global long* restrict partials, __global int* restrict hints,
+                                             __global int* restrict best_index, __global float* restrict best_dist) {
   const float m[12] = {r0.x, r0.y, r0.z, r0.w, r1.x, r1.y, r1.z, r1.w, r2.x, r2.y, r2.z, r2.w};
-  const float o[3] = {origin.x, origin.y, origin.z}, k[3] = {scales.x, scales.y, scales.z};
+  const float o[3] = {origin.x, origin.y, origin.z}, k[4] = {scales.x, scales.y, scales.z, huber};
   const fpps_grid g = FPPS_GRID_FROM_PARAMS;
   const int slots = normals ? FPPS_PLANE_SLOTS : FPPS_SLOTS;
 #ifdef FPPS_TASK

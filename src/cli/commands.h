@@ -24,6 +24,7 @@ struct IcpFlags {
   std::string backend = defaultBackendName();
   std::string method = "point-to-point";
   double normal_radius = 0.5;
+  double huber = 0;
   BackendOptions options;
   void add(CLI::App& app);
   void apply(IterativeClosestPoint& icp) const;

@@ -17,6 +17,8 @@ void IcpFlags::add(CLI::App& app) {
       ->check(CLI::IsMember({"point-to-point", "point-to-plane"}));
   app.add_option("--normal-radius", normal_radius, "point-to-plane: neighbourhood radius for target normals (m)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--huber", huber, "point-to-plane: Huber robust threshold on residuals (m; 0: none)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--max-iterations", max_iterations, "maximum ICP iterations")->check(CLI::PositiveNumber);
   app.add_option("--max-correspondence-distance", max_distance, "reject correspondences farther than this (m)")
       ->check(CLI::PositiveNumber);
@@ -32,6 +34,7 @@ void IcpFlags::apply(IterativeClosestPoint& icp) const {
   NormalOptions n;
   n.radius = normal_radius;
   icp.setNormalOptions(n);
+  icp.setHuberThreshold(huber);
 }
 
 double millisecondsSince(std::chrono::steady_clock::time_point start) {

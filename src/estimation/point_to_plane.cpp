@@ -16,7 +16,7 @@ PlaneScales PlaneScales::choose(double magnitude, double max_squared, std::size_
 }
 
 void addPlane(PlaneSums& sums, const PlaneScales& k, const float* s, const float* t, const float* n, float d2) {
-  const float scales[3] = {k.quadratic, k.linear, k.squared};
+  const float scales[4] = {k.quadratic, k.linear, k.squared, k.huber};
   kernel::fpps_add_plane(sums.data(), s, t, n, d2, scales);
 }
 

@@ -103,6 +103,12 @@ void IterativeClosestPoint::setTransformationRotationEpsilon(double c) {
   rotation_epsilon_ = c;
 }
 
+void IterativeClosestPoint::setHuberThreshold(double delta) {
+  if (!(delta >= 0) || !std::isfinite(delta))
+    throw std::invalid_argument("fpps: Huber threshold must be finite and >= 0 (0: none)");
+  huber_ = delta;
+}
+
 void IterativeClosestPoint::setEuclideanFitnessEpsilon(double e) {
   if (std::isnan(e)) throw std::invalid_argument("fpps: euclidean fitness epsilon is NaN");
   euclidean_fitness_epsilon_ = e;
@@ -206,8 +212,9 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
   const Eigen::Matrix4f Tf = T.cast<float>();
   const kernel::RowMajorTransform m = kernel::toRowMajor(Tf);
   // |s| <= |t| + d for every correspondence: the bound that keeps the sums in range.
-  const PlaneScales k = PlaneScales::choose(
-      target_magnitude_ + std::min(std::sqrt(max_sq), 2 * target_magnitude_ + 1e3), max_sq, finite_source_.size());
+  PlaneScales k = PlaneScales::choose(target_magnitude_ + std::min(std::sqrt(max_sq), 2 * target_magnitude_ + 1e3),
+                                      max_sq, finite_source_.size());
+  k.huber = float(huber_);
   PlaneSums sums{};
   if (fused_plane_ && backend_->accumulatePlane(Tf, max_sq, k, sums)) return toPlaneSystem(sums, k);
   if (!normal_field_ && user_normals_.empty())  // the backend declined this time (a brute-force fallback)

@@ -242,6 +242,7 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
         kn.setArg(a++, plane_normals_);
       else
         kn.setArg(a++, sizeof(cl_mem), nullptr);  // point-to-point
+      kn.setArg(a++, plane ? plane->huber : 0.0f);
     }
     kn.setArg(a++, partials_);
     if (grid) kn.setArg(a++, hints_);
