@@ -103,6 +103,8 @@ TEST(Grid, NoFiniteMaxDistanceFallsBack) {
   CpuGridBackend cpu({});
   expectSameAsFlann(cpu, randomCloud(3000, 5, 9), randomCloud(300, 5, 10), 1e300);
   EXPECT_NE(cpu.description().find("no finite max distance"), std::string::npos) << cpu.description();
+  cpu.accumulate(Eigen::Matrix4f::Identity(), 0.25);  // the description tells of the latest call
+  EXPECT_EQ(cpu.description().find("fallback"), std::string::npos) << cpu.description();
 }
 
 TEST(Grid, ResultsDoNotDependOnThreadCount) {

@@ -81,7 +81,7 @@ bool CpuGridBackend::gridUsable(double max_squared_distance) {
   std::string why;
   const GridState state = ensureGrid(grid_, target_, max_squared_distance, why);
   if (state == GridState::Rebuilt) hints_.assign(source_.size(), FPPS_NO_INDEX);
-  if (state == GridState::Unusable) fallback_reason_ = why + ": FLANN fallback";
+  fallback_reason_ = state == GridState::Unusable ? why + ": FLANN fallback" : "";  // of the latest call
   return state != GridState::Unusable;
 }
 

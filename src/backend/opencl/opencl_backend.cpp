@@ -195,7 +195,7 @@ bool OpenClBackend::useGrid(double max_squared_distance) {
       grid_.reset();
       state = GridState::Unusable;
     }
-  if (state == GridState::Unusable) fallback_reason_ = why + ": brute-force fallback";
+  fallback_reason_ = state == GridState::Unusable ? why + ": brute-force fallback" : "";  // of the latest call
   return state != GridState::Unusable;
 }
 
