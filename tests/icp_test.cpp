@@ -249,7 +249,7 @@ TEST(Backends, UnknownNamesListTheAvailableOnes) {
   setenv("FPPS_BACKEND", "nonexistent", 1);
   EXPECT_THROW(IterativeClosestPoint{}, std::invalid_argument);
   unsetenv("FPPS_BACKEND");
-  EXPECT_EQ(IterativeClosestPoint().backend().name(), "flann");
+  EXPECT_EQ(IterativeClosestPoint().backend().name(), "cpu") << "the default: the exact grid";
 }
 
 TEST(Backends, FloatThresholdMatchesPclsDoubleComparison) {

@@ -68,7 +68,7 @@ class Backend {
 
 // The names this build knows ("flann", "opencl", ...).
 std::vector<std::string> availableBackends();
-// FPPS_BACKEND if set, otherwise "flann".
+// FPPS_BACKEND if set, otherwise "cpu" (the exact grid on all cores; the same results as "flann").
 std::string defaultBackendName();
 // Throws std::invalid_argument naming the available backends for an unknown name.
 std::unique_ptr<Backend> makeBackend(const std::string& name, const BackendOptions& options = {});

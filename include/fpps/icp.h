@@ -34,7 +34,7 @@ enum class Method { PointToPoint, PointToPlane };
 
 class IterativeClosestPoint {
  public:
-  // Backend named by FPPS_BACKEND, else "flann".
+  // Backend named by FPPS_BACKEND, else "cpu".
   IterativeClosestPoint();
   explicit IterativeClosestPoint(const std::string& backend, const BackendOptions& options = {});
   explicit IterativeClosestPoint(std::unique_ptr<Backend> backend);

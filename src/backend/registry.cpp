@@ -28,7 +28,7 @@ std::vector<std::string> availableBackends() {
 
 std::string defaultBackendName() {
   const char* env = std::getenv("FPPS_BACKEND");
-  return (env && *env) ? env : "flann";
+  return (env && *env) ? env : "cpu";  // the fastest exact search without a device; results equal flann's
 }
 
 std::unique_ptr<Backend> makeBackend(const std::string& name, const BackendOptions& options) {

@@ -12,7 +12,8 @@ void IcpFlags::add(CLI::App& app) {
                  "prebuilt program: an .xclbin for the xrt backend (or for opencl on Xilinx's platform)");
   app.add_option("--search", options.search, "opencl search: grid (exact within the max distance) or brute")
       ->check(CLI::IsMember({"grid", "brute"}));
-  app.add_option("--threads", options.threads, "CPU threads for the flann backend")->check(CLI::PositiveNumber);
+  app.add_option("--threads", options.threads, "CPU threads (flann: 1 by default, as PCL; cpu: all cores)")
+      ->check(CLI::PositiveNumber);
   app.add_option("--method", method, "point-to-point (the paper's, PCL's default) or point-to-plane")
       ->check(CLI::IsMember({"point-to-point", "point-to-plane"}));
   app.add_option("--normal-radius", normal_radius, "point-to-plane: neighbourhood radius for target normals (m)")
