@@ -292,6 +292,19 @@ FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, 
   *best_original = omin;
 }
 
+/* Folds the cells x0 .. x1 (x0 >= 0; none if x1 < x0) of row (iy, iz) into
+ * *best, segment by segment; `scanned`, when not null, counts candidates. */
+FPPS_FN void fpps_scan_row(const float* s, const fpps_grid* g, int iy, int iz, int x0, int x1, int* best,
+                           float* best_d2, int* best_original, fpps_u32* scanned) {
+  for (int block = x0 >> FPPS_SEGMENT_BITS; x0 <= x1 && block <= x1 >> FPPS_SEGMENT_BITS; ++block) {
+    fpps_u32 begin, end;
+    fpps_segment_span(g, iy, iz, block, x0, x1, &begin, &end);
+    if (begin == end) continue;
+    if (scanned) *scanned += end - begin;
+    fpps_scan_span(s, g, begin, end, best, best_d2, best_original);
+  }
+}
+
 FPPS_FN int fpps_clamp(int v, int lo, int hi) {
   return v < lo ? lo : (v > hi ? hi : v);
 }
@@ -348,13 +361,10 @@ FPPS_FN void fpps_grid_nearest(const float* s, const fpps_grid* g, int reach, fl
   *best = FPPS_NO_INDEX;
   *best_d2 = hint == FPPS_NO_INDEX ? INFINITY : fpps_distance2(s, g->tx[hint], g->ty[hint], g->tz[hint]);
   int best_original = FPPS_NO_INDEX;
-  /* Without a hint, the own cell first: a bound for the rest. */
-  if (hint == FPPS_NO_INDEX && c[0] >= 0 && c[0] < g->dims[0]) {
-    fpps_u32 begin, end;
-    fpps_segment_span(g, c[1], c[2], c[0] >> FPPS_SEGMENT_BITS, c[0], c[0], &begin, &end);
-    if (scanned) *scanned += end - begin;
-    if (begin != end) fpps_scan_span(s, g, begin, end, best, best_d2, &best_original);
-  }
+  /* Without a hint, the own cell first (a bound for the rest; the own row
+   * then skips it). */
+  const int own_first = hint == FPPS_NO_INDEX && c[0] >= 0 && c[0] < g->dims[0];
+  if (own_first) fpps_scan_row(s, g, c[1], c[2], c[0], c[0], best, best_d2, &best_original, scanned);
   for (int pass = 0; pass < 2; ++pass) {
     /* Pass 0: the own row; pass 1: every other row of the box around the ball. */
     int box[4] = {c[1], c[1], c[2], c[2]};
@@ -366,12 +376,11 @@ FPPS_FN void fpps_grid_nearest(const float* s, const fpps_grid* g, int reach, fl
         if (!fpps_row_reach(s, g, c, lo, hi, iy - c[1], iz - c[2], *best_d2 < max_d2 ? *best_d2 : max_d2, reach, &x0,
                             &x1))
           continue;
-        for (int block = x0 >> FPPS_SEGMENT_BITS; block <= x1 >> FPPS_SEGMENT_BITS; ++block) {
-          fpps_u32 begin, end;
-          fpps_segment_span(g, iy, iz, block, x0, x1, &begin, &end);
-          if (begin == end) continue;
-          if (scanned) *scanned += end - begin;
-          fpps_scan_span(s, g, begin, end, best, best_d2, &best_original);
+        if (!pass && own_first) { /* the own row around the own cell */
+          fpps_scan_row(s, g, iy, iz, x0, c[0] - 1, best, best_d2, &best_original, scanned);
+          fpps_scan_row(s, g, iy, iz, c[0] + 1, x1, best, best_d2, &best_original, scanned);
+        } else {
+          fpps_scan_row(s, g, iy, iz, x0, x1, best, best_d2, &best_original, scanned);
         }
       }
   }

@@ -43,7 +43,6 @@ kernel::fpps_grid TargetGrid::view() const {
 }
 
 namespace {
-// Stable counting sort of `order` by key[order[i]] in [0, buckets).
 // Working arrays of a build, kept per thread so that building a grid per
 // scan (odometry) does not fault in fresh pages each time.
 struct Scratch {
@@ -133,13 +132,14 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   seen_key.assign(dense ? 0 : slots, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
   seen_seg.resize(dense ? 0 : slots);
   const long points = long(n);
-#pragma omp parallel for schedule(static) if (dense && n > 50000)
+#pragma omp parallel for schedule(static) if (n > 50000)
   for (long i = 0; i < points; ++i) {
     int c[3];
     for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], g.inv_cell);
     cx[std::size_t(i)] = std::uint32_t(c[0]);
-    seg[std::size_t(i)] = std::uint32_t((std::size_t(c[2]) * std::size_t(g.dims[1]) + std::size_t(c[1])) * blocks +
-                                        std::size_t(c[0] >> FPPS_SEGMENT_BITS));
+    if (dense)
+      seg[std::size_t(i)] = std::uint32_t((std::size_t(c[2]) * std::size_t(g.dims[1]) + std::size_t(c[1])) * blocks +
+                                          std::size_t(c[0] >> FPPS_SEGMENT_BITS));
   }
   for (std::size_t i = 0; i < n && !dense; ++i) {
     int c[3];

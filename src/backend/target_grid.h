@@ -4,8 +4,9 @@
 // neighbour within r of any point lies within `reach` cells of the point's
 // own cell. Built on the host by counting sorts: points in (z, y, x) cell
 // order, so a run of cells in a row is one contiguous range, found through
-// a table of row segments (dense, or a hash when that would be too large). Shared by the OpenCL grid kernel, the native
-// "cpu" backend and the normal estimation; the search itself is fpps_grid_nearest in fpps_common.h.
+// a table of row segments (dense, or a hash when that would be too large).
+// Shared by the OpenCL grid kernel, the native "cpu" backend and the normal
+// estimation; the search itself is fpps_grid_nearest in fpps_common.h.
 #include <cstdint>
 #include <memory>
 #include <string>
