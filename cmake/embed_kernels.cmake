@@ -8,7 +8,7 @@ foreach(src IN LISTS SOURCES)
   # text needs no include path; headers may include headers.
   get_filename_component(srcdir "${src}" DIRECTORY)
   foreach(pass 1 2)
-    foreach(header fpps_pe_array.h fpps_common.h)
+    foreach(header fpps_pe_array.h fpps_match_cache.h fpps_common.h)
       file(READ "${srcdir}/${header}" header_text)
       string(REPLACE "#include \"${header}\"" "${header_text}" text "${text}")
     endforeach()

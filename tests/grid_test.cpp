@@ -136,6 +136,7 @@ TEST(KernelMath, RoundingAndFloorEqualLibm) {
     for (int k = 0; k < 200; ++k) values.push_back(std::ldexp(std::uniform_real_distribution<float>(-1, 1)(rng), e));
   for (float v : values) {
     EXPECT_EQ(kernel::fpps_round_even(v), static_cast<std::int64_t>(std::nearbyint(v))) << v;
+    EXPECT_EQ(kernel::fpps_round_even_portable(v), static_cast<std::int64_t>(std::nearbyint(v))) << v;
     const float w = std::fmod(v, 3000.0f);
     EXPECT_EQ(kernel::fpps_cell_coord(w, 0.0f, 1.0f), std::max(-2, int(std::min(std::floor(double(w)), 4194304.0))))
         << w;

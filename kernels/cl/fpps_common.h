@@ -25,15 +25,24 @@ typedef std::int64_t fpps_i64;
 typedef std::uint32_t fpps_u32;
 typedef std::uint64_t fpps_u64;
 /* v rounded to the nearest integer, ties to even (what nearbyint gives in the
- * default mode and convert_long_sat_rte on devices), mostly without a libm
- * call: below 2^22 in magnitude, adding and subtracting 1.5 * 2^23 rounds
- * exactly; from 2^23 on a float is an integer; between, halves need
- * nearbyint. The bounds keep |v| < 2^63. */
-inline fpps_i64 fpps_round_even(float v) {
+ * default mode and convert_long_sat_rte on devices), |v| < 2^63 (callers'
+ * scales keep it so), mostly without a libm call: below 2^22 in magnitude,
+ * adding and subtracting 1.5 * 2^23 rounds exactly; from 2^23 on a float is
+ * an integer; between, halves need nearbyint. */
+inline fpps_i64 fpps_round_even_portable(float v) {
   const float magic = 12582912.0f;
   if (v > -4194304.0f && v < 4194304.0f) return static_cast<fpps_i64>((v + magic) - magic);
   if (v > -8388608.0f && v < 8388608.0f) return static_cast<fpps_i64>(std::nearbyint(v));
   return static_cast<fpps_i64>(v);
+}
+/* On x86-64 one branch-free cvtss2si (the default rounding mode) does it:
+ * the sums round 17 or 30 values per correspondence. */
+inline fpps_i64 fpps_round_even(float v) {
+#if defined(FPPS_HOST_SSE)
+  return static_cast<fpps_i64>(_mm_cvtss_si64(_mm_set_ss(v)));
+#else
+  return fpps_round_even_portable(v);
+#endif
 }
 #endif
 
@@ -200,9 +209,9 @@ typedef struct {
 /* Cell coordinate along one axis, clamped so far-away points stay representable
  * (any value outside [0, dims) has no cell). */
 FPPS_FN int fpps_cell_coord(float x, float origin, float inv_cell) {
-  const float v = (x - origin) * inv_cell;
-  if (!(v >= -2.0f)) return -2;
-  if (v >= 4194304.0f) return 4194304;
+  float v = (x - origin) * inv_cell;
+  v = v >= -2.0f ? v : -2.0f; /* selects, not branches: NaN too gives -2 */
+  v = v < 4194304.0f ? v : 4194304.0f;
   const int i = (int)v; /* toward zero; floor is one less for negative non-integers */
   return (float)i > v ? i - 1 : i;
 }
@@ -251,16 +260,19 @@ FPPS_FN void fpps_segment_span(const fpps_grid* g, int iy, int iz, int block, in
   *end = g->span_start[run + (fpps_u32)i1];
 }
 
-/* The bits of a non-negative float, which order as the floats do. */
+/* The bits of a non-negative float, which order as the floats do, and back. */
 #ifdef __OPENCL_C_VERSION__
 #define FPPS_FLOAT_BITS(v) as_uint(v)
+#define FPPS_BITS_FLOAT(u) as_float(u)
 #else
-inline fpps_u32 fpps_float_bits(float v) {
-  fpps_u32 u;
+template <typename To, typename From>
+inline To fpps_bit_cast(From v) {
+  To u;
   __builtin_memcpy(&u, &v, sizeof u);
   return u;
 }
-#define FPPS_FLOAT_BITS(v) fpps_float_bits(v)
+#define FPPS_FLOAT_BITS(v) fpps_bit_cast<fpps_u32>(v)
+#define FPPS_BITS_FLOAT(u) fpps_bit_cast<float>(u)
 #endif
 
 /* The nearest target to s among the points [begin, end), folded into *best

@@ -31,9 +31,15 @@ void CpuGridBackend::setTarget(const PointCloud& target) {
 void CpuGridBackend::setSource(const PointCloud& source) {
   bounds_.setSource(source);
   source_ = source;
-  hints_.assign(source.size(), FPPS_NO_INDEX);
+  resetMatches();
   order_ = spatialOrder(source);
   if (flann_) flann_->setSource(source);
+}
+
+void CpuGridBackend::resetMatches() {
+  hints_.assign(source_.size(), FPPS_NO_INDEX);
+  cache_f_.assign(source_.size() * FPPS_CACHE_FLOATS, 0.0f);
+  cache_i_.assign(source_.size() * FPPS_CACHE_INTS, -2);
 }
 
 Backend& CpuGridBackend::fallback() {
@@ -65,8 +71,12 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
       kernel::fpps_move(m.data(), source_.data() + 4 * i, s);
       int best;
       float d2;
-      kernel::fpps_grid_nearest(s, &view, g.reach, limit, hints_[std::size_t(i)], &best, &d2, nullptr);
-      hints_[std::size_t(i)] = best;  // an upper bound for the next call: prunes, never changes results
+      // The point's cache answers when it can; else a search, from the
+      // previous match (an upper bound: prunes, never changes results).
+      kernel::fpps_cached_nearest(s, &view, g.reach, limit, hints_[std::size_t(q)],
+                                  cache_f_.data() + FPPS_CACHE_FLOATS * q, cache_i_.data() + FPPS_CACHE_INTS * q, &best,
+                                  &d2);
+      hints_[std::size_t(q)] = best;
       kernel::fpps_record(acc.data(), std::uint32_t(i), s, best, best == FPPS_NO_INDEX ? best : g.original[best], d2,
                           g.x.data(), g.y.data(), g.z.data(), k.origin.data(), scales, limit, nearest_.data(),
                           distances_.data(), nullptr);
@@ -80,7 +90,7 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
 bool CpuGridBackend::gridUsable(double max_squared_distance) {
   std::string why;
   const GridState state = ensureGrid(grid_, target_, max_squared_distance, why);
-  if (state == GridState::Rebuilt) hints_.assign(source_.size(), FPPS_NO_INDEX);
+  if (state == GridState::Rebuilt) resetMatches();
   fallback_reason_ = state == GridState::Unusable ? why + ": FLANN fallback" : "";  // of the latest call
   return state != GridState::Unusable;
 }

@@ -9,7 +9,8 @@
 namespace fpps {
 
 // "cpu": the exact grid search on the host's cores (OpenMP), the fastest
-// choice without an OpenCL device. Same arithmetic and integer sums as the
+// choice without an OpenCL device; each query keeps a match cache that
+// answers, exactly, while ICP's steps are small. Same arithmetic and integer sums as the
 // kernels, so its results equal every other backend's. Without a finite max
 // correspondence distance the grid cannot be exact: it falls back to the
 // FLANN tree and says so in description().
@@ -32,6 +33,7 @@ class CpuGridBackend : public Backend {
   // Builds the grid for this distance if needed; false (with the reason kept
   // for description()) when it cannot be exact or would be too large.
   bool gridUsable(double max_squared_distance);
+  void resetMatches();
 
   int threads_;
   PointCloud target_, source_;
@@ -40,7 +42,11 @@ class CpuGridBackend : public Backend {
   std::unique_ptr<FlannBackend> flann_;
   std::string fallback_reason_;
   std::vector<std::uint32_t> order_;  // queries in spatial order
-  std::vector<int> hints_;            // each source point's last match (sorted index)
+  // Per query, in spatial order: the last match (sorted index) and the
+  // match cache (fpps_match_cache.h); reset when the source or grid changes.
+  std::vector<int> hints_;
+  std::vector<float> cache_f_;
+  std::vector<int> cache_i_;
   std::vector<int> nearest_;
   std::vector<float> distances_;
 };

@@ -5,9 +5,14 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#if defined(__x86_64__) && !defined(__SYNTHESIS__)
+#include <xmmintrin.h>
+#define FPPS_HOST_SSE 1  // fpps_round_even: cvtss2si
+#endif
 
 namespace fpps::kernel {
 #include "fpps_common.h"
+#include "fpps_match_cache.h"
 
 using RowMajorTransform = std::array<float, 12>;  // rows 0..2 of T
 

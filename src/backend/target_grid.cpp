@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include "backend/kernel_math.h"
 
@@ -46,23 +47,37 @@ namespace {
 // Working arrays of a build, kept per thread so that building a grid per
 // scan (odometry) does not fault in fresh pages each time.
 struct Scratch {
-  std::vector<std::uint32_t> cx, seg, order, sorted, start, seen_seg, segment_id, entry;
-  std::vector<std::uint64_t> seg_key, seen_key;
+  std::vector<std::uint32_t> seen_seg, segment_id, entry, count, starts;
+  std::vector<std::uint64_t> items, sorted, seg_key, seen_key;
 };
 Scratch& scratch() {
   thread_local Scratch s;
   return s;
 }
 
-// Stable counting sort of `order` by key[order[i]] in [0, buckets).
-void countingSort(std::vector<std::uint32_t>& order, const std::vector<std::uint32_t>& key, std::size_t buckets,
-                  Scratch& w) {
-  w.start.assign(buckets + 1, 0);
-  w.sorted.resize(order.size());
-  for (std::uint32_t i : order) ++w.start[key[i] + 1];
-  for (std::size_t b = 0; b < buckets; ++b) w.start[b + 1] += w.start[b];
-  for (std::uint32_t i : order) w.sorted[w.start[key[i]]++] = i;
-  order.swap(w.sorted);
+// Stable LSD radix sort of items by their high 32 bits (below 2^bits):
+// passes of at most 8 bits (few enough buckets for the scatter to stay in
+// L1), all histograms from one read.
+void radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w) {
+  const int passes = (bits + 7) / 8, width = passes ? (bits + passes - 1) / passes : 0;
+  const std::size_t buckets = std::size_t(1) << width;
+  w.count.assign(buckets * std::size_t(passes), 0);
+  for (std::uint64_t v : items)
+    for (int p = 0; p < passes; ++p) ++w.count[std::size_t(p) * buckets + ((v >> (32 + p * width)) & (buckets - 1))];
+  w.sorted.resize(items.size());
+  for (int p = 0; p < passes; ++p) {
+    std::uint32_t* c = w.count.data() + std::size_t(p) * buckets;
+    std::uint32_t sum = 0;
+    for (std::size_t b = 0; b < buckets; ++b) sum += std::exchange(c[b], sum);
+    for (std::uint64_t v : items) w.sorted[c[(v >> (32 + p * width)) & (buckets - 1)]++] = v;
+    items.swap(w.sorted);
+  }
+}
+
+int bitsFor(std::uint64_t v) {
+  int b = 0;
+  while (b < 64 && (v >> b) != 0) ++b;
+  return b;
 }
 }  // namespace
 
@@ -118,60 +133,59 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
     throw std::length_error("fpps: grid would need " + std::to_string(need >> 20) + " MiB (limit " +
                             std::to_string(kGridMemoryLimit >> 20) + " MiB)");
 
-  // Each point's cell, with the kernels' arithmetic, and its row segment:
-  // numbered by linear index when dense (so sorted (z, y, x)), else in order
-  // of appearance.
+  // Each point's cell, with the kernels' arithmetic, as a sort key: its row
+  // segment (numbered by linear index when dense, so sorted (z, y, x); else
+  // in order of appearance) times FPPS_SEGMENT plus its x within the segment;
+  // the point's index in the low word.
   Scratch& w = scratch();
-  std::vector<std::uint32_t>&cx = w.cx, &seg = w.seg, &seen_seg = w.seen_seg;
-  std::vector<std::uint64_t>&seg_key = w.seg_key, &seen_key = w.seen_key;  // hashed: segment -> packed key
-  cx.resize(n);
-  seg.resize(n);
+  std::vector<std::uint32_t>& seen_seg = w.seen_seg;
+  std::vector<std::uint64_t>&items = w.items, &seg_key = w.seg_key, &seen_key = w.seen_key;
+  items.resize(n);
   seg_key.clear();
   std::size_t slots = 16;
   while (!dense && slots < 2 * n) slots <<= 1;
   seen_key.assign(dense ? 0 : slots, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
   seen_seg.resize(dense ? 0 : slots);
   const long points = long(n);
+  const auto within = [](int cx) { return std::uint64_t(cx & (FPPS_SEGMENT - 1)) << 32; };
+  if (dense) {
 #pragma omp parallel for schedule(static) if (n > 50000)
-  for (long i = 0; i < points; ++i) {
-    int c[3];
-    for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], g.inv_cell);
-    cx[std::size_t(i)] = std::uint32_t(c[0]);
-    if (dense)
-      seg[std::size_t(i)] = std::uint32_t((std::size_t(c[2]) * std::size_t(g.dims[1]) + std::size_t(c[1])) * blocks +
-                                          std::size_t(c[0] >> FPPS_SEGMENT_BITS));
-  }
-  for (std::size_t i = 0; i < n && !dense; ++i) {
-    int c[3];
-    for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], g.inv_cell);
-    const int block = c[0] >> FPPS_SEGMENT_BITS;
-    const std::uint64_t key = kernel::fpps_segment_key(c[1], c[2], block);
-    std::uint32_t slot = kernel::fpps_hash(key) & std::uint32_t(slots - 1);
-    while (seen_key[slot] != key && seen_key[slot] != kernel::FPPS_GRID_EMPTY_KEY_VALUE)
-      slot = (slot + 1) & std::uint32_t(slots - 1);
-    if (seen_key[slot] != key) {
-      seen_key[slot] = key;
-      seen_seg[slot] = std::uint32_t(seg_key.size());
-      seg_key.push_back(key);
+    for (long i = 0; i < points; ++i) {
+      int c[3];
+      for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], g.inv_cell);
+      const std::uint64_t segment = (std::uint64_t(c[2]) * std::uint64_t(g.dims[1]) + std::uint64_t(c[1])) * blocks +
+                                    std::uint64_t(c[0] >> FPPS_SEGMENT_BITS);
+      items[std::size_t(i)] = (segment << (32 + FPPS_SEGMENT_BITS)) | within(c[0]) | std::uint64_t(i);
     }
-    seg[i] = seen_seg[slot];
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      int c[3];
+      for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], g.inv_cell);
+      const std::uint64_t key = kernel::fpps_segment_key(c[1], c[2], c[0] >> FPPS_SEGMENT_BITS);
+      std::uint32_t slot = kernel::fpps_hash(key) & std::uint32_t(slots - 1);
+      while (seen_key[slot] != key && seen_key[slot] != kernel::FPPS_GRID_EMPTY_KEY_VALUE)
+        slot = (slot + 1) & std::uint32_t(slots - 1);
+      if (seen_key[slot] != key) {
+        seen_key[slot] = key;
+        seen_seg[slot] = std::uint32_t(seg_key.size());
+        seg_key.push_back(key);
+      }
+      items[i] = (std::uint64_t(seen_seg[slot]) << (32 + FPPS_SEGMENT_BITS)) | within(c[0]) | std::uint64_t(i);
+    }
   }
-  // Stable order by (segment, x): counting sorts, least significant key first.
-  std::vector<std::uint32_t>& order = w.order;
-  order.resize(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = std::uint32_t(i);
-  countingSort(order, cx, std::size_t(g.dims[0]), w);
-  countingSort(order, seg, dense ? table : seg_key.size(), w);
+  // Stable: points of one cell stay in index order.
+  const std::size_t segment_count = dense ? table : seg_key.size();
+  radixSortByHigh(items, bitsFor(std::uint64_t(segment_count) << FPPS_SEGMENT_BITS), w);
 
-  // Occupied segments with their per-cell starts (empty cells point at the
-  // next occupied one), and the sorted points.
-  // Coordinates padded for the normals' lanes (fpps_point_normal reads up to
-  // FPPS_LANES - 1 past a span, and adds zeros for them).
+  // The sorted points (coordinates padded for the normals' lanes:
+  // fpps_point_normal reads up to FPPS_LANES - 1 past a span, and adds zeros
+  // for them), then the occupied segments with their per-cell starts (empty
+  // cells point at the next occupied one).
   for (auto* v : {&g.x, &g.y, &g.z}) v->assign(n + FPPS_LANES, 0.0f);
   g.original.resize(n);
 #pragma omp parallel for schedule(static) if (n > 50000)
   for (long j = 0; j < points; ++j) {
-    const std::size_t i = order[std::size_t(j)];
+    const std::size_t i = std::size_t(items[std::size_t(j)] & 0xffffffffu);
     g.x[std::size_t(j)] = p[4 * i];
     g.y[std::size_t(j)] = p[4 * i + 1];
     g.z[std::size_t(j)] = p[4 * i + 2];
@@ -180,22 +194,40 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   std::vector<std::uint32_t>&segment_id = w.segment_id, &entry = w.entry;  // occupied segment -> id, its two words
   segment_id.clear();
   entry.clear();
+  // Where each cell's points start: a branch-free pass over the points, so
+  // the loop below runs once per cell.
+  std::vector<std::uint32_t>& starts = w.starts;
+  starts.resize(n + 1);
+  std::size_t cells = 0;
   for (std::size_t j = 0; j < n; ++j) {
-    const std::uint32_t i = order[j];
-    if (j == 0 || seg[i] != seg[order[j - 1]]) {
-      if (j > 0) g.span_start.push_back(std::uint32_t(j));  // the previous segment's end
-      segment_id.push_back(seg[i]);
-      entry.push_back(std::uint32_t(g.span_start.size()));
-      entry.push_back(cx[i]);  // x0, length 0 << 24 so far
-      g.span_start.push_back(std::uint32_t(j));
-      ++g.occupied_cells;
-    } else if (cx[i] != cx[order[j - 1]]) {
-      for (std::uint32_t x = cx[order[j - 1]] + 1; x <= cx[i]; ++x) g.span_start.push_back(std::uint32_t(j));
-      const std::uint32_t x0 = entry.back() & 0xffffffu;
-      entry.back() = x0 | (cx[i] - x0) << 24;
-      ++g.occupied_cells;
-    }
+    starts[cells] = std::uint32_t(j);
+    cells += j == 0 || (items[j] >> 32) != (items[j - 1] >> 32) ? 1 : 0;
   }
+  std::uint64_t previous = 0;
+  std::uint32_t last_x = 0, x_base = 0;  // x_base: the first cell x of the current segment's block
+  for (std::size_t q = 0; q < cells; ++q) {
+    const std::uint32_t j = starts[q];
+    const std::uint64_t cell = items[j] >> 32;
+    const std::uint32_t segment = std::uint32_t(cell >> FPPS_SEGMENT_BITS);
+    const bool new_segment = q == 0 || segment != std::uint32_t(previous >> FPPS_SEGMENT_BITS);
+    if (new_segment)  // a division once per segment, not per cell
+      x_base = std::uint32_t(dense ? segment % blocks : seg_key[segment] & 0x1fffffu) << FPPS_SEGMENT_BITS;
+    const std::uint32_t cx = x_base | std::uint32_t(cell & (FPPS_SEGMENT - 1));
+    if (new_segment) {
+      if (q > 0) g.span_start.push_back(j);  // the previous segment's end
+      segment_id.push_back(segment);
+      entry.push_back(std::uint32_t(g.span_start.size()));
+      entry.push_back(cx);  // x0, length 0 << 24 so far
+      g.span_start.push_back(j);
+    } else {
+      for (std::uint32_t x = last_x + 1; x <= cx; ++x) g.span_start.push_back(j);
+      const std::uint32_t x0 = entry.back() & 0xffffffu;
+      entry.back() = x0 | (cx - x0) << 24;
+    }
+    previous = cell;
+    last_x = cx;
+  }
+  g.occupied_cells = cells;
   g.span_start.push_back(std::uint32_t(n));
   // The stored length counts cells to the last one, plus one.
   for (std::size_t q = 0; q < segment_id.size(); ++q) entry[2 * q + 1] += 1u << 24;
@@ -236,26 +268,26 @@ std::vector<std::uint32_t> spatialOrder(const PointCloud& points) {
       lo[a] = i ? std::min(lo[a], v) : v;
       hi[a] = i ? std::max(hi[a], v) : v;
     }
-  auto spread = [](std::uint64_t v) {  // 21 bits -> every third bit
-    v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffULL;
-    v = (v | v << 16) & 0x1f0000ff0000ffULL;
-    v = (v | v << 8) & 0x100f00f00f00f00fULL;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-    return (v | v << 2) & 0x1249249249249249ULL;
+  auto spread = [](std::uint64_t v) {  // 10 bits -> every third bit
+    v &= 0x3ff;
+    v = (v | v << 16) & 0x30000ffULL;
+    v = (v | v << 8) & 0x300f00fULL;
+    v = (v | v << 4) & 0x30c30c3ULL;
+    return (v | v << 2) & 0x9249249ULL;
   };
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> keyed(n);
+  std::vector<std::uint64_t>& keyed = scratch().items;  // 30-bit code << 32 | index
+  keyed.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     std::uint64_t code = 0;
     for (int a = 0; a < 3; ++a) {
       const float t = hi[a] > lo[a] ? (points.data()[4 * i + a] - lo[a]) / (hi[a] - lo[a]) : 0.0f;
-      code |= spread(std::uint64_t(t * 2097151.0f)) << a;
+      code |= spread(std::uint64_t(t * 1023.0f)) << a;
     }
-    keyed[i] = {code, std::uint32_t(i)};
+    keyed[i] = code << 32 | i;
   }
-  std::sort(keyed.begin(), keyed.end());
+  radixSortByHigh(keyed, 30, scratch());
   std::vector<std::uint32_t> order(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
+  for (std::size_t i = 0; i < n; ++i) order[i] = std::uint32_t(keyed[i]);
   return order;
 }
 

@@ -1,0 +1,187 @@
+/* ---- Match cache: one grid search reused, exactly, while a point moves a little ----
+ * A search from anchor a also keeps the targets nearest to a: all of those
+ * within a collection radius R, or the FPPS_CACHE nearest when there are
+ * more. Every target not kept is then at least b from a (b = R, or the
+ * distance of the nearest one dropped). Once the point has moved to s,
+ * m = |s - a| away, a target not kept is at least b - m from s (triangle
+ * inequality): when the nearest kept target, or the max distance, is closer
+ * than that, the kept ones hold the exact nearest (ties: the same key order
+ * as the grid scan) and no search is needed. In ICP, whose steps shrink as
+ * it converges, most points stay certified for many iterations.
+ * The comparison carries a relative margin (FPPS_CACHE_MARGIN) far above
+ * float round-off, so a certificate never depends on a rounding. */
+#ifndef FPPS_MATCH_CACHE_H
+#define FPPS_MATCH_CACHE_H
+#include "fpps_common.h"
+
+#ifndef FPPS_CACHE
+#define FPPS_CACHE 8 /* targets kept per source point */
+#endif
+/* Per source point: floats anchor xyz, b (less the margin), the point's
+ * last position xyz and one spare, then x[], y[], z[] of the kept targets;
+ * ints their count (-1: no cache, -2: no last position either), then their
+ * sorted indices. */
+#define FPPS_CACHE_FLOATS (8 + 3 * FPPS_CACHE)
+#define FPPS_CACHE_INTS (1 + FPPS_CACHE)
+#define FPPS_CACHE_MARGIN 1e-5f
+
+/* Checks the cache of a point now at s: 1 when it certainly holds the
+ * point's nearest target within max_d2 (then in *best, a sorted index, and
+ * *best_d2), 0 when a search is needed. Kept targets are in ascending
+ * original order, so the first of equally near ones is the lowest index. */
+FPPS_FN int fpps_cache_nearest(const float* s, FPPS_GLOBAL const float* cf, FPPS_GLOBAL const int* ci, float max_d2,
+                               int* best, float* best_d2) {
+  const int count = ci[0];
+  FPPS_GLOBAL const float* kx = cf + 8;
+  FPPS_GLOBAL const float* ky = kx + FPPS_CACHE;
+  FPPS_GLOBAL const float* kz = ky + FPPS_CACHE;
+  const float sx = s[0], sy = s[1], sz = s[2];
+  float d2 = INFINITY;
+  int at = 0;
+  for (int j = 0; j < count; ++j) {
+    const float dx = sx - kx[j], dy = sy - ky[j], dz = sz - kz[j];
+    const float d = dx * dx + dy * dy + dz * dz; /* as fpps_distance2 */
+    at = d < d2 ? j : at;
+    d2 = d < d2 ? d : d2;
+  }
+  const float reach2 = d2 < max_d2 ? d2 : max_d2;
+  const float m = FPPS_SQRT(fpps_distance2(s, cf[0], cf[1], cf[2]));
+  /* (the absolute term keeps the bound clear of underflow near zero) */
+  if (!((FPPS_SQRT(reach2) + m) * (1.0f + FPPS_CACHE_MARGIN) + 1e-18f < cf[3])) return 0;
+  *best = count ? ci[1 + at] : FPPS_NO_INDEX;
+  *best_d2 = d2;
+  return 1;
+}
+
+/* The targets gathered while collecting: keys (distance bits, original
+ * index) and sorted indices, up to twice FPPS_CACHE before the nearest
+ * FPPS_CACHE are kept, and the bits of b^2 (every target dropped, or never
+ * gathered, is at least that far). */
+typedef struct {
+  fpps_u64 key[2 * FPPS_CACHE];
+  int at[2 * FPPS_CACHE];
+  int count;
+  fpps_u32 bound;
+} fpps_keeper;
+
+/* Sorts the gathered targets by key; keeps the FPPS_CACHE nearest. */
+FPPS_FN void fpps_keep_nearest(fpps_keeper* k) {
+  for (int i = 1; i < k->count; ++i) {
+    const fpps_u64 key = k->key[i];
+    const int at = k->at[i];
+    int j = i;
+    for (; j > 0 && k->key[j - 1] > key; --j) {
+      k->key[j] = k->key[j - 1];
+      k->at[j] = k->at[j - 1];
+    }
+    k->key[j] = key;
+    k->at[j] = at;
+  }
+  if (k->count <= FPPS_CACHE) return;
+  const fpps_u32 bits = (fpps_u32)(k->key[FPPS_CACHE] >> 32);
+  k->bound = bits < k->bound ? bits : k->bound;
+  k->count = FPPS_CACHE;
+}
+
+/* Gathers the targets of [begin, end) within the bound (branch-free: every
+ * candidate is written, only those within it are counted; the count and
+ * bound in locals, as k's arrays may alias the grid's). */
+FPPS_FN void fpps_keep_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, fpps_keeper* k) {
+  const float sx = s[0], sy = s[1], sz = s[2];
+  int count = k->count;
+  fpps_u32 bound = k->bound;
+  for (fpps_u32 j = begin; j < end; ++j) {
+    const float dx = sx - g->tx[j], dy = sy - g->ty[j], dz = sz - g->tz[j];
+    const float d = dx * dx + dy * dy + dz * dz; /* as fpps_distance2 */
+    k->key[count] = ((fpps_u64)FPPS_FLOAT_BITS(d) << 32) | (fpps_u32)g->original[j];
+    k->at[count] = (int)j;
+    count += FPPS_FLOAT_BITS(d) <= bound ? 1 : 0;
+    if (count == 2 * FPPS_CACHE) {
+      k->count = count;
+      fpps_keep_nearest(k);
+      count = k->count;
+      bound = k->bound;
+    }
+  }
+  k->count = count;
+}
+
+/* Collects the targets nearest to s within sqrt(r2) (r2 at most the max
+ * squared distance the grid's reach spans) into a new cache for s, and
+ * reports the nearest of them (FPPS_NO_INDEX when none is that near). */
+FPPS_FN void fpps_cache_collect(const float* s, const fpps_grid* g, int reach, float r2, FPPS_GLOBAL float* cf,
+                                FPPS_GLOBAL int* ci, int* best, float* best_d2) {
+  int c[3], box[4];
+  float lo[3], hi[3];
+  fpps_keeper k;
+  k.count = 0;
+  k.bound = FPPS_FLOAT_BITS(r2);
+  fpps_locate(s, g, c, lo, hi);
+  fpps_row_box(s, g, c, r2, reach, box);
+  for (int iz = box[2]; iz <= box[3]; ++iz)
+    for (int iy = box[0]; iy <= box[1]; ++iy) {
+      int x0, x1;
+      const float limit = FPPS_BITS_FLOAT(k.bound); /* shrinks once the keeper is full */
+      if (!fpps_row_reach(s, g, c, lo, hi, iy - c[1], iz - c[2], limit, reach, &x0, &x1)) continue;
+      for (int block = x0 >> FPPS_SEGMENT_BITS; block <= x1 >> FPPS_SEGMENT_BITS; ++block) {
+        fpps_u32 begin, end;
+        fpps_segment_span(g, iy, iz, block, x0, x1, &begin, &end);
+        fpps_keep_span(s, g, begin, end, &k);
+      }
+    }
+  fpps_keep_nearest(&k);
+  *best = k.count ? k.at[0] : FPPS_NO_INDEX;
+  *best_d2 = k.count ? FPPS_BITS_FLOAT((fpps_u32)(k.key[0] >> 32)) : INFINITY;
+  for (int i = 1; i < k.count; ++i) /* into ascending original order (the keys' low words) */
+    for (int j = i; j > 0 && (fpps_u32)k.key[j - 1] > (fpps_u32)k.key[j]; --j) {
+      const fpps_u64 key = k.key[j];
+      const int at = k.at[j];
+      k.key[j] = k.key[j - 1];
+      k.at[j] = k.at[j - 1];
+      k.key[j - 1] = key;
+      k.at[j - 1] = at;
+    }
+  for (int a = 0; a < 3; ++a) cf[a] = s[a];
+  cf[3] = FPPS_SQRT(FPPS_BITS_FLOAT(k.bound)) * (1.0f - FPPS_CACHE_MARGIN);
+  ci[0] = k.count;
+  for (int j = 0; j < k.count; ++j) {
+    cf[8 + j] = g->tx[k.at[j]];
+    cf[8 + FPPS_CACHE + j] = g->ty[k.at[j]];
+    cf[8 + 2 * FPPS_CACHE + j] = g->tz[k.at[j]];
+    ci[1 + j] = k.at[j];
+  }
+}
+
+/* The nearest target to s within max_d2, as fpps_grid_nearest finds it:
+ * from the point's cache (cf, ci) when that certifies it, else by a search.
+ * A cache is renewed only for a point whose last step was short enough for
+ * one to last (under FPPS_CACHE_MAX_STEP of the max distance), collecting
+ * FPPS_CACHE_GROWTH steps beyond its previous match (hint) when that is in
+ * range, else beyond what a search finds (none if nothing is in range).
+ * 1 when the cache answered. */
+#define FPPS_CACHE_MAX_STEP 0.03f
+#define FPPS_CACHE_GROWTH 3.0f
+FPPS_FN int fpps_cached_nearest(const float* s, const fpps_grid* g, int reach, float max_d2, int hint,
+                                FPPS_GLOBAL float* cf, FPPS_GLOBAL int* ci, int* best, float* best_d2) {
+  const float step = ci[0] == -2 ? INFINITY : FPPS_SQRT(fpps_distance2(s, cf[4], cf[5], cf[6]));
+  for (int a = 0; a < 3; ++a) cf[4 + a] = s[a];
+  if (ci[0] >= 0 && fpps_cache_nearest(s, cf, ci, max_d2, best, best_d2)) return 1;
+  const int slow = step < FPPS_CACHE_MAX_STEP * FPPS_SQRT(max_d2);
+  float d = hint == FPPS_NO_INDEX ? INFINITY : fpps_distance2(s, g->tx[hint], g->ty[hint], g->tz[hint]);
+  if (!slow || !(d <= max_d2)) { /* a search first: no cache would last, or no match bounds one yet */
+    fpps_grid_nearest(s, g, reach, max_d2, hint, best, best_d2, 0);
+    d = *best_d2;
+    if (!slow || !(d <= max_d2)) {
+      ci[0] = -1;
+      return 0;
+    }
+  }
+  const float root = FPPS_SQRT(d) + FPPS_CACHE_GROWTH * step;
+  float r2 = root * root;
+  r2 = r2 > d ? r2 : d; /* never below the match already known */
+  r2 = r2 < max_d2 ? r2 : max_d2;
+  fpps_cache_collect(s, g, reach, r2, cf, ci, best, best_d2);
+  return 0;
+}
+
+#endif /* FPPS_MATCH_CACHE_H */
