@@ -40,7 +40,7 @@ struct FixedPointScales {
 class MomentBounds {
  public:
   // Throws std::invalid_argument when the cloud spans more than float
-  // coordinates can resolve (over 1e6 m from its centroid).
+  // coordinates can resolve (over 1e6 m from its centre).
   void setTarget(const PointCloud& target);
   void setSource(const PointCloud& source);
   FixedPointScales scales(const Eigen::Matrix4f& T, double max_squared_distance) const;

@@ -118,17 +118,21 @@ FPPS_FN void fpps_cache_collect(const float* s, const fpps_grid* g, int reach, f
   k.bound = FPPS_FLOAT_BITS(r2);
   fpps_locate(s, g, c, lo, hi);
   fpps_row_box(s, g, c, r2, reach, box);
-  for (int iz = box[2]; iz <= box[3]; ++iz)
-    for (int iy = box[0]; iy <= box[1]; ++iy) {
-      int x0, x1;
-      const float limit = FPPS_BITS_FLOAT(k.bound); /* shrinks once the keeper is full */
-      if (!fpps_row_reach(s, g, c, lo, hi, iy - c[1], iz - c[2], limit, reach, &x0, &x1)) continue;
-      for (int block = x0 >> FPPS_SEGMENT_BITS; block <= x1 >> FPPS_SEGMENT_BITS; ++block) {
-        fpps_u32 begin, end;
-        fpps_segment_span(g, iy, iz, block, x0, x1, &begin, &end);
-        fpps_keep_span(s, g, begin, end, &k);
-      }
+  for (int row = -1; row < (box[1] - box[0] + 1) * (box[3] - box[2] + 1); ++row) {
+    /* The own row first, then the others: the bound shrinks sooner. */
+    const int iy = row < 0 ? c[1] : box[0] + row % (box[1] - box[0] + 1);
+    const int iz = row < 0 ? c[2] : box[2] + row / (box[1] - box[0] + 1);
+    if (row >= 0 && iy == c[1] && iz == c[2]) continue;
+    if (k.count > FPPS_CACHE) fpps_keep_nearest(&k);
+    int x0, x1;
+    const float limit = FPPS_BITS_FLOAT(k.bound); /* shrinks once the keeper is full */
+    if (!fpps_row_reach(s, g, c, lo, hi, iy - c[1], iz - c[2], limit, reach, &x0, &x1)) continue;
+    for (int block = x0 >> FPPS_SEGMENT_BITS; block <= x1 >> FPPS_SEGMENT_BITS; ++block) {
+      fpps_u32 begin, end;
+      fpps_segment_span(g, iy, iz, block, x0, x1, &begin, &end);
+      fpps_keep_span(s, g, begin, end, &k);
     }
+  }
   fpps_keep_nearest(&k);
   *best = k.count ? k.at[0] : FPPS_NO_INDEX;
   *best_d2 = k.count ? FPPS_BITS_FLOAT((fpps_u32)(k.key[0] >> 32)) : INFINITY;
@@ -159,8 +163,12 @@ FPPS_FN void fpps_cache_collect(const float* s, const fpps_grid* g, int reach, f
  * FPPS_CACHE_GROWTH steps beyond its previous match (hint) when that is in
  * range, else beyond what a search finds (none if nothing is in range).
  * 1 when the cache answered. */
+#ifndef FPPS_CACHE_MAX_STEP
 #define FPPS_CACHE_MAX_STEP 0.03f
+#endif
+#ifndef FPPS_CACHE_GROWTH
 #define FPPS_CACHE_GROWTH 3.0f
+#endif
 FPPS_FN int fpps_cached_nearest(const float* s, const fpps_grid* g, int reach, float max_d2, int hint,
                                 FPPS_GLOBAL float* cf, FPPS_GLOBAL int* ci, int* best, float* best_d2) {
   const float step = ci[0] == -2 ? INFINITY : FPPS_SQRT(fpps_distance2(s, cf[4], cf[5], cf[6]));

@@ -27,36 +27,34 @@ FixedPointScales FixedPointScales::choose(const Eigen::Vector3f& origin, double 
 }
 
 namespace {
-// Centroid (in double) and the largest distance from it: four interleaved
-// partial sums and maxima (a fixed order, so always the same bits), which
-// run four times faster than one chain of dependent additions.
+// A centre for the fixed-point sums and a radius about it that holds every
+// point: the bounding box's centre and half diagonal, from one vectorisable
+// pass (the scales need a bound, not the tightest one).
 std::pair<Eigen::Vector3f, double> centroidAndRadius(const PointCloud& c, const char* what) {
   const std::size_t n = c.size();
   const float* p = c.data();
-  double sum[4][3] = {}, far[4] = {0, 0, 0, 0};
-  const std::size_t whole = n & ~std::size_t(3);
-  for (std::size_t i = 0; i < whole; i += 4)
-    for (int l = 0; l < 4; ++l)
-      for (int a = 0; a < 3; ++a) sum[l][a] += double(p[4 * (i + l) + a]);
-  for (std::size_t i = whole; i < n; ++i)
-    for (int a = 0; a < 3; ++a) sum[i - whole][a] += double(p[4 * i + a]);
-  Eigen::Vector3d centroid;
-  for (int a = 0; a < 3; ++a) centroid[a] = (sum[0][a] + sum[1][a]) + (sum[2][a] + sum[3][a]);
-  if (n) centroid /= double(n);
-  const auto far2 = [&](std::size_t i) {
-    const double dx = double(p[4 * i]) - centroid[0], dy = double(p[4 * i + 1]) - centroid[1],
-                 dz = double(p[4 * i + 2]) - centroid[2];
-    return dx * dx + dy * dy + dz * dz;
-  };
-  for (std::size_t i = 0; i < whole; i += 4)
-    for (int l = 0; l < 4; ++l) far[l] = std::max(far[l], far2(i + std::size_t(l)));
-  for (std::size_t i = whole; i < n; ++i) far[0] = std::max(far[0], far2(i));
-  const double r2 = std::max(std::max(far[0], far[1]), std::max(far[2], far[3]));
-  const double radius = std::sqrt(r2);
+  float lo[4] = {0, 0, 0, 0}, hi[4] = {0, 0, 0, 0}, probe[4] = {0, 0, 0, 0};  // probe: NaN or inf shows
+  if (n) std::copy(p, p + 4, lo), std::copy(p, p + 4, hi);
+  for (std::size_t i = 0; i < n; ++i)
+    for (int a = 0; a < 4; ++a) {
+      lo[a] = p[4 * i + a] < lo[a] ? p[4 * i + a] : lo[a];
+      hi[a] = p[4 * i + a] > hi[a] ? p[4 * i + a] : hi[a];
+      probe[a] += p[4 * i + a] * 0.0f;
+    }
+  Eigen::Vector3f centre;
+  double r2 = 0, off2 = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double mid = 0.5 * (double(lo[a]) + double(hi[a])), half = 0.5 * (double(hi[a]) - double(lo[a]));
+    centre[a] = float(mid);
+    r2 += half * half;
+    off2 += (double(centre[a]) - mid) * (double(centre[a]) - mid);
+  }
+  r2 = (std::sqrt(r2) + std::sqrt(off2)) * (std::sqrt(r2) + std::sqrt(off2));  // about the rounded centre
+  const double radius = std::sqrt(r2) + double(probe[0] + probe[1] + probe[2]);
   if (!(radius <= 1e6))
     throw std::invalid_argument(std::string("fpps: ") + what + " cloud spans " + std::to_string(radius) +
-                                " m from its centroid; float coordinates cannot resolve clouds over 1e6 m");
-  return {centroid.cast<float>(), radius};
+                                " m from its centre; float coordinates cannot resolve clouds over 1e6 m");
+  return {centre, radius};
 }
 }  // namespace
 
