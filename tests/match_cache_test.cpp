@@ -6,11 +6,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <random>
 #include <vector>
 
 #include "backend/cpu_grid_backend.h"
 #include "backend/kernel_math.h"
+#include "backend/opencl/opencl_backend.h"
 #include "backend/target_grid.h"
 #include "fpps/synthetic.h"
 #include "test_data.h"
@@ -120,29 +122,42 @@ TEST(MatchCache, TiesOnALatticeWithDuplicatesGoToTheLowestIndex) {
   EXPECT_GT(st.hits, 0);
 }
 
-TEST(MatchCache, CpuBackendEqualsFlannAlongAnIcpLikeSequence) {
+// The cpu backend and the OpenCL grid kernel (both structures), whose
+// caches answer most of these calls, against FLANN at every step.
+TEST(MatchCache, BackendsEqualFlannAlongAnIcpLikeSequence) {
   const PointCloud target = sampleStreetScene(30000, 11, 1), source = sampleStreetScene(2000, 11, 2);
   auto flann = makeBackend("flann");
-  CpuGridBackend cpu(BackendOptions{});
-  for (Backend* b : {flann.get(), static_cast<Backend*>(&cpu)}) {
+  BackendOptions ndrange, task;
+  ndrange.search = task.search = "grid";
+  ndrange.variant = "ndrange";
+  task.variant = "task";
+  std::vector<std::unique_ptr<Backend>> backends;
+  backends.push_back(std::make_unique<CpuGridBackend>(BackendOptions{}));
+  backends.push_back(std::make_unique<OpenClBackend>(ndrange));
+  backends.push_back(std::make_unique<OpenClBackend>(task));
+  for (Backend* b : {flann.get(), backends[0].get(), backends[1].get(), backends[2].get()}) {
     b->setTarget(target);
     b->setSource(source);
   }
   for (int k = 0; k < 25; ++k) {  // steps shrinking towards a fixed pose
     const double f = std::pow(0.8, k);
     const Eigen::Matrix4f T = rigidMotion(0.03 * f, 0.005 * f, 0, {0.3 * f, -0.1 * f, 0.02 * f});
-    const Correspondences a = cpu.correspondences(T, 1.0), ref = flann->correspondences(T, 1.0);
-    ASSERT_EQ(a.size(), ref.size()) << "step " << k;
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      EXPECT_EQ(a[i].source_index, ref[i].source_index);
-      EXPECT_EQ(a[i].target_index, ref[i].target_index);
-      EXPECT_EQ(a[i].squared_distance, ref[i].squared_distance);
+    const Correspondences ref = flann->correspondences(T, 1.0);
+    const Moments mb = flann->accumulate(T, 1.0);
+    for (auto& b : backends) {
+      const Correspondences a = b->correspondences(T, 1.0);
+      ASSERT_EQ(a.size(), ref.size()) << b->description() << ", step " << k;
+      std::size_t differ = 0;
+      for (std::size_t i = 0; i < a.size(); ++i)
+        differ += a[i].source_index != ref[i].source_index || a[i].target_index != ref[i].target_index ||
+                  a[i].squared_distance != ref[i].squared_distance;
+      EXPECT_EQ(differ, 0u) << b->description() << ", step " << k;
+      const Moments ma = b->accumulate(T, 1.0);
+      EXPECT_EQ(ma.count, mb.count) << b->description() << ", step " << k;
+      EXPECT_TRUE(ma.sum_source == mb.sum_source && ma.sum_target == mb.sum_target &&
+                  ma.sum_target_source == mb.sum_target_source && ma.sum_squared_distance == mb.sum_squared_distance)
+          << b->description() << ", step " << k;
     }
-    const Moments ma = cpu.accumulate(T, 1.0), mb = flann->accumulate(T, 1.0);
-    EXPECT_EQ(ma.count, mb.count) << "step " << k;
-    EXPECT_TRUE(ma.sum_source == mb.sum_source && ma.sum_target == mb.sum_target &&
-                ma.sum_target_source == mb.sum_target_source && ma.sum_squared_distance == mb.sum_squared_distance)
-        << "step " << k;
   }
 }
 

@@ -7,9 +7,11 @@
  *   default     NDRange: FPPS_ROWS source points per work-item, own partials.
  *   FPPS_TASK   single-work-item task for HLS: one loop over all sources.
  * Each work-item starts from its point's previous match (`hints`, a sorted
- * target index), an upper bound that prunes cells without changing results. */
+ * target index), an upper bound that prunes cells without changing results,
+ * and, given per-point match caches (fpps_match_cache.h; null: none), asks
+ * its cache first: while ICP's steps are small it certifies most answers. */
 #pragma OPENCL FP_CONTRACT OFF
-#include "fpps_common.h"
+#include "fpps_match_cache.h"
 
 /* r0..r2: the transform's top rows; origin and scales (xyz; w: the max
  * squared distance) of the sums; normals: 4 floats per target point (by
@@ -19,6 +21,7 @@ __kernel FPPS_TASK_ATTR void grid_accumulate(__global const float4* restrict sou
                                              float4 r0, float4 r1, float4 r2, float4 origin, float4 scales,
                                              __global const float* restrict normals, float huber,
                                              __global long* restrict partials, __global int* restrict hints,
+                                             __global float* restrict cache_f, __global int* restrict cache_i,
                                              __global int* restrict best_index, __global float* restrict best_dist) {
   const float m[12] = {r0.x, r0.y, r0.z, r0.w, r1.x, r1.y, r1.z, r1.w, r2.x, r2.y, r2.z, r2.w};
   const float o[3] = {origin.x, origin.y, origin.z}, k[4] = {scales.x, scales.y, scales.z, huber};
@@ -40,7 +43,11 @@ __kernel FPPS_TASK_ATTR void grid_accumulate(__global const float4* restrict sou
     fpps_move(m, pp, s);
     int best;
     float d2;
-    fpps_grid_nearest(s, &g, reach, scales.w, hints[i], &best, &d2, 0);
+    if (cache_f)
+      fpps_cached_nearest(s, &g, reach, scales.w, hints[i], cache_f + FPPS_CACHE_FLOATS * i,
+                          cache_i + FPPS_CACHE_INTS * i, &best, &d2);
+    else
+      fpps_grid_nearest(s, &g, reach, scales.w, hints[i], &best, &d2, 0);
     hints[i] = best;
     fpps_record(acc, i, s, best, best == FPPS_NO_INDEX ? best : original[best], d2, tx, ty, tz, o, k, scales.w,
                 best_index, best_dist, normals);

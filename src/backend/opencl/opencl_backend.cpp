@@ -152,8 +152,14 @@ void OpenClBackend::setSource(const PointCloud& source) {
 
 void OpenClBackend::resetHints() {
   if (!n_source_) return;
-  const std::vector<cl_int> none(n_source_, FPPS_NO_INDEX);
-  hints_ = ocl::guarded("allocating the hint buffer", [&] { return readWrite(session_->context, none); });
+  const std::vector<cl_int> none(n_source_, FPPS_NO_INDEX), no_cache(n_source_ * FPPS_CACHE_INTS, -2);
+  const std::vector<cl_float> cache(n_source_ * FPPS_CACHE_FLOATS, 0.0f);
+  ocl::guarded("allocating the hint and match-cache buffers", [&] {
+    hints_ = readWrite(session_->context, none);
+    cache_f_ = readWrite(session_->context, cache);
+    cache_i_ = readWrite(session_->context, no_cache);
+    return 0;
+  });
 }
 
 void OpenClBackend::prepareBrute() {
@@ -245,7 +251,8 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
       kn.setArg(a++, plane ? plane->huber : 0.0f);
     }
     kn.setArg(a++, partials_);
-    if (grid) kn.setArg(a++, hints_);
+    if (grid)
+      for (cl::Buffer* b : {&hints_, &cache_f_, &cache_i_}) kn.setArg(a++, *b);
     kn.setArg(a++, best_index_);
     kn.setArg(a++, best_dist_);
     const std::size_t global = (items_ + work_group_ - 1) / work_group_ * work_group_;

@@ -67,6 +67,7 @@ class OpenClBackend : public Backend {
   PointCloud target_;
   std::size_t n_source_ = 0, n_blocks_ = 0;
   cl::Buffer source_, partials_, best_index_, best_dist_, hints_;
+  cl::Buffer cache_f_, cache_i_;            // per source point (fpps_match_cache.h), with the hints
   cl::Buffer brute_x_, brute_y_, brute_z_;  // padded SoA, when brute force has run
   std::unique_ptr<TargetGrid> grid_;
   cl::Buffer grid_seg_table_, grid_seg_keys_, grid_span_start_, grid_x_, grid_y_, grid_z_, grid_original_;
