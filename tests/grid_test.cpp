@@ -2,6 +2,7 @@
 // kernel): its structure, its hashed mode, its guards and fallbacks.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -105,6 +106,22 @@ TEST(Grid, NoFiniteMaxDistanceFallsBack) {
   EXPECT_NE(cpu.description().find("no finite max distance"), std::string::npos) << cpu.description();
   cpu.accumulate(Eigen::Matrix4f::Identity(), 0.25);  // the description tells of the latest call
   EXPECT_EQ(cpu.description().find("fallback"), std::string::npos) << cpu.description();
+}
+
+// The cpu backend grids a new target at once when it knows the radius, and
+// keeps no copy: other radii and the FLANN fallback get the target back
+// from the grid, bit for bit.
+TEST(Grid, ANewTargetIsGriddedAtOnceAndRecoveredForOtherSearches) {
+  const PointCloud first = sampleStreetScene(8000, 4, 1), second = sampleStreetScene(8000, 5, 1),
+                   source = sampleStreetScene(500, 5, 2);
+  const PointCloud back = buildTargetGrid(second, 1.0).points();
+  ASSERT_EQ(back.size(), second.size());
+  EXPECT_EQ(std::memcmp(back.data(), second.data(), 4 * sizeof(float) * second.size()), 0);
+  CpuGridBackend cpu({});
+  cpu.setTarget(first);
+  cpu.setSource(source);
+  cpu.accumulate(Eigen::Matrix4f::Identity(), 1.0);  // a radius known
+  for (double max_sq : {1.0, 0.25, 1e300, 1.0}) expectSameAsFlann(cpu, second, source, max_sq);
 }
 
 TEST(Grid, ResultsDoNotDependOnThreadCount) {

@@ -23,9 +23,26 @@ std::string CpuGridBackend::description() const {
 void CpuGridBackend::setTarget(const PointCloud& target) {
   if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
   bounds_.setTarget(target);
+  flann_.reset();
+  target_ = PointCloud();
+  // With a radius known from before (ICP keeps its max distance), the grid
+  // is built now, from the caller's cloud, and no copy is kept: the grid
+  // holds the same points (target() recovers them). Else a copy waits for
+  // the first search's radius.
+  if (grid_ && grid_->radius > 0) try {
+      grid_ = std::make_unique<TargetGrid>(buildTargetGrid(target, grid_->radius, grid_->reach, std::move(*grid_)));
+      resetMatches();
+      return;
+    } catch (const std::length_error&) {
+      grid_.reset();
+    }
   target_ = target;
   if (grid_) grid_->radius = 0;  // stale: rebuilt in its own memory
-  flann_.reset();
+}
+
+const PointCloud& CpuGridBackend::target() {
+  if (target_.empty() && grid_) target_ = grid_->points();
+  return target_;
 }
 
 void CpuGridBackend::setSource(const PointCloud& source) {
@@ -45,7 +62,7 @@ void CpuGridBackend::resetMatches() {
 Backend& CpuGridBackend::fallback() {
   if (!flann_) {
     flann_ = std::make_unique<FlannBackend>(BackendOptions{});
-    flann_->setTarget(target_);
+    flann_->setTarget(target());
     flann_->setSource(source_);
   }
   return *flann_;
@@ -89,7 +106,8 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
 
 bool CpuGridBackend::gridUsable(double max_squared_distance) {
   std::string why;
-  const GridState state = ensureGrid(grid_, target_, max_squared_distance, why);
+  const bool same = grid_ && grid_->radius == std::sqrt(max_squared_distance);
+  const GridState state = ensureGrid(grid_, same ? target_ : target(), max_squared_distance, why);
   if (state == GridState::Rebuilt) resetMatches();
   fallback_reason_ = state == GridState::Unusable ? why + ": FLANN fallback" : "";  // of the latest call
   return state != GridState::Unusable;

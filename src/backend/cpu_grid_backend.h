@@ -34,9 +34,10 @@ class CpuGridBackend : public Backend {
   // for description()) when it cannot be exact or would be too large.
   bool gridUsable(double max_squared_distance);
   void resetMatches();
+  const PointCloud& target();  // the target as given (from the grid when no copy is kept)
 
   int threads_;
-  PointCloud target_, source_;
+  PointCloud target_, source_;  // target_: empty while the grid holds the target
   MomentBounds bounds_;
   std::unique_ptr<TargetGrid> grid_;
   std::unique_ptr<FlannBackend> flann_;

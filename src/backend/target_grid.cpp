@@ -43,6 +43,17 @@ kernel::fpps_grid TargetGrid::view() const {
   return g;
 }
 
+PointCloud TargetGrid::points() const {
+  std::vector<float> xyzw(4 * original.size(), 1.0f);
+  for (std::size_t j = 0; j < original.size(); ++j) {
+    float* p = xyzw.data() + 4 * std::size_t(original[j]);
+    p[0] = x[j];
+    p[1] = y[j];
+    p[2] = z[j];
+  }
+  return PointCloud::fromBuffer(xyzw.data(), original.size(), 4);
+}
+
 namespace {
 // Working arrays of a build, kept per thread so that building a grid per
 // scan (odometry) does not fault in fresh pages each time.

@@ -37,6 +37,7 @@ struct TargetGrid {
   std::size_t bytes() const;
   std::string describe() const;
   kernel::fpps_grid view() const;  // what the shared search reads
+  PointCloud points() const;       // the target, in its given order
 };
 
 // Entries the dense segment table may have before the hash is used.
