@@ -32,8 +32,21 @@ void expectSameAsFlann(Backend& b, const PointCloud& target, const PointCloud& s
   }
 }
 
+void expectCellsPartitionInStableOrder(const PointCloud& t);
+
+// Checks the layout for 5000 points and for 60000 (whose sort splits across threads).
 TEST(Grid, CellsPartitionTheTargetInStableOrder) {
+  for (std::size_t size : {5000, 60000}) expectCellsPartitionInStableOrder(sampleStreetScene(size, 1, 1));
   const PointCloud t = sampleStreetScene(5000, 1, 1);
+  EXPECT_GE(buildTargetGrid(t, 1.0, 2).cell, 0.5f);
+  EXPECT_LT(buildTargetGrid(t, 1.0, 2).cell, 0.5001f);
+  EXPECT_THROW(buildTargetGrid(t, 1.0, 9), std::invalid_argument);
+  EXPECT_THROW(buildTargetGrid(t, 0.0), std::invalid_argument);
+  EXPECT_THROW(buildTargetGrid(t, std::numeric_limits<double>::infinity()), std::invalid_argument);
+  EXPECT_THROW(buildTargetGrid(PointCloud(), 1.0), std::invalid_argument);
+}
+
+void expectCellsPartitionInStableOrder(const PointCloud& t) {
   const TargetGrid g = buildTargetGrid(t, 0.5, 1);
   EXPECT_EQ(g.seg_mask, 0u);
   EXPECT_EQ(g.span_start.back(), t.size());
@@ -66,12 +79,6 @@ TEST(Grid, CellsPartitionTheTargetInStableOrder) {
   EXPECT_EQ(segments, g.segments);
   EXPECT_EQ(entries, g.span_start.size());
   for (int s : seen) EXPECT_EQ(s, 1);
-  EXPECT_GE(buildTargetGrid(t, 1.0, 2).cell, 0.5f);
-  EXPECT_LT(buildTargetGrid(t, 1.0, 2).cell, 0.5001f);
-  EXPECT_THROW(buildTargetGrid(t, 1.0, 9), std::invalid_argument);
-  EXPECT_THROW(buildTargetGrid(t, 0.0), std::invalid_argument);
-  EXPECT_THROW(buildTargetGrid(t, std::numeric_limits<double>::infinity()), std::invalid_argument);
-  EXPECT_THROW(buildTargetGrid(PointCloud(), 1.0), std::invalid_argument);
 }
 
 TEST(Grid, HashedGridForHugeSparseBoxesIsStillExact) {

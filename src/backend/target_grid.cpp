@@ -8,6 +8,9 @@
 #include <utility>
 
 #include "backend/kernel_math.h"
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace fpps {
 
@@ -66,23 +69,43 @@ Scratch& scratch() {
   return s;
 }
 
-// Stable LSD radix sort of items by their high 32 bits (below 2^bits):
+// Stable LSD radix sort of items by their high 32 bits (below 2^bits), in
 // passes of at most 8 bits (few enough buckets for the scatter to stay in
-// L1), all histograms from one read.
+// L1). Large inputs split across threads: each counts and scatters its own
+// contiguous part, in part order, so the result is the same.
 void radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w) {
   const int passes = (bits + 7) / 8, width = passes ? (bits + passes - 1) / passes : 0;
-  const std::size_t buckets = std::size_t(1) << width;
-  w.count.assign(buckets * std::size_t(passes), 0);
-  for (std::uint64_t v : items)
-    for (int p = 0; p < passes; ++p) ++w.count[std::size_t(p) * buckets + ((v >> (32 + p * width)) & (buckets - 1))];
-  w.sorted.resize(items.size());
+  const std::size_t buckets = std::size_t(1) << width, n = items.size();
+  const int parts = n > 50000 ? 2 : 1;
+  w.count.assign(buckets * std::size_t(parts), 0);
+  w.sorted.resize(n);
+  std::uint64_t *from = items.data(), *to = w.sorted.data();
+#pragma omp parallel num_threads(parts) if (parts > 1)
   for (int p = 0; p < passes; ++p) {
-    std::uint32_t* c = w.count.data() + std::size_t(p) * buckets;
-    std::uint32_t sum = 0;
-    for (std::size_t b = 0; b < buckets; ++b) sum += std::exchange(c[b], sum);
-    for (std::uint64_t v : items) w.sorted[c[(v >> (32 + p * width)) & (buckets - 1)]++] = v;
-    items.swap(w.sorted);
+#ifdef _OPENMP
+    const int part = omp_get_thread_num(), team = omp_get_num_threads();  // 1 when nested
+#else
+    const int part = 0, team = 1;
+#endif
+    const std::size_t lo = n * std::size_t(part) / std::size_t(team),
+                      hi = n * std::size_t(part + 1) / std::size_t(team);
+    const int shift = 32 + p * width;
+    std::uint32_t* c = w.count.data() + std::size_t(part) * buckets;
+    std::fill(c, c + buckets, 0u);
+    for (std::size_t i = lo; i < hi; ++i) ++c[(from[i] >> shift) & (buckets - 1)];
+#pragma omp barrier
+#pragma omp single
+    {
+      std::uint32_t sum = 0;
+      for (std::size_t b = 0; b < buckets; ++b)
+        for (int q = 0; q < team; ++q) sum += std::exchange(w.count[std::size_t(q) * buckets + b], sum);
+    }
+    for (std::size_t i = lo; i < hi; ++i) to[c[(from[i] >> shift) & (buckets - 1)]++] = from[i];
+#pragma omp barrier
+#pragma omp single
+    std::swap(from, to);
   }
+  if (from != items.data()) items.swap(w.sorted);
 }
 
 int bitsFor(std::uint64_t v) {
