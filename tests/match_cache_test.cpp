@@ -159,6 +159,9 @@ TEST(MatchCache, BackendsEqualFlannAlongAnIcpLikeSequence) {
           << b->description() << ", step " << k;
     }
   }
+  const std::string told = backends[0]->description();  // the cpu backend reports its caches' share
+  EXPECT_NE(told.find("match caches answered"), std::string::npos) << told;
+  EXPECT_EQ(told.find("answered 0 of"), std::string::npos) << told;
 }
 
 }  // namespace

@@ -16,6 +16,9 @@ CpuGridBackend::CpuGridBackend(const BackendOptions& options)
 std::string CpuGridBackend::description() const {
   std::string d = "cpu (exact grid search, " + std::to_string(threads_) + " threads";
   if (grid_) d += "; " + grid_->describe();
+  if (cache_answers_ >= 0)
+    d += "; match caches answered " + std::to_string(cache_answers_) + " of " + std::to_string(source_.size()) +
+         " queries of the latest call";
   if (!fallback_reason_.empty()) d += "; " + fallback_reason_;
   return d + ")";
 }
@@ -54,6 +57,7 @@ void CpuGridBackend::setSource(const PointCloud& source) {
 }
 
 void CpuGridBackend::resetMatches() {
+  cache_answers_ = -1;
   hints_.assign(source_.size(), FPPS_NO_INDEX);
   cache_f_.assign(source_.size() * FPPS_CACHE_FLOATS, 0.0f);
   cache_i_.assign(source_.size() * FPPS_CACHE_INTS, -2);
@@ -78,7 +82,8 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
   nearest_.assign(std::size_t(n), FPPS_NO_INDEX);
   distances_.assign(std::size_t(n), 0.0f);
   FixedPointSums total{};
-#pragma omp parallel num_threads(threads_)
+  long answered = 0;
+#pragma omp parallel num_threads(threads_) reduction(+ : answered)
   {
     FixedPointSums acc{};  // integer partial sums: any split gives the same total
 #pragma omp for schedule(dynamic, 64)
@@ -90,9 +95,9 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
       float d2;
       // The point's cache answers when it can; else a search, from the
       // previous match (an upper bound: prunes, never changes results).
-      kernel::fpps_cached_nearest(s, &view, g.reach, limit, hints_[std::size_t(q)],
-                                  cache_f_.data() + FPPS_CACHE_FLOATS * q, cache_i_.data() + FPPS_CACHE_INTS * q, &best,
-                                  &d2);
+      answered += kernel::fpps_cached_nearest(s, &view, g.reach, limit, hints_[std::size_t(q)],
+                                              cache_f_.data() + FPPS_CACHE_FLOATS * q,
+                                              cache_i_.data() + FPPS_CACHE_INTS * q, &best, &d2);
       hints_[std::size_t(q)] = best;
       kernel::fpps_record(acc.data(), std::uint32_t(i), s, best, best == FPPS_NO_INDEX ? best : g.original[best], d2,
                           g.x.data(), g.y.data(), g.z.data(), k.origin.data(), scales, limit, nearest_.data(),
@@ -101,6 +106,7 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
 #pragma omp critical
     for (int j = 0; j < kMomentSlots; ++j) total[j] += acc[j];
   }
+  cache_answers_ = answered;
   return total;
 }
 
@@ -110,6 +116,7 @@ bool CpuGridBackend::gridUsable(double max_squared_distance) {
   const GridState state = ensureGrid(grid_, same ? target_ : target(), max_squared_distance, why);
   if (state == GridState::Rebuilt) resetMatches();
   fallback_reason_ = state == GridState::Unusable ? why + ": FLANN fallback" : "";  // of the latest call
+  if (state == GridState::Unusable) cache_answers_ = -1;
   return state != GridState::Unusable;
 }
 

@@ -42,6 +42,7 @@ class CpuGridBackend : public Backend {
   std::unique_ptr<TargetGrid> grid_;
   std::unique_ptr<FlannBackend> flann_;
   std::string fallback_reason_;
+  long cache_answers_ = -1;           // of the latest search (-1: none yet)
   std::vector<std::uint32_t> order_;  // queries in spatial order
   // Per query, in spatial order: the last match (sorted index) and the
   // match cache (fpps_match_cache.h); reset when the source or grid changes.
