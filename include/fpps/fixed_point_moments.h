@@ -46,7 +46,7 @@ class MomentBounds {
   FixedPointScales scales(const Eigen::Matrix4f& T, double max_squared_distance) const;
 
  private:
-  Eigen::Vector3f target_centroid_ = Eigen::Vector3f::Zero(), source_centroid_ = Eigen::Vector3f::Zero();
+  Eigen::Vector3f target_centre_ = Eigen::Vector3f::Zero(), source_centre_ = Eigen::Vector3f::Zero();
   double target_radius_ = 0, source_radius_ = 0;
   std::size_t source_size_ = 0;
 };

@@ -30,7 +30,7 @@ namespace {
 // A centre for the fixed-point sums and a radius about it that holds every
 // point: the bounding box's centre and half diagonal, from one vectorisable
 // pass (the scales need a bound, not the tightest one).
-std::pair<Eigen::Vector3f, double> centroidAndRadius(const PointCloud& c, const char* what) {
+std::pair<Eigen::Vector3f, double> centreAndRadius(const PointCloud& c, const char* what) {
   const std::size_t n = c.size();
   const float* p = c.data();
   float lo[4] = {0, 0, 0, 0}, hi[4] = {0, 0, 0, 0}, probe[4] = {0, 0, 0, 0};  // probe: NaN or inf shows
@@ -49,8 +49,8 @@ std::pair<Eigen::Vector3f, double> centroidAndRadius(const PointCloud& c, const 
     r2 += half * half;
     off2 += (double(centre[a]) - mid) * (double(centre[a]) - mid);
   }
-  r2 = (std::sqrt(r2) + std::sqrt(off2)) * (std::sqrt(r2) + std::sqrt(off2));  // about the rounded centre
-  const double radius = std::sqrt(r2) + double(probe[0] + probe[1] + probe[2]);
+  // About the rounded centre; NaN (or inf) where a coordinate is.
+  const double radius = std::sqrt(r2) + std::sqrt(off2) + double(probe[0] + probe[1] + probe[2]);
   if (!(radius <= 1e6))
     throw std::invalid_argument(std::string("fpps: ") + what + " cloud spans " + std::to_string(radius) +
                                 " m from its centre; float coordinates cannot resolve clouds over 1e6 m");
@@ -59,22 +59,22 @@ std::pair<Eigen::Vector3f, double> centroidAndRadius(const PointCloud& c, const 
 }  // namespace
 
 void MomentBounds::setTarget(const PointCloud& target) {
-  std::tie(target_centroid_, target_radius_) = centroidAndRadius(target, "target");
+  std::tie(target_centre_, target_radius_) = centreAndRadius(target, "target");
 }
 
 void MomentBounds::setSource(const PointCloud& source) {
-  std::tie(source_centroid_, source_radius_) = centroidAndRadius(source, "source");
+  std::tie(source_centre_, source_radius_) = centreAndRadius(source, "source");
   source_size_ = source.size();
 }
 
 FixedPointScales MomentBounds::scales(const Eigen::Matrix4f& T, double max_squared_distance) const {
   // Inlier targets lie within target_radius_ of the origin; inlier sources
   // within max distance of them, and never farther than the moved source cloud.
-  const Eigen::Vector3f moved_centroid = (T * source_centroid_.homogeneous()).head<3>();
-  const double source_reach = source_radius_ + (moved_centroid - target_centroid_).cast<double>().norm();
+  const Eigen::Vector3f moved_centre = (T * source_centre_.homogeneous()).head<3>();
+  const double source_reach = source_radius_ + (moved_centre - target_centre_).cast<double>().norm();
   const double radius =
       std::max(target_radius_, std::min(target_radius_ + std::sqrt(max_squared_distance), source_reach)) * 1.001 + 1e-3;
-  return FixedPointScales::choose(target_centroid_, radius, max_squared_distance, source_size_);
+  return FixedPointScales::choose(target_centre_, radius, max_squared_distance, source_size_);
 }
 
 void addFixedPoint(FixedPointSums& sums, const FixedPointScales& k, const float* s, const float* t, float d2) {
