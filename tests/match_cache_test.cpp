@@ -122,6 +122,30 @@ TEST(MatchCache, TiesOnALatticeWithDuplicatesGoToTheLowestIndex) {
   EXPECT_GT(st.hits, 0);
 }
 
+// A tie at the new position between targets the anchor saw at different
+// distances: the cache must answer with the lower index, as a search does.
+TEST(MatchCache, ATieTheAnchorDidNotSeeGoesToTheLowestIndex) {
+  PointCloud target;
+  target.push_back(0.0f, 0.0f, 0.0f);  // index 0
+  target.push_back(2.0f, 0.0f, 0.0f);  // index 1, nearer to the anchor
+  const TargetGrid g = buildTargetGrid(target, 10.0);
+  const kernel::fpps_grid view = g.view();
+  std::vector<float> cf(FPPS_CACHE_FLOATS, 0.0f);
+  std::vector<int> ci(FPPS_CACHE_INTS, -2);
+  int hint = FPPS_NO_INDEX, best;
+  float d2;
+  for (float x : {1.35f, 1.1f}) {  // a search, then a slow step that collects both about x = 1.1
+    const float s[3] = {x, 0.0f, 0.0f};
+    EXPECT_EQ(kernel::fpps_cached_nearest(s, &view, g.reach, 100.0f, hint, cf.data(), ci.data(), &best, &d2), 0);
+    hint = best;
+  }
+  ASSERT_EQ(ci[0], 2);
+  const float s[3] = {1.0f, 0.0f, 0.0f};  // equally far from both
+  ASSERT_EQ(kernel::fpps_cached_nearest(s, &view, g.reach, 100.0f, hint, cf.data(), ci.data(), &best, &d2), 1);
+  EXPECT_EQ(g.original[best], 0);
+  EXPECT_EQ(d2, 1.0f);
+}
+
 // The cpu backend and the OpenCL grid kernel (both structures), whose
 // caches answer most of these calls, against FLANN at every step.
 TEST(MatchCache, BackendsEqualFlannAlongAnIcpLikeSequence) {

@@ -64,19 +64,26 @@ typedef struct {
   fpps_u32 bound;
 } fpps_keeper;
 
-/* Sorts the gathered targets by key; keeps the FPPS_CACHE nearest. */
-FPPS_FN void fpps_keep_nearest(fpps_keeper* k) {
+/* Sorts the gathered targets by key, or by original index alone (the keys'
+ * low words); insertion, as there are at most 2 * FPPS_CACHE of them. */
+FPPS_FN void fpps_keeper_sort(fpps_keeper* k, int by_original) {
+  const fpps_u64 mask = by_original ? 0xffffffffUL : ~(fpps_u64)0;
   for (int i = 1; i < k->count; ++i) {
     const fpps_u64 key = k->key[i];
     const int at = k->at[i];
     int j = i;
-    for (; j > 0 && k->key[j - 1] > key; --j) {
+    for (; j > 0 && (k->key[j - 1] & mask) > (key & mask); --j) {
       k->key[j] = k->key[j - 1];
       k->at[j] = k->at[j - 1];
     }
     k->key[j] = key;
     k->at[j] = at;
   }
+}
+
+/* Keeps the FPPS_CACHE nearest gathered targets (by key). */
+FPPS_FN void fpps_keep_nearest(fpps_keeper* k) {
+  fpps_keeper_sort(k, 0);
   if (k->count <= FPPS_CACHE) return;
   const fpps_u32 bits = (fpps_u32)(k->key[FPPS_CACHE] >> 32);
   k->bound = bits < k->bound ? bits : k->bound;
@@ -136,15 +143,7 @@ FPPS_FN void fpps_cache_collect(const float* s, const fpps_grid* g, int reach, f
   fpps_keep_nearest(&k);
   *best = k.count ? k.at[0] : FPPS_NO_INDEX;
   *best_d2 = k.count ? FPPS_BITS_FLOAT((fpps_u32)(k.key[0] >> 32)) : INFINITY;
-  for (int i = 1; i < k.count; ++i) /* into ascending original order (the keys' low words) */
-    for (int j = i; j > 0 && (fpps_u32)k.key[j - 1] > (fpps_u32)k.key[j]; --j) {
-      const fpps_u64 key = k.key[j];
-      const int at = k.at[j];
-      k.key[j] = k.key[j - 1];
-      k.at[j] = k.at[j - 1];
-      k.key[j - 1] = key;
-      k.at[j - 1] = at;
-    }
+  fpps_keeper_sort(&k, 1); /* kept in ascending original order: ties go to the first */
   for (int a = 0; a < 3; ++a) cf[a] = s[a];
   cf[3] = FPPS_SQRT(FPPS_BITS_FLOAT(k.bound)) * (1.0f - FPPS_CACHE_MARGIN);
   ci[0] = k.count;

@@ -59,8 +59,8 @@ void CpuGridBackend::setSource(const PointCloud& source) {
 void CpuGridBackend::resetMatches() {
   cache_answers_ = -1;
   hints_.assign(source_.size(), FPPS_NO_INDEX);
-  cache_f_.assign(source_.size() * FPPS_CACHE_FLOATS, 0.0f);
-  cache_i_.assign(source_.size() * FPPS_CACHE_INTS, -2);
+  cache_i_.assign(source_.size() * FPPS_CACHE_INTS, -2);  // -2: cache_f_ is not read until written
+  cache_f_.resize(source_.size() * FPPS_CACHE_FLOATS);
 }
 
 Backend& CpuGridBackend::fallback() {
@@ -112,6 +112,7 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
 
 bool CpuGridBackend::gridUsable(double max_squared_distance) {
   std::string why;
+  // The target itself is needed only for a rebuild (target() may recover it from the grid).
   const bool same = grid_ && grid_->radius == std::sqrt(max_squared_distance);
   const GridState state = ensureGrid(grid_, same ? target_ : target(), max_squared_distance, why);
   if (state == GridState::Rebuilt) resetMatches();

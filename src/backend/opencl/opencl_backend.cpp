@@ -153,11 +153,10 @@ void OpenClBackend::setSource(const PointCloud& source) {
 void OpenClBackend::resetHints() {
   if (!n_source_) return;
   const std::vector<cl_int> none(n_source_, FPPS_NO_INDEX), no_cache(n_source_ * FPPS_CACHE_INTS, -2);
-  const std::vector<cl_float> cache(n_source_ * FPPS_CACHE_FLOATS, 0.0f);
   ocl::guarded("allocating the hint and match-cache buffers", [&] {
     hints_ = readWrite(session_->context, none);
-    cache_f_ = readWrite(session_->context, cache);
-    cache_i_ = readWrite(session_->context, no_cache);
+    cache_i_ = readWrite(session_->context, no_cache);  // -2: the floats are not read until written
+    cache_f_ = cl::Buffer(session_->context, CL_MEM_READ_WRITE, n_source_ * FPPS_CACHE_FLOATS * sizeof(cl_float));
     return 0;
   });
 }
