@@ -6,7 +6,8 @@ add_library(fpps
   backend/moments.cpp backend/fixed_point_moments.cpp backend/registry.cpp backend/flann_backend.cpp backend/target_grid.cpp backend/cpu_grid_backend.cpp
   estimation/umeyama.cpp estimation/point_to_plane.cpp
   convergence/convergence.cpp
-  registration/icp.cpp registration/odometry.cpp
+  registration/icp.cpp registration/odometry.cpp registration/deskew.cpp registration/adaptive_threshold.cpp
+  map/local_map.cpp
   evaluation/trajectory_metrics.cpp)
 add_library(fpps::fpps ALIAS fpps)
 target_include_directories(fpps PUBLIC
@@ -29,26 +30,19 @@ if(FPPS_WITH_XRT)
   target_compile_definitions(fpps PUBLIC FPPS_HAVE_XRT)
 endif()
 
-add_executable(fpps_cli cli/main.cpp cli/icp_flags.cpp cli/align_command.cpp cli/devices_command.cpp
-  cli/synth_command.cpp cli/odometry_command.cpp cli/eval_command.cpp
-  cli/bench_command.cpp cli/bench_sweep.cpp cli/pcl_baseline.cpp cli/fpga_model_command.cpp cli/cli_support.cpp)
-set_target_properties(fpps_cli PROPERTIES OUTPUT_NAME fpps RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
-target_link_libraries(fpps_cli PRIVATE fpps CLI11::CLI11 nlohmann_json::nlohmann_json)
-if(PCL_FOUND)  # PCL's own ICP as the bench baseline
-  target_compile_definitions(fpps_cli PRIVATE FPPS_WITH_PCL_BASELINE)
-  target_include_directories(fpps_cli SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
-  target_link_libraries(fpps_cli PRIVATE ${PCL_LIBRARIES})
+if(FPPS_BUILD_CLI)  # the fpps tool (the Python wheel needs only the library)
+  add_executable(fpps_cli cli/main.cpp cli/icp_flags.cpp cli/align_command.cpp cli/devices_command.cpp
+    cli/synth_command.cpp cli/odometry_command.cpp cli/eval_command.cpp
+    cli/bench_command.cpp cli/bench_sweep.cpp cli/pcl_baseline.cpp cli/fpga_model_command.cpp cli/cli_support.cpp)
+  set_target_properties(fpps_cli PROPERTIES OUTPUT_NAME fpps RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+  target_link_libraries(fpps_cli PRIVATE fpps CLI11::CLI11 nlohmann_json::nlohmann_json)
+  if(PCL_FOUND)  # PCL's own ICP as the bench baseline
+    target_compile_definitions(fpps_cli PRIVATE FPPS_WITH_PCL_BASELINE)
+    target_include_directories(fpps_cli SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+    target_link_libraries(fpps_cli PRIVATE ${PCL_LIBRARIES})
+  endif()
 endif()
 
-include(GNUInstallDirs)
-install(TARGETS fpps fpps_cli EXPORT fppsTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/fpps DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT fppsTargets NAMESPACE fpps:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fpps)
-include(CMakePackageConfigHelpers)
-configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/fppsConfig.cmake.in
-  ${PROJECT_BINARY_DIR}/fppsConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fpps)
-write_basic_package_version_file(${PROJECT_BINARY_DIR}/fppsConfigVersion.cmake COMPATIBILITY SameMajorVersion)
-install(FILES ${PROJECT_BINARY_DIR}/fppsConfig.cmake ${PROJECT_BINARY_DIR}/fppsConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/fpps)
+if(FPPS_INSTALL)
+  include(${PROJECT_SOURCE_DIR}/cmake/fppsInstall.cmake)
+endif()

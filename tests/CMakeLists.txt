@@ -18,6 +18,7 @@ fpps_test(icp_test icp_test.cpp)
 fpps_test(grid_test grid_test.cpp)
 fpps_test(match_cache_test match_cache_test.cpp)
 fpps_test(sequence_test sequence_test.cpp)
+fpps_test(odometry_test odometry_test.cpp)
 add_dependencies(sequence_test fpps_cli)
 fpps_test(bench_test bench_test.cpp)
 add_dependencies(bench_test fpps_cli)
@@ -37,6 +38,9 @@ if(PCL_FOUND)
   fpps_test(pcl_parity_test pcl_parity_test.cpp)
   target_include_directories(pcl_parity_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_link_libraries(pcl_parity_test PRIVATE ${PCL_LIBRARIES})
+  fpps_test(pcl_drop_in_test pcl_drop_in_test.cpp)
+  target_include_directories(pcl_drop_in_test SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(pcl_drop_in_test PRIVATE ${PCL_LIBRARIES})
 endif()
 
 if(FPPS_WITH_OPENCL)
@@ -68,3 +72,10 @@ ${CMAKE_COMMAND} --build '${probe}' --target xclbin >/dev/null && test -f '${pro
 grep -q 'sp=nn_accumulate_2.best_dist:HBM\\[14\\]' '${probe}/xclbin/link.cfg' && grep -q 'nk=nn_accumulate:2' '${probe}/xclbin/link.cfg' && \
 grep -q 'FPPS_PE=32' /tmp/vpp.log && grep -q 'kernel_frequency 0:300' /tmp/vpp.log && echo graph-ok")
 set_tests_properties(XclbinBuildGraphWithAStandInVpp PROPERTIES PASS_REGULAR_EXPRESSION "graph-ok")
+
+# The installed package: CMake and pkg-config consumers (examples/) build and
+# run against a temporary prefix; the PCL drop-in example equals PCL.
+add_test(NAME InstalledPackageConsumersBuildAndRun
+  COMMAND ${CMAKE_COMMAND} -E env FPPS_REQUIRE_PCL=$<BOOL:${FPPS_REQUIRE_PCL}>
+          bash ${PROJECT_SOURCE_DIR}/tools/test-install.sh ${PROJECT_BINARY_DIR} ${FPPS_TEST_DATA_DIR})
+set_tests_properties(InstalledPackageConsumersBuildAndRun PROPERTIES PASS_REGULAR_EXPRESSION "install-ok" TIMEOUT 900)

@@ -13,4 +13,5 @@ cmake --build "$build" -j2
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
 export LSAN_OPTIONS=suppressions=$PWD/tools/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir "$build" --output-on-failure -j2 --timeout 900
+# The installed-package test links uninstrumented consumers: it runs in the plain suite.
+ctest --test-dir "$build" --output-on-failure -j2 --timeout 900 -E InstalledPackageConsumersBuildAndRun

@@ -1,0 +1,144 @@
+// fpps/pcl.h: a PCL program switched by one include and one type name gives
+// PCL's answer (same iterations, transforms within 1e-4 m / 1e-3 deg, the
+// parity tolerances) on the bunny pair and a KITTI pair, for any point type.
+#include <gtest/gtest.h>
+#include <pcl/point_types.h>
+#include <pcl/registration/icp.h>
+
+#include <Eigen/Geometry>
+
+#include "fpps/io.h"
+#include "fpps/normals.h"
+#include "fpps/pcl.h"
+#include "fpps/sampling.h"
+#include "test_data.h"
+
+namespace fpps {
+namespace {
+
+template <typename PointT>
+typename ::pcl::PointCloud<PointT>::Ptr toPcl(const PointCloud& c) {
+  typename ::pcl::PointCloud<PointT>::Ptr out(new ::pcl::PointCloud<PointT>);
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    PointT p;
+    p.x = c.point(i).x(), p.y = c.point(i).y(), p.z = c.point(i).z();
+    out->push_back(p);
+  }
+  return out;
+}
+
+template <typename PointT>
+struct CountingPclIcp : ::pcl::IterativeClosestPoint<PointT, PointT> {
+  int iterations() const { return this->nr_iterations_; }
+};
+
+// The same program twice: PCL's class, then the drop-in.
+template <typename Icp, typename PointT>
+Icp& configure(Icp& icp, const typename ::pcl::PointCloud<PointT>::Ptr& src,
+               const typename ::pcl::PointCloud<PointT>::Ptr& tgt, ::pcl::PointCloud<PointT>& out,
+               const Eigen::Matrix4f& guess) {
+  icp.setInputSource(src);
+  icp.setInputTarget(tgt);
+  icp.setMaximumIterations(50);
+  icp.setMaxCorrespondenceDistance(1.0);
+  icp.setTransformationEpsilon(1e-5);
+  icp.align(out, guess);
+  return icp;
+}
+
+void expectSame(const Eigen::Matrix4f& P, const Eigen::Matrix4f& F) {
+  const double dt = (P.topRightCorner<3, 1>() - F.topRightCorner<3, 1>()).norm();
+  const Eigen::Matrix3d dR = (P.topLeftCorner<3, 3>().transpose() * F.topLeftCorner<3, 3>()).cast<double>();
+  EXPECT_LT(dt, 1e-4);
+  EXPECT_LT(Eigen::AngleAxisd(dR).angle() * 180 / M_PI, 1e-3);
+}
+
+template <typename PointT>
+void expectDropInParity(const std::string& backend, const PointCloud& src, const PointCloud& tgt,
+                        const Eigen::Matrix4f& guess = Eigen::Matrix4f::Identity()) {
+  const auto s = toPcl<PointT>(src), t = toPcl<PointT>(tgt);
+  ::pcl::PointCloud<PointT> pcl_out, fpps_out;
+  CountingPclIcp<PointT> reference;
+  configure(reference, s, t, pcl_out, guess);
+  fpps::pcl::IterativeClosestPoint<PointT, PointT> icp(backend);
+  configure(icp, s, t, fpps_out, guess);
+  std::cout << "[drop-in] " << backend << ": PCL " << reference.iterations() << " iterations, fpps "
+            << icp.getIterations() << "\n";
+  EXPECT_EQ(icp.getIterations(), reference.iterations());
+  EXPECT_EQ(icp.hasConverged(), reference.hasConverged());
+  expectSame(reference.getFinalTransformation(), icp.getFinalTransformation());
+  EXPECT_NEAR(icp.getFitnessScore(), reference.getFitnessScore(), 1e-4 * std::max(1.0, reference.getFitnessScore()));
+  // align's output is the source moved by the final transform, as PCL's.
+  ASSERT_EQ(fpps_out.size(), s->size());
+  for (std::size_t i = 0; i < s->size(); i += 37)
+    EXPECT_NEAR((fpps_out[i].getVector3fMap() - pcl_out[i].getVector3fMap()).norm(), 0.0, 2e-4);
+}
+
+class PclDropIn : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PclDropIn, BunnyPairGivesPclsResult) {
+  const std::string a = test::dataDir() + "/pcl/bun0.pcd", b = test::dataDir() + "/pcl/bun4.pcd";
+  FPPS_REQUIRE_FILE(a);
+  FPPS_REQUIRE_FILE(b);
+  expectDropInParity<::pcl::PointXYZ>(GetParam(), readCloud(b), readCloud(a));
+}
+
+TEST_P(PclDropIn, KittiPairGivesPclsResultForOtherPointTypes) {
+  const std::string t = test::kittiScan("07", 0), s = test::kittiScan("07", 1);
+  FPPS_REQUIRE_FILE(t);
+  FPPS_REQUIRE_FILE(s);
+  const PointCloud src = randomSample(readCloud(s), 4096, 1), tgt = readCloud(t);
+  expectDropInParity<::pcl::PointXYZI>(GetParam(), src, tgt);
+  Eigen::Matrix4f guess = Eigen::Matrix4f::Identity();
+  guess(0, 3) = 0.05f;  // align(output, guess) takes the guess as PCL does
+  expectDropInParity<::pcl::PointXYZRGB>(GetParam(), src, tgt, guess);
+}
+
+struct CountingPclIcpN : ::pcl::IterativeClosestPointWithNormals<::pcl::PointNormal, ::pcl::PointNormal> {
+  int iterations() const { return nr_iterations_; }
+};
+
+TEST_P(PclDropIn, WithNormalsReadsTheTargetsNormalFields) {
+  const std::string t = test::kittiScan("07", 0), s = test::kittiScan("07", 1);
+  FPPS_REQUIRE_FILE(t);
+  FPPS_REQUIRE_FILE(s);
+  const PointCloud target = readCloud(t), source = randomSample(readCloud(s), 4096, 1);
+  const Normals normals = estimateNormals(target);
+  auto pt = toPcl<::pcl::PointNormal>(target), ps = toPcl<::pcl::PointNormal>(source);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < target.size(); ++i) {
+    const bool ok = normals.nxyz[4 * i + 3] > 0;
+    (*pt)[i].normal_x = ok ? normals.nxyz[4 * i] : nan;
+    (*pt)[i].normal_y = ok ? normals.nxyz[4 * i + 1] : nan;
+    (*pt)[i].normal_z = ok ? normals.nxyz[4 * i + 2] : nan;
+  }
+  for (auto& p : *ps) p.normal_x = 0, p.normal_y = 0, p.normal_z = 1;
+  ::pcl::PointCloud<::pcl::PointNormal> a, b;
+  CountingPclIcpN reference;
+  configure(reference, ps, pt, a, Eigen::Matrix4f::Identity());
+  fpps::pcl::IterativeClosestPointWithNormals<::pcl::PointNormal> icp(GetParam());
+  configure(icp, ps, pt, b, Eigen::Matrix4f::Identity());
+  EXPECT_EQ(icp.engine().getMethod(), Method::PointToPlane);
+  EXPECT_EQ(icp.getIterations(), reference.iterations());
+  expectSame(reference.getFinalTransformation(), icp.getFinalTransformation());
+}
+
+TEST(PclDropInErrors, EmptyAndMissingCloudsThrowNamingTheProblem) {
+  fpps::pcl::IterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> icp("cpu");
+  ::pcl::PointCloud<::pcl::PointXYZ> out;
+  EXPECT_THROW(icp.align(out), std::invalid_argument);
+  icp.setInputSource(::pcl::PointCloud<::pcl::PointXYZ>::Ptr(new ::pcl::PointCloud<::pcl::PointXYZ>));
+  icp.setInputTarget(toPcl<::pcl::PointXYZ>(test::randomCloud(100, 1, 1)));
+  try {
+    icp.align(out);
+    FAIL() << "an empty source aligned";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("source"), std::string::npos) << e.what();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(AllBackends, PclDropIn, ::testing::ValuesIn(test::runnableBackends()),
+                         [](const auto& info) { return info.param; });
+
+}  // namespace
+}  // namespace fpps
