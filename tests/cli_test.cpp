@@ -31,8 +31,13 @@ TEST(Cli, DemoRecoversTheSyntheticMotion) {
 TEST(Cli, MainJobIsOdometryOnASyntheticSequence) {
   const auto r = runCli("");  // the README's main job
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("99 frame pairs"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("KITTI metric"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("99 frames registered"), std::string::npos) << r.out;
+  // The measured-best odometry, said in the summary, well under 1 % drift (measured 0.46 %).
+  EXPECT_NE(r.out.find("odometry: point-to-plane, frame to frame, constant-velocity prediction"), std::string::npos)
+      << r.out;
+  const auto at = r.out.find("m: translation ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_LT(std::stod(r.out.substr(at + 15)), 1.0) << r.out;
 }
 
 TEST(Cli, AlignJsonHasTheDocumentedFields) {

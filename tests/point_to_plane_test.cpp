@@ -140,7 +140,10 @@ TEST_P(PointToPlane, KittiSeq07IsWithinACentimetreOfGroundTruth) {
   FPPS_REQUIRE_FILE(dir);
   const Sequence seq = readSequence(dir);
   IterativeClosestPoint icp = planeIcp(GetParam());
-  const OdometryResult r = runOdometry(seq, icp, {});
+  OdometryOptions o;
+  o.constant_velocity = false;
+  const OdometryResult r = runOdometry(seq, icp, o);
+  ASSERT_EQ(r.frames.size(), 4u);
   for (std::size_t i = 0; i < r.frames.size(); ++i) {
     const Pose err = seq.groundTruthMotion(i, i + 1).inverse() * r.frames[i].motion;
     std::cout << "[p2plane seq07] " << GetParam() << " pair " << i << "-" << i + 1 << ": "

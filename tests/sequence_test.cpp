@@ -165,7 +165,9 @@ TEST(Odometry, RealKittiSeq07RunsEndToEnd) {
     icp.setMaximumIterations(50);
     icp.setMaxCorrespondenceDistance(1.0);
     icp.setTransformationEpsilon(1e-5);
-    const OdometryResult r = runOdometry(seq, icp, {});
+    OdometryOptions o;
+    o.constant_velocity = false;  // the paper's frame-to-frame point-to-point
+    const OdometryResult r = runOdometry(seq, icp, o);
     const Trajectory cam = toCameraPoses(r.velodyne_poses, seq.velo_to_cam, (*seq.ground_truth)[0]);
     const auto errors = relativePoseErrors(cam, *seq.ground_truth);
     ASSERT_EQ(errors.size(), 4u);

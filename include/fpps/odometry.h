@@ -1,28 +1,71 @@
 #pragma once
-// Frame-to-frame LiDAR odometry on any backend: frame i+1, sampled, against
-// the full frame i, chained into a trajectory.
+// LiDAR odometry on any backend, one scan at a time: predict (constant
+// velocity), deskew, sample, register against the previous scan or a local
+// map, update. runOdometry drives it along a sequence.
 #include <functional>
 #include <limits>
+#include <memory>
 
+#include "fpps/adaptive_threshold.h"
 #include "fpps/icp.h"
+#include "fpps/local_map.h"
 #include "fpps/sequence.h"
 
 namespace fpps {
 
+enum class MapMode {
+  Frame,  // the previous (deskewed) scan, whole
+  Local,  // a voxel map of the previous scans, in the world frame
+};
+
 struct OdometryOptions {
-  std::size_t sample = 4096;                                              // source points per frame (0: all)
-  bool constant_velocity = false;                                         // initial guess: the previous frame's motion
-  std::size_t first = 0, last = std::numeric_limits<std::size_t>::max();  // frames [first, last]
+  std::size_t sample = 4096;        // source points per frame (0: all)
+  double source_voxel = 0;          // > 0: one point per voxel of this size (m) before sampling
+  bool constant_velocity = true;    // initial guess: the previous frame's motion (else the identity)
+  bool deskew = false;              // motion-compensate each scan by its azimuth times (KITTI's raw scans)
+  MapMode map = MapMode::Frame;     //
+  LocalMapOptions local_map;        // MapMode::Local
+  double map_voxel = 0.5;           // a scan enters the map downsampled to voxels of this size (m)
+  bool adaptive_threshold = false;  // max correspondence distance 3 sigma of the model deviation (KISS-ICP)
+  double initial_sigma = 2.0, min_motion = 0.1, max_range = 100.0;        // its parameters (m)
+  std::size_t first = 0, last = std::numeric_limits<std::size_t>::max();  // frames [first, last] (runOdometry)
 };
 
 struct FrameResult {
-  std::size_t frame;  // the source frame (i + 1)
-  double latency_ms;  // the align call, target preparation included
+  std::size_t frame;  // the registered frame
+  double latency_ms;  // the whole frame: deskew, sampling, align (target preparation included), map update
+  double map_ms;      // of it: the map's update and the target's setting (0 frame to frame)
   int iterations;
   bool converged;
-  double fitness;  // PCL's getFitnessScore()
-  double rmse;     // inlier RMSE within the max correspondence distance (the paper's RMSE)
-  Pose motion;     // maps frame i+1's points into frame i
+  double fitness;                      // PCL's getFitnessScore()
+  double rmse;                         // inlier RMSE within the max correspondence distance (the paper's RMSE)
+  double max_correspondence_distance;  // used for this frame (adaptive or fixed)
+  Pose motion;                         // maps this frame's points into the previous frame's
+};
+
+class Odometry {
+ public:
+  // `icp` carries the backend and the ICP settings (method, max distance, ...);
+  // it must outlive the Odometry.
+  Odometry(IterativeClosestPoint& icp, const OdometryOptions& options = {});
+  // Registers the next scan (sensor frame) and returns its pose, world <-
+  // sensor; the first scan defines the world. Throws std::runtime_error when
+  // registration fails (fewer than 3 correspondences, degenerate).
+  Pose registerFrame(const PointCloud& scan);
+  const Trajectory& poses() const { return poses_; }
+  const std::vector<FrameResult>& frames() const { return frames_; }
+  const LocalMap& localMap() const { return map_; }
+  const OdometryOptions& options() const { return o_; }
+
+ private:
+  IterativeClosestPoint& icp_;
+  OdometryOptions o_;
+  LocalMap map_;
+  AdaptiveThreshold threshold_;
+  double fixed_distance_;
+  Trajectory poses_;
+  std::vector<FrameResult> frames_;
+  Pose velocity_ = Pose::Identity();
 };
 
 struct OdometryResult {
@@ -30,9 +73,8 @@ struct OdometryResult {
   std::vector<FrameResult> frames;
 };
 
-// `icp` carries the backend and ICP settings; `progress(done, total)` is
-// called after each frame. Throws on unreadable scans and failed alignments
-// (fewer than 3 correspondences, degenerate): odometry cannot continue then.
+// `progress(done, total)` is called after each frame. Throws on unreadable
+// scans and failed alignments: odometry cannot continue then.
 OdometryResult runOdometry(const Sequence& sequence, IterativeClosestPoint& icp, const OdometryOptions& options,
                            const std::function<void(std::size_t, std::size_t)>& progress = {});
 

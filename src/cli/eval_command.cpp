@@ -22,11 +22,17 @@ void printAccuracy(const Trajectory& est, const Trajectory& gt, std::ostream& ou
     t += e.translation_m;
     r += e.rotation_deg;
   }
-  const double n = double(std::max<std::size_t>(rpe.size(), 1));
-  out << "KITTI metric over " << k.segments << " subsequences of " << k.lengths.front() << "-" << k.lengths.back()
-      << " m: translation " << k.translation_percent << " %, rotation " << k.rotation_deg_per_m << " deg/m\n"
-      << "absolute trajectory error (RMSE) " << absoluteTrajectoryError(est, gt) << " m\n"
-      << "relative pose error per frame: mean " << t / n << " m, " << r / n << " deg\n";
+  if (k.segments == 0)
+    out << "KITTI metric: n/a (the path is shorter than the shortest subsequence, " << k.lengths.front() << " m)\n";
+  else
+    out << "KITTI metric over " << k.segments << " subsequences of " << k.lengths.front() << "-" << k.lengths.back()
+        << " m: translation " << k.translation_percent << " %, rotation " << k.rotation_deg_per_m << " deg/m\n";
+  out << "absolute trajectory error (RMSE) " << absoluteTrajectoryError(est, gt) << " m\n";
+  if (rpe.empty())
+    out << "relative pose error per frame: n/a (one pose)\n";
+  else
+    out << "relative pose error per frame: mean " << t / double(rpe.size()) << " m, " << r / double(rpe.size())
+        << " deg\n";
 }
 
 Verb addEval(CLI::App& app) {

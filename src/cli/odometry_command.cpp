@@ -1,5 +1,6 @@
-// fpps odometry: frame-to-frame registration along a sequence. With no
-// sequence it synthesises one and evaluates against its ground truth.
+// fpps odometry: LiDAR odometry along a sequence (point-to-plane, constant
+// velocity, against the previous scan or a local map). With no sequence it
+// synthesises one and evaluates against its ground truth.
 #include <stdlib.h>
 
 #include <algorithm>
@@ -19,11 +20,24 @@ namespace fpps::cli {
 namespace {
 
 struct OdometryFlags {
-  std::string dir, poses, tum, csv, frames, init_model = "none";
+  std::string dir, poses, tum, csv, frames, init_model = "constant-velocity", map = "frame", deskew = "off",
+                                            threshold = "fixed";
   OdometryOptions options;
   std::size_t synthetic_frames = 100;
-  IcpFlags icp;
+  IcpFlags icp = odometryDefaults();
+  static IcpFlags odometryDefaults() {
+    IcpFlags f;
+    f.method = "point-to-plane";  // measured best (README); align and bench keep the paper's point-to-point
+    return f;
+  }
 };
+
+std::string settings(const OdometryFlags& f) {
+  return f.icp.method + ", " + (f.map == "local" ? "local map" : "frame to frame") + ", " + f.init_model +
+         " prediction, deskew " + f.deskew + ", " +
+         (f.threshold == "adaptive" ? "adaptive max distance"
+                                    : "max distance " + std::to_string(f.icp.max_distance) + " m");
+}
 
 int run(OdometryFlags& f) {
   std::unique_ptr<SyntheticDataset> synthetic;
@@ -35,6 +49,9 @@ int run(OdometryFlags& f) {
   }
   parseFrameRange(f.frames, f.options.first, f.options.last);
   f.options.constant_velocity = f.init_model == "constant-velocity";
+  f.options.map = f.map == "local" ? MapMode::Local : MapMode::Frame;
+  f.options.deskew = f.deskew == "on";
+  f.options.adaptive_threshold = f.threshold == "adaptive";
   const Sequence seq = readSequence(f.dir);
   IterativeClosestPoint icp(f.icp.backend, f.icp.options);
   f.icp.apply(icp);
@@ -50,10 +67,11 @@ int run(OdometryFlags& f) {
     std::vector<double> t(seq.times.begin() + long(std::min(first, seq.times.size())), seq.times.end());
     writeTumPoses(f.tum, cam, t);
   }
-  std::vector<double> latency, rmse;
+  std::vector<double> latency, rmse, map_ms;
   for (const auto& fr : r.frames) {
     latency.push_back(fr.latency_ms);
     rmse.push_back(fr.rmse);
+    map_ms.push_back(fr.map_ms);
   }
   std::vector<FrameError> errors;
   Trajectory gt;
@@ -63,24 +81,31 @@ int run(OdometryFlags& f) {
   }
   if (!f.csv.empty()) {
     std::ofstream csv(f.csv);
-    csv << "frame,latency_ms,iterations,converged,fitness,rmse" << (gt.empty() ? "" : ",trans_err_m,rot_err_deg")
-        << "\n";
+    csv << "frame,latency_ms,map_ms,iterations,converged,fitness,rmse,max_distance"
+        << (gt.empty() ? "" : ",trans_err_m,rot_err_deg") << "\n";
     for (std::size_t i = 0; i < r.frames.size(); ++i) {
       const auto& fr = r.frames[i];
-      csv << fr.frame << "," << fr.latency_ms << "," << fr.iterations << "," << fr.converged << "," << fr.fitness << ","
-          << fr.rmse;
+      csv << fr.frame << "," << fr.latency_ms << "," << fr.map_ms << "," << fr.iterations << "," << fr.converged << ","
+          << fr.fitness << "," << fr.rmse << "," << fr.max_correspondence_distance;
       if (!gt.empty()) csv << "," << errors[i].translation_m << "," << errors[i].rotation_deg;
       csv << "\n";
     }
   }
   double mean_rmse = 0;
   for (double x : rmse) mean_rmse += x / double(rmse.size());
-  double mean_ms = 0;
-  for (double x : latency) mean_ms += x / double(latency.size());
-  std::cout << "sequence " << seq.name << ", " << r.frames.size() << " frame pairs, backend "
+  double mean_ms = 0, mean_map = 0;
+  for (std::size_t i = 0; i < latency.size(); ++i) {
+    mean_ms += latency[i] / double(latency.size());
+    mean_map += map_ms[i] / double(latency.size());
+  }
+  std::cout << "sequence " << seq.name << ", " << r.frames.size() << " frames registered, backend "
             << icp.backend().description() << "\n"
-            << "latency per frame: mean " << mean_ms << " ms, median " << quantile(latency, 0.5) << " ms, p99 "
-            << quantile(latency, 0.99) << " ms\n"
+            << "odometry: " << settings(f) << "\n"
+            << "latency per frame: mean " << mean_ms << " ms, median " << quantile(latency, 0.5) << " ms, "
+            << (latency.size() >= 100 ? "p99 " + std::to_string(quantile(latency, 0.99)) + " ms"
+                                      : "max " + std::to_string(quantile(latency, 1.0)) + " ms")
+            << (f.map == "local" ? ", of it the map (update + grid build) " + std::to_string(mean_map) + " ms" : "")
+            << "\n"
             << "mean inlier RMSE " << mean_rmse << " m\n";
   if (!gt.empty())
     printAccuracy(cam, gt, std::cout);
@@ -96,8 +121,26 @@ Verb addOdometry(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("odometry", "LiDAR odometry along a sequence (none given: a synthetic one)");
   cmd->add_option("sequence", f->dir, "KITTI sequence directory (with velodyne/) or a folder of scans");
   cmd->add_option("--sample", f->options.sample, "source points per frame (0: all)");
-  cmd->add_option("--init-model", f->init_model, "initial guess per frame")
+  cmd->add_option("--source-voxel", f->options.source_voxel,
+                  "spread the source: one point per voxel of this size (m) before sampling (0: off)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--init-model", f->init_model, "initial guess per frame (default constant-velocity)")
       ->check(CLI::IsMember({"none", "constant-velocity"}));
+  cmd->add_option("--map", f->map, "register against the previous scan (frame, default) or a local voxel map (local)")
+      ->check(CLI::IsMember({"frame", "local"}));
+  cmd->add_option("--voxel-size", f->options.local_map.voxel_size, "local map: voxel size (m)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--points-per-voxel", f->options.local_map.points_per_voxel, "local map: points kept per voxel")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--map-radius", f->options.local_map.radius, "local map: voxels kept within this radius (m)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--map-voxel", f->options.map_voxel, "local map: scans enter it downsampled to this voxel (m)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--deskew", f->deskew, "motion-compensate scans by azimuth (on for raw spinning-LiDAR scans)")
+      ->check(CLI::IsMember({"on", "off"}));
+  cmd->add_option("--threshold", f->threshold,
+                  "max correspondence distance: fixed (--max-correspondence-distance) or adaptive (KISS-ICP's)")
+      ->check(CLI::IsMember({"fixed", "adaptive"}));
   cmd->add_option("--poses", f->poses, "write the trajectory (KITTI format, camera frame)");
   cmd->add_option("--tum", f->tum, "write the trajectory in TUM format");
   cmd->add_option("--csv", f->csv, "write per-frame latency, iterations, convergence, fitness, RMSE, errors");

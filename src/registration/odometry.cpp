@@ -4,41 +4,105 @@
 #include <chrono>
 #include <cmath>
 
+#include "fpps/deskew.h"
 #include "fpps/io.h"
 #include "fpps/sampling.h"
 
 namespace fpps {
 
+namespace {
+double msSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+}  // namespace
+
+Odometry::Odometry(IterativeClosestPoint& icp, const OdometryOptions& o)
+    : icp_(icp),
+      o_(o),
+      map_(o.local_map),
+      threshold_(o.initial_sigma, o.min_motion, o.max_range),
+      fixed_distance_(icp.getMaxCorrespondenceDistance()) {
+  if (!(o.map_voxel > 0)) throw std::invalid_argument("fpps: odometry map voxel must be > 0");
+}
+
+Pose Odometry::registerFrame(const PointCloud& raw) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::size_t index = o_.first + poses_.size();
+  // Predict: x_pred = x_{t-1} * velocity (constant velocity) ...
+  const Pose& last = poses_.empty() ? Pose::Identity() : poses_.back();
+  const Pose guess = o_.constant_velocity ? velocity_ : Pose::Identity();
+  // ... deskew with the predicted motion over the scan, sample the source.
+  const PointCloud finite = finitePoints(raw);
+  const PointCloud scan = o_.deskew ? deskew(finite, azimuthTimes(finite), guess) : finite;
+  if (poses_.empty()) {  // the first scan: the world's origin and the first target
+    poses_.push_back(Pose::Identity());
+    if (o_.map == MapMode::Local)
+      map_.update(voxelDownsample(scan, o_.map_voxel), Eigen::Vector3d::Zero());
+    else
+      icp_.setInputTarget(scan);
+    return poses_.back();
+  }
+  // A voxel grid first spreads the source evenly (far points constrain rotation).
+  const PointCloud spread = o_.source_voxel > 0 ? voxelDownsample(scan, o_.source_voxel) : scan;
+  const PointCloud source = o_.sample ? randomSample(spread, o_.sample, index) : spread;
+
+  // Register: against the map in world coordinates, or the previous scan.
+  const double distance = o_.adaptive_threshold ? 3.0 * threshold_.sigma() : fixed_distance_;
+  icp_.setMaxCorrespondenceDistance(distance);
+  icp_.setInputSource(source);
+  double map_ms = 0;
+  if (o_.map == MapMode::Local) {
+    const auto t = std::chrono::steady_clock::now();
+    icp_.setInputTarget(map_.points());
+    map_ms += msSince(t);
+  }
+  const Pose prediction = o_.map == MapMode::Local ? Pose(last * guess) : guess;
+  icp_.setTransformationMatrix(prediction.cast<float>());
+  const Pose registered = icp_.align().cast<double>();
+  map_ms += o_.map == MapMode::Local ? icp_.getLastPreparationMs() : 0;  // the map's grid build
+  const StopReason why = icp_.getStopReason();
+  if (why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate)
+    throw std::runtime_error("fpps: odometry lost track at frame " + std::to_string(index) + ": " + toString(why));
+  const Pose pose = o_.map == MapMode::Local ? registered : Pose(last * registered);
+  const Pose motion = o_.map == MapMode::Local ? Pose(last.inverse() * pose) : registered;
+  if (o_.adaptive_threshold) threshold_.update((last * guess).inverse() * pose);
+  // Diagnostics against this frame's target, kept out of the latency: a search pass each.
+  const auto diagnostics = std::chrono::steady_clock::now();
+  FrameResult r{index,
+                0,
+                0,
+                icp_.getIterations(),
+                icp_.hasConverged(),
+                icp_.getFitnessScore(),
+                std::sqrt(icp_.getFitnessScore(distance * distance)),
+                distance,
+                motion};
+  const double diagnostics_ms = msSince(diagnostics);
+
+  // Update: the new scan becomes (part of) the next target.
+  const auto t = std::chrono::steady_clock::now();
+  if (o_.map == MapMode::Local)
+    map_.update(transformed(voxelDownsample(scan, o_.map_voxel), pose.cast<float>()), pose.topRightCorner<3, 1>());
+  else
+    icp_.setInputTarget(scan);
+  r.map_ms = map_ms + (o_.map == MapMode::Local ? msSince(t) : 0);
+  poses_.push_back(pose);
+  velocity_ = motion;
+  r.latency_ms = msSince(start) - diagnostics_ms;
+  frames_.push_back(r);
+  return pose;
+}
+
 OdometryResult runOdometry(const Sequence& seq, IterativeClosestPoint& icp, const OdometryOptions& o,
                            const std::function<void(std::size_t, std::size_t)>& progress) {
   const std::size_t last = std::min(o.last, seq.scans.size() - 1);
-  if (o.first >= last) throw std::invalid_argument("fpps: odometry needs at least two frames");
-  OdometryResult r;
-  r.velodyne_poses.push_back(Pose::Identity());
-  const double max_sq = icp.getMaxCorrespondenceDistance() * icp.getMaxCorrespondenceDistance();
-  Pose velocity = Pose::Identity();
-  PointCloud target = readCloud(seq.scans[o.first]);
-  for (std::size_t i = o.first; i < last; ++i) {
-    const PointCloud next = readCloud(seq.scans[i + 1]);
-    const PointCloud source = o.sample ? randomSample(finitePoints(next), o.sample, i + 1) : next;
-    icp.setInputTarget(target);
-    icp.setInputSource(source);
-    icp.setTransformationMatrix(o.constant_velocity ? Eigen::Matrix4f(velocity.cast<float>())
-                                                    : Eigen::Matrix4f::Identity());
-    const auto start = std::chrono::steady_clock::now();
-    const Pose motion = icp.align().cast<double>();
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    const StopReason why = icp.getStopReason();
-    if (why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate)
-      throw std::runtime_error("fpps: odometry lost track at frame " + std::to_string(i + 1) + ": " + toString(why));
-    r.frames.push_back({i + 1, ms, icp.getIterations(), icp.hasConverged(), icp.getFitnessScore(),
-                        std::sqrt(icp.getFitnessScore(max_sq)), motion});
-    r.velodyne_poses.push_back(r.velodyne_poses.back() * motion);
-    velocity = motion;
-    target = next;
-    if (progress) progress(i + 1 - o.first, last - o.first);
+  if (seq.scans.empty() || o.first >= last) throw std::invalid_argument("fpps: odometry needs at least two frames");
+  Odometry odometry(icp, o);
+  for (std::size_t i = o.first; i <= last; ++i) {
+    odometry.registerFrame(readCloud(seq.scans[i]));
+    if (progress && i > o.first) progress(i - o.first, last - o.first);
   }
-  return r;
+  return {odometry.poses(), odometry.frames()};
 }
 
 Trajectory toCameraPoses(const Trajectory& velodyne, const Eigen::Matrix4d& Tr, const Pose& first) {

@@ -1,0 +1,223 @@
+// Odometry's parts: the local map stays bounded, deskewing undoes a moving
+// scan's distortion, the adaptive threshold follows the model deviation;
+// frame to frame equals the plain ICP loop; every backend gives the same
+// trajectory; map odometry on the shared KITTI raw frames stays within bounds.
+#include "fpps/odometry.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "fpps/adaptive_threshold.h"
+#include "fpps/deskew.h"
+#include "fpps/evaluation.h"
+#include "fpps/io.h"
+#include "fpps/local_map.h"
+#include "fpps/sampling.h"
+#include "fpps/synthetic.h"
+#include "test_data.h"
+
+namespace fpps {
+namespace {
+
+TEST(LocalMap, StaysBoundedOverAThousandFrames) {
+  LocalMapOptions o;
+  o.voxel_size = 1.0, o.points_per_voxel = 5, o.radius = 20.0;
+  LocalMap map(o);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-40, 40);
+  // Voxels whose first point lies within r + one diagonal of the vehicle.
+  const double reach = o.radius + std::sqrt(3.0) * o.voxel_size;
+  const double max_voxels = 4.0 / 3.0 * M_PI * reach * reach * reach;
+  std::size_t largest = 0;
+  for (int frame = 0; frame < 1000; ++frame) {
+    const Eigen::Vector3d position(frame * 1.0, 0, 0);  // 1 km along x
+    PointCloud scan;
+    for (int i = 0; i < 2000; ++i) scan.push_back(float(position.x()) + u(rng), u(rng), u(rng) / 8);
+    map.update(scan, position);
+    largest = std::max(largest, map.size());
+    ASSERT_LE(double(map.voxels()), max_voxels) << "frame " << frame;
+    ASSERT_LE(map.size(), map.voxels() * o.points_per_voxel);
+  }
+  const PointCloud points = map.points();
+  EXPECT_EQ(points.size(), map.size());
+  for (std::size_t i = 0; i < points.size(); ++i)  // nothing left behind the vehicle
+    ASSERT_LT((points.point(i).cast<double>() - Eigen::Vector3d(999, 0, 0)).norm(), reach);
+  std::cout << "[map] largest " << largest << " points, final " << map.size() << " in " << map.voxels() << " voxels\n";
+}
+
+TEST(LocalMap, KeepsAtMostTheGivenPointsPerVoxelAndIsDeterministic) {
+  LocalMapOptions o;
+  o.voxel_size = 0.5, o.points_per_voxel = 3, o.radius = 100;
+  LocalMap a(o), b(o);
+  PointCloud same;
+  for (int i = 0; i < 10; ++i) same.push_back(0.1f + 0.01f * float(i), 0.1f, 0.1f);
+  a.update(same, Eigen::Vector3d::Zero());
+  EXPECT_EQ(a.size(), 3u);
+  EXPECT_EQ(a.points().point(2).x(), 0.1f + 0.01f * 2.0f);  // the first three, in order
+  const PointCloud cloud = test::randomCloud(5000, 10, 1);
+  a.update(cloud, Eigen::Vector3d::Zero());
+  b.update(same, Eigen::Vector3d::Zero());
+  b.update(cloud, Eigen::Vector3d::Zero());
+  const PointCloud pa = a.points(), pb = b.points();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) ASSERT_EQ(pa.point(i), pb.point(i));
+  EXPECT_THROW(LocalMap(LocalMapOptions{0.0, 1, 1}), std::invalid_argument);
+}
+
+TEST(LocalMap, VoxelDownsampleKeepsOnePointPerVoxel) {
+  const PointCloud c = test::randomCloud(20000, 5, 2);
+  const PointCloud d = voxelDownsample(c, 1.0);
+  EXPECT_LE(d.size(), 1000u);  // 10 x 10 x 10 voxels
+  EXPECT_GT(d.size(), 900u);
+  for (std::size_t i = 0; i < d.size(); ++i)
+    for (std::size_t j = i + 1; j < d.size(); ++j)
+      ASSERT_FALSE((d.point(i).array().floor() == d.point(j).array().floor()).all());
+}
+
+// A scan taken while the sensor moves by M over one turn: the point seen at
+// time t (from its azimuth) was seen from pose M^(t - 0.5) of the mid-scan frame.
+Eigen::Matrix4d fraction(const Eigen::Matrix4d& M, double s) {
+  const Eigen::AngleAxisd r(Eigen::Matrix3d(M.topLeftCorner<3, 3>()));
+  Eigen::Matrix4d F = Eigen::Matrix4d::Identity();
+  F.topLeftCorner<3, 3>() = Eigen::AngleAxisd(s * r.angle(), r.axis()).toRotationMatrix();
+  F.topRightCorner<3, 1>() = s * M.topRightCorner<3, 1>();
+  return F;
+}
+
+TEST(Deskew, RecoversTheShapeOfAScanTakenWhileMoving) {
+  const PointCloud truth = sampleStreetScene(20000, 5, 1);                          // the scene in the mid-scan frame
+  const Eigen::Matrix4d M = rigidMotion(0.03, 0, 0, {1.5, 0.1, 0}).cast<double>();  // 15 m/s, turning
+  PointCloud skewed;
+  std::vector<std::size_t> kept;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const Eigen::Vector4d p(truth.point(i).x(), truth.point(i).y(), truth.point(i).z(), 1);
+    Eigen::Vector4d q = p;
+    double t = 0.5, previous = -1;
+    for (int k = 0; k < 50 && std::fabs(t - previous) > 1e-12; ++k) {  // t depends on where the point appears
+      previous = t;
+      t = 0.5 * (1 - std::atan2(q.y(), q.x()) / M_PI);
+      q = fraction(M, t - 0.5).inverse() * p;
+    }
+    // The seam behind the car is ambiguous; so are points whose time did not settle.
+    if (std::fabs(t - previous) > 1e-9 || std::fabs(std::atan2(q.y(), q.x())) > 0.97 * M_PI) continue;
+    skewed.push_back(q.head<3>().cast<float>());
+    kept.push_back(i);
+  }
+  const PointCloud fixed = deskew(skewed, azimuthTimes(skewed), M);
+  double before = 0, after = 0;
+  for (std::size_t j = 0; j < kept.size(); ++j) {
+    before = std::max(before, double((skewed.point(j) - truth.point(kept[j])).norm()));
+    after = std::max(after, double((fixed.point(j) - truth.point(kept[j])).norm()));
+  }
+  std::cout << "[deskew] largest displacement " << before << " m before, " << after << " m after\n";
+  EXPECT_GT(before, 0.5);
+  EXPECT_LT(after, 1e-3);
+  // Standing still changes nothing.
+  const PointCloud still = deskew(skewed, azimuthTimes(skewed), Pose::Identity());
+  for (std::size_t j = 0; j < skewed.size(); j += 97) EXPECT_EQ(still.point(j), skewed.point(j));
+  EXPECT_THROW(deskew(skewed, {}, M), std::invalid_argument);
+}
+
+TEST(AdaptiveThreshold, IsTheRmsOfTheModelDeviationAboveTheMinimumMotion) {
+  AdaptiveThreshold a(2.0, 0.1, 100.0);
+  EXPECT_EQ(a.sigma(), 2.0);
+  a.update(Pose::Identity());  // no deviation: no sample
+  EXPECT_EQ(a.samples(), 0u);
+  Pose d = Pose::Identity();
+  d(0, 3) = 0.3;
+  a.update(d);
+  d(0, 3) = 0.4;
+  a.update(d);
+  EXPECT_NEAR(a.sigma(), std::sqrt((0.09 + 0.16) / 2), 1e-12);
+  // A rotation counts at the sensor's range: 0.1 deg at 100 m is 0.1745 m.
+  AdaptiveThreshold r(2.0, 0.1, 100.0);
+  Pose yaw = Pose::Identity();
+  yaw.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.1 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  r.update(yaw);
+  EXPECT_NEAR(r.sigma(), 2 * 100 * std::sin(0.05 * M_PI / 180), 1e-5);
+}
+
+IterativeClosestPoint paperIcp(const std::string& backend, Method m = Method::PointToPoint) {
+  IterativeClosestPoint icp(backend);
+  icp.setMethod(m);
+  icp.setMaximumIterations(50);
+  icp.setMaxCorrespondenceDistance(1.0);
+  icp.setTransformationEpsilon(1e-5);
+  return icp;
+}
+
+TEST(Odometry, FrameToFrameEqualsThePlainIcpLoop) {
+  const std::string dir = test::dataDir() + "/kitti_raw_0005/sequences/00";
+  FPPS_REQUIRE_FILE(dir);
+  const Sequence seq = readSequence(dir);
+  OdometryOptions o;
+  o.last = 4;
+  IterativeClosestPoint icp = paperIcp("cpu");
+  const OdometryResult r = runOdometry(seq, icp, o);
+  ASSERT_EQ(r.frames.size(), 4u);
+  IterativeClosestPoint plain = paperIcp("cpu");
+  Pose velocity = Pose::Identity();
+  for (std::size_t i = 0; i < 4; ++i) {  // target frame i, frame i+1 sampled with seed i+1, previous motion
+    plain.setInputTarget(readCloud(seq.scans[i]));
+    plain.setInputSource(randomSample(finitePoints(readCloud(seq.scans[i + 1])), 4096, i + 1));
+    plain.setTransformationMatrix(velocity.cast<float>());
+    velocity = plain.align().cast<double>();
+    EXPECT_EQ(r.frames[i].motion, velocity) << "frame " << i + 1;
+    EXPECT_EQ(r.frames[i].iterations, plain.getIterations());
+  }
+}
+
+TEST(Odometry, EveryBackendGivesTheSameTrajectoryInBothMapModes) {
+  const std::string dir = test::dataDir() + "/kitti_raw_0005/sequences/00";
+  FPPS_REQUIRE_FILE(dir);
+  const Sequence seq = readSequence(dir);
+  for (MapMode mode : {MapMode::Frame, MapMode::Local}) {
+    OdometryOptions o;
+    o.map = mode;
+    o.last = 3;
+    o.deskew = true;
+    Trajectory reference;
+    for (const std::string& backend : test::runnableBackends()) {
+      IterativeClosestPoint icp = paperIcp(backend, Method::PointToPlane);
+      const OdometryResult r = runOdometry(seq, icp, o);
+      ASSERT_EQ(r.velodyne_poses.size(), 4u);
+      if (reference.empty()) reference = r.velodyne_poses;
+      for (std::size_t i = 0; i < reference.size(); ++i)
+        EXPECT_EQ(r.velodyne_poses[i], reference[i]) << backend << " frame " << i;
+    }
+  }
+}
+
+// The 20 shared frames of the raw drive (~9 m): local-map odometry with its
+// measured accuracy. Bounds from measurement with margin: a broken map
+// (wrong frame, no update) or a broken prediction fails them.
+TEST(Odometry, LocalMapOnTheSharedRawDriveStaysWithinMeasuredBounds) {
+  const std::string dir = test::dataDir() + "/kitti_raw_0005/sequences/00";
+  FPPS_REQUIRE_FILE(dir);
+  const Sequence seq = readSequence(dir);
+  ASSERT_TRUE(seq.ground_truth.has_value());
+  for (bool deskewed : {false, true}) {
+    OdometryOptions o;
+    o.map = MapMode::Local;
+    o.deskew = deskewed;
+    o.source_voxel = 1.0;
+    IterativeClosestPoint icp = paperIcp("cpu", Method::PointToPlane);
+    const OdometryResult r = runOdometry(seq, icp, o);
+    ASSERT_EQ(r.velodyne_poses.size(), 20u);
+    const Trajectory gt(seq.ground_truth->begin(), seq.ground_truth->begin() + 20);
+    const double ate = absoluteTrajectoryError(r.velodyne_poses, gt);
+    double worst_rot = 0, map_ms = 0;
+    for (const auto& e : relativePoseErrors(r.velodyne_poses, gt)) worst_rot = std::max(worst_rot, e.rotation_deg);
+    for (const auto& f : r.frames) map_ms += f.map_ms / double(r.frames.size());
+    std::cout << "[map odometry] deskew " << deskewed << ": ATE " << ate << " m, worst rotation " << worst_rot
+              << " deg, map " << map_ms << " ms/frame\n";
+    EXPECT_LT(ate, 0.45);       // measured 0.29 m (0.25 deskewed)
+    EXPECT_LT(worst_rot, 0.3);  // measured 0.16 deg (0.18)
+  }
+}
+
+}  // namespace
+}  // namespace fpps
