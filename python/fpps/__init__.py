@@ -1,0 +1,183 @@
+"""fpps: PCL-compatible ICP point-cloud registration on the CPU, OpenCL devices and FPGAs.
+
+Clouds are NumPy arrays of shape (N, 3) or (N, 4) (KITTI's x y z reflectance),
+float32 or float64; float32 C-contiguous arrays are read without a copy.
+Transformations are 4 x 4 float64 arrays mapping source points onto the target.
+
+    import fpps
+    result = fpps.align(source, target)        # the paper's settings
+    print(result.transformation, result.converged, result.rmse)
+"""
+from typing import List, Optional
+
+from . import _fpps
+from ._fpps import IoError, Result, Sequence, backends, devices, read_sequence
+
+__all__ = ["align", "IterativeClosestPoint", "Odometry", "Result", "Sequence", "IoError", "read_cloud",
+           "read_sequence", "random_sample", "evaluate", "to_camera_poses", "devices", "backends", "__version__"]
+
+try:
+    from importlib.metadata import version as _version
+
+    __version__ = _version("fpps")
+except Exception:  # not installed as a distribution (a build tree)
+    __version__ = "unknown"
+
+_METHODS = ("point-to-point", "point-to-plane")
+
+
+def _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method, normal_radius, huber):
+    if method not in _METHODS:
+        raise ValueError(f"fpps: method must be one of {_METHODS}, got {method!r}")
+    s = _fpps.Settings()
+    s.max_correspondence_distance = float(max_correspondence_distance)
+    s.max_iterations = int(max_iterations)
+    s.transformation_epsilon = float(transformation_epsilon)
+    s.method = method
+    s.normal_radius = float(normal_radius)
+    s.huber = float(huber)
+    return s
+
+
+def _backend_options(device, search, threads):
+    o = _fpps.BackendOptions()
+    if device is not None:
+        o.device = device
+    if search is not None:
+        if search not in ("grid", "brute"):
+            raise ValueError(f"fpps: search must be 'grid' or 'brute', got {search!r}")
+        o.search = search
+    if threads is not None:
+        if int(threads) < 1:
+            raise ValueError("fpps: threads must be >= 1")
+        o.threads = int(threads)
+    return o
+
+
+class IterativeClosestPoint:
+    """ICP with a kept target, for repeated alignment (the C++ class's results).
+
+    backend: "cpu" (default, or $FPPS_BACKEND), "flann", "opencl", "xrt".
+    Settings default to the paper's: 1.0 m, 50 iterations, epsilon 1e-5,
+    point-to-point. device/search/threads choose the OpenCL device, the
+    opencl search ("grid" or "brute") and CPU threads.
+    """
+
+    def __init__(self, backend: Optional[str] = None, *, max_correspondence_distance: float = 1.0,
+                 max_iterations: int = 50, transformation_epsilon: float = 1e-5, method: str = "point-to-point",
+                 normal_radius: float = 0.5, huber: float = 0.0, device: Optional[str] = None,
+                 search: Optional[str] = None, threads: Optional[int] = None):
+        self._icp = _fpps.IterativeClosestPoint(
+            backend, _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method,
+                               normal_radius, huber), _backend_options(device, search, threads))
+
+    @property
+    def backend(self) -> str:
+        """The backend's name."""
+        return self._icp.backend
+
+    @property
+    def description(self) -> str:
+        """What runs: device, grid, caches of the latest call."""
+        return self._icp.description
+
+    def set_target(self, target) -> None:
+        """Sets (and keeps) the target cloud; its grid or tree is built at the next align."""
+        self._icp.set_target(target)
+
+    def align(self, source, init=None) -> Result:
+        """Aligns `source` onto the target, from `init` (4 x 4, default identity). Releases the GIL."""
+        return self._icp.align(source, init)
+
+
+def align(source, target, *, max_correspondence_distance: float = 1.0, max_iterations: int = 50,
+          transformation_epsilon: float = 1e-5, method: str = "point-to-point", backend: Optional[str] = None,
+          init=None, normal_radius: float = 0.5, huber: float = 0.0, device: Optional[str] = None,
+          search: Optional[str] = None, threads: Optional[int] = None) -> Result:
+    """Registers `source` onto `target` and returns a Result.
+
+    Result: transformation (4 x 4 float64), converged (PCL's meaning), iterations,
+    stop_reason ("transformation", "absolute_mse", "relative_mse", "max_iterations",
+    "not_enough_correspondences", "degenerate"), fitness (PCL's getFitnessScore), rmse (of the inliers within the
+    max distance), time_ms (the align call, target preparation included).
+    Raises ValueError for bad shapes, dtypes, empty or all-NaN clouds and invalid
+    settings; RuntimeError for a missing OpenCL device or a failed kernel build.
+    """
+    icp = IterativeClosestPoint(backend, max_correspondence_distance=max_correspondence_distance,
+                                max_iterations=max_iterations, transformation_epsilon=transformation_epsilon,
+                                method=method, normal_radius=normal_radius, huber=huber, device=device,
+                                search=search, threads=threads)
+    icp.set_target(target)
+    return icp.align(source, init)
+
+
+class Odometry:
+    """LiDAR odometry, one scan at a time: register(points) returns the scan's pose (world <- sensor).
+
+    Defaults are the measured best of `fpps odometry`: point-to-plane,
+    constant-velocity prediction, frame to frame (map="local": a voxel map of
+    the previous scans), 4096 sampled source points, 1.0 m.
+    """
+
+    def __init__(self, backend: Optional[str] = None, *, method: str = "point-to-plane",
+                 max_correspondence_distance: float = 1.0, max_iterations: int = 50,
+                 transformation_epsilon: float = 1e-5, normal_radius: float = 0.5, huber: float = 0.0,
+                 sample: int = 4096, constant_velocity: bool = True, deskew: bool = False, map: str = "frame",
+                 voxel_size: float = 1.0, points_per_voxel: int = 20, map_radius: float = 100.0,
+                 adaptive_threshold: bool = False, device: Optional[str] = None, threads: Optional[int] = None):
+        if map not in ("frame", "local"):
+            raise ValueError(f"fpps: map must be 'frame' or 'local', got {map!r}")
+        if int(sample) < 0:
+            raise ValueError("fpps: sample must be >= 0 (0: all points)")
+        o = _fpps.OdometryOptions()
+        o.sample = int(sample)
+        o.constant_velocity = bool(constant_velocity)
+        o.deskew = bool(deskew)
+        o.local_map = map == "local"
+        m = _fpps.LocalMapOptions()
+        m.voxel_size, m.points_per_voxel, m.radius = float(voxel_size), int(points_per_voxel), float(map_radius)
+        o.map = m
+        o.adaptive_threshold = bool(adaptive_threshold)
+        self._odometry = _fpps.Odometry(
+            backend, _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method,
+                               normal_radius, huber), _backend_options(device, None, threads), o)
+
+    def register(self, points):
+        """Registers the next scan ((N, 3) or (N, 4) array) and returns its 4 x 4 pose. Releases the GIL."""
+        return self._odometry.register(points)
+
+    @property
+    def poses(self):
+        """All poses so far, an (N, 4, 4) float64 array (the first is the identity)."""
+        return self._odometry.poses
+
+    @property
+    def latencies_ms(self) -> List[float]:
+        """Milliseconds each registered frame took (all but the first scan)."""
+        return self._odometry.latencies_ms
+
+
+def read_cloud(path: str):
+    """Reads a KITTI .bin, PCD or PLY file into an (N, 3) float32 array. Raises fpps.IoError (an OSError)."""
+    return _fpps.read_cloud(str(path))
+
+
+def random_sample(points, n: int, seed: int = 1):
+    """n of the finite points, chosen by fpps's seeded sampler (as `fpps align --sample n --seed seed`)."""
+    if int(n) < 0 or int(seed) < 0:
+        raise ValueError("fpps: n and seed must be >= 0")
+    return _fpps.random_sample(points, int(n), int(seed))
+
+
+def evaluate(poses, ground_truth) -> dict:
+    """KITTI's odometry metric and the ATE of (N, 4, 4) poses against ground truth (same frame).
+
+    translation_percent and rotation_deg_per_m are None when the path is too
+    short for any subsequence (segments == 0).
+    """
+    return _fpps.evaluate(poses, ground_truth)
+
+
+def to_camera_poses(velodyne_poses, velo_to_cam, first):
+    """Velodyne-frame poses to KITTI camera poses Tr V Tr^-1, anchored at `first`."""
+    return _fpps.to_camera_poses(velodyne_poses, velo_to_cam, first)

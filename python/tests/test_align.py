@@ -1,0 +1,148 @@
+"""fpps.align and fpps.IterativeClosestPoint: results, array handling, errors."""
+import numpy as np
+import pytest
+
+import fpps
+from conftest import kitti_scan, moved, motion, street
+
+BACKENDS = [b for b in fpps.backends() if b != "xrt"]  # xrt needs an Alveo card
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_recovers_a_known_motion(backend):
+    target = street()
+    T = motion()
+    source = moved(target, np.linalg.inv(T))
+    r = fpps.align(source, target, backend=backend)
+    assert r.converged
+    assert r.transformation.dtype == np.float64 and r.transformation.shape == (4, 4)
+    assert np.abs(r.transformation - T).max() < 2e-3
+    assert r.iterations > 1 and r.rmse < 0.05 and r.time_ms > 0
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("seq,frame", [("07", 0), ("00", 0)])
+def test_equals_the_cli_bit_for_bit_on_kitti(cli, backend, seq, frame):
+    """The same pair, the paper's protocol (4096 sampled points): the C++ tool's transform, exactly."""
+    s, t = kitti_scan(seq, frame + 1), kitti_scan(seq, frame)
+    j = cli("align", "--source", s, "--target", t, "--sample", 4096, "--seed", 1, "--backend", backend, "--json")
+    source = fpps.random_sample(fpps.read_cloud(s), 4096, 1)  # the same points as --sample 4096 --seed 1
+    r = fpps.align(source, fpps.read_cloud(t), backend=backend)
+    assert r.iterations == j["iterations"]
+    assert r.converged == j["converged"]
+    np.testing.assert_array_equal(r.transformation.ravel(), np.asarray(j["transformation"], dtype=np.float64))
+    assert r.fitness == j["fitness"] and r.rmse == j["rmse"]
+
+
+def test_kept_target_gives_the_same_as_one_call():
+    target = street(seed=1)
+    icp = fpps.IterativeClosestPoint("cpu")
+    icp.set_target(target)
+    for k in range(3):
+        T = motion(0.01 * k, (0.1 * k, 0, 0))
+        src = moved(target[::3], np.linalg.inv(T))
+        a = icp.align(src)
+        b = fpps.align(src, target, backend="cpu")
+        np.testing.assert_array_equal(a.transformation, b.transformation)
+        assert a.iterations == b.iterations
+
+
+def test_init_is_applied():
+    target = street(seed=2)
+    T = motion(0.05, (1.5, 0.5, 0))
+    source = moved(target, np.linalg.inv(T))
+    far = fpps.align(source, target, max_correspondence_distance=0.5)
+    near = fpps.align(source, target, max_correspondence_distance=0.5, init=T)
+    assert np.abs(near.transformation - T).max() < 1e-3
+    assert np.abs(far.transformation - T).max() > 1e-2
+
+
+@pytest.mark.parametrize("convert", [
+    lambda a: a.astype(np.float64),
+    lambda a: np.asfortranarray(a),
+    lambda a: np.c_[a, np.ones(len(a), np.float32)],  # (N, 4): KITTI's x y z reflectance
+    lambda a: np.c_[a, np.zeros(len(a))][:, :4].astype(np.float64, order="F"),
+])
+def test_layouts_and_dtypes_give_identical_results(convert):
+    target = street(seed=3)
+    source = moved(target[::2], np.linalg.inv(motion()))
+    ref = fpps.align(source, target)
+    r = fpps.align(convert(source), convert(target))
+    np.testing.assert_array_equal(r.transformation, ref.transformation)
+
+
+def test_float32_c_contiguous_input_is_not_copied():
+    """The module reads such arrays in place: the same buffer, no NumPy conversion."""
+    a = street(seed=4)
+    assert a.flags.c_contiguous and a.dtype == np.float32
+    base = a.__array_interface__["data"][0]
+    fpps.align(moved(a, np.linalg.inv(motion())), a)
+    assert a.__array_interface__["data"][0] == base  # untouched
+    assert fpps._fpps._reads_in_place(a) and not fpps._fpps._reads_in_place(a.astype(np.float64))
+
+
+def test_point_to_plane():
+    target = street(seed=5)
+    T = motion(0.01, (0.2, 0.1, 0))
+    r = fpps.align(moved(target[::4], np.linalg.inv(T)), target, method="point-to-plane")
+    assert r.converged and np.abs(r.transformation - T).max() < 2e-3
+
+
+@pytest.mark.parametrize("bad,match", [
+    (np.zeros((10, 2), np.float32), "shape"),
+    (np.zeros((10,), np.float32), "shape"),
+    (np.zeros((10, 3), np.int32), "float32 or float64"),
+    (np.zeros((0, 3), np.float32), "no finite points"),
+    (np.full((10, 3), np.nan, np.float32), "no finite points"),
+    ("not an array", "NumPy array|shape|float"),
+])
+def test_bad_clouds_raise_value_error(bad, match):
+    with pytest.raises(ValueError, match=match):
+        fpps.align(bad, street())
+    with pytest.raises(ValueError, match=match):
+        fpps.align(street(), bad)
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(max_correspondence_distance=-1), "max correspondence distance"),
+    (dict(max_iterations=0), "iteration"),
+    (dict(transformation_epsilon=-1), "epsilon"),
+    (dict(method="point-to-line"), "method"),
+    (dict(backend="nope"), "unknown or unavailable backend"),
+    (dict(search="kd"), "search"),
+    (dict(init=np.eye(3)), "4 x 4"),
+    (dict(init=np.diag([2.0, 1, 1, 1])), "rigid"),
+])
+def test_bad_settings_raise_value_error(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        fpps.align(street(), street(), **kwargs)
+
+
+def test_too_few_correspondences_is_reported_not_converged():
+    a = street(seed=6)
+    r = fpps.align(a + np.float32(100), a)
+    assert not r.converged and r.stop_reason == "not_enough_correspondences"
+
+
+@pytest.mark.skipif("opencl" not in fpps.backends(), reason="built without OpenCL")
+def test_missing_opencl_device_raises_runtime_error():
+    with pytest.raises(RuntimeError, match="no OpenCL device|device"):
+        fpps.align(street(), street(), backend="opencl", device="no-such-device-xyz")
+
+
+def test_read_cloud_and_errors(tmp_path):
+    a = street(seed=7)
+    p = tmp_path / "a.bin"
+    np.c_[a, np.zeros(len(a), np.float32)].tofile(p)
+    np.testing.assert_array_equal(fpps.read_cloud(p), a)
+    with pytest.raises(fpps.IoError):
+        fpps.read_cloud(tmp_path / "missing.bin")
+    (tmp_path / "bad.bin").write_bytes(b"123")
+    with pytest.raises(OSError, match="bad.bin"):
+        fpps.read_cloud(tmp_path / "bad.bin")
+
+
+def test_module_reports_backends_devices_and_version():
+    assert {"flann", "cpu"} <= set(fpps.backends())
+    assert isinstance(fpps.devices(), str) and fpps.devices()
+    assert fpps.__version__[0].isdigit()

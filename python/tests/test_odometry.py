@@ -1,0 +1,82 @@
+"""fpps.Odometry, sequences and evaluation, and the GIL released while ICP runs."""
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import fpps
+from conftest import data_dir, require, street, moved, motion
+
+
+def test_odometry_follows_a_synthetic_drive():
+    world = street(4000, seed=10)
+    odo = fpps.Odometry("cpu", method="point-to-point")
+    truth = [np.eye(4)]
+    for k in range(6):
+        truth.append(truth[-1] @ motion(0.005, (0.4, 0.0, 0.0)))
+    for T in truth:
+        odo.register(moved(world, np.linalg.inv(T)))  # the scan seen from pose T
+    poses = odo.poses
+    assert poses.shape == (7, 4, 4) and len(odo.latencies_ms) == 6
+    assert np.abs(poses[-1][:3, 3] - truth[-1][:3, 3]).max() < 0.02
+
+
+def test_odometry_on_the_shared_kitti_raw_frames_equals_the_cli(cli, tmp_path):
+    seq_dir = require(data_dir() / "kitti_raw_0005" / "sequences" / "00")
+    seq = fpps.read_sequence(str(seq_dir))
+    assert len(seq.scans) == 20 and seq.ground_truth is not None
+    odo = fpps.Odometry("cpu")  # the CLI's defaults
+    for path in seq.scans[:6]:
+        odo.register(fpps.read_cloud(path))
+    out = tmp_path / "poses.txt"
+    import subprocess, os, pathlib
+    tool = os.environ.get("FPPS_CLI") or str(pathlib.Path(__file__).resolve().parents[2] / "build" / "fpps")
+    subprocess.run([tool, "odometry", str(seq_dir), "--frames", "0:5", "--backend", "cpu", "--poses", str(out)],
+                   check=True, capture_output=True)
+    cli_poses = np.loadtxt(out).reshape(-1, 3, 4)
+    np.testing.assert_allclose(odo.poses[:, :3, :], cli_poses, atol=1e-8)  # KITTI files carry 9 digits
+    m = fpps.evaluate(odo.poses, seq.ground_truth[:6])
+    assert m["segments"] == 0 and m["translation_percent"] is None  # 2.5 m: shorter than 10 m
+    assert m["ate_m"] < 0.2
+
+
+def test_odometry_errors():
+    with pytest.raises(ValueError, match="map"):
+        fpps.Odometry(map="global")
+    odo = fpps.Odometry()
+    odo.register(street(seed=11))
+    with pytest.raises(RuntimeError, match="lost track"):
+        odo.register(street(seed=11) + np.float32(500))
+    with pytest.raises(ValueError):
+        odo.register(np.zeros((5, 5), np.float32))
+
+
+def test_align_releases_the_gil():
+    """Two Python threads aligning at once overlap in time: neither waits for the other's C++ call."""
+    target = street(20000, seed=12)
+    source = moved(target[::2], np.linalg.inv(motion(0.03, (0.5, 0.2, 0))))
+    spans = {}
+
+    def work(name):
+        t0 = time.perf_counter()
+        for _ in range(3):
+            fpps.align(source, target, backend="flann", threads=1)
+        spans[name] = (t0, time.perf_counter())
+
+    t0 = time.perf_counter()
+    work("alone")
+    one = time.perf_counter() - t0
+    threads = [threading.Thread(target=work, args=(n,)) for n in ("a", "b")]
+    t0 = time.perf_counter()
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    both = time.perf_counter() - t0
+    (a0, a1), (b0, b1) = spans["a"], spans["b"]
+    overlap = min(a1, b1) - max(a0, b0)
+    print(f"one thread {one * 1e3:.0f} ms, two threads {both * 1e3:.0f} ms ({both / one:.2f}x)")
+    # Holding the GIL would serialise the calls: no overlap, twice the time.
+    assert overlap > 0.5 * min(a1 - a0, b1 - b0)
+    assert both < 2.0 * one

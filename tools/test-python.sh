@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The Python package as a user installs it: `pip install .` into a fresh
+# virtual environment (PyPI for scikit-build-core, pybind11, NumPy, pytest),
+# then its pytest suite, which compares with the C++ tool in build/ (or
+# FPPS_CLI). Needs PyPI; the C++ build and ctest do not.
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+export FPPS_CLI="${FPPS_CLI:-$root/build/fpps}"
+venv="$(mktemp -d /tmp/fpps-venv.XXXXXX)"
+trap 'rm -rf "$venv"' EXIT
+python3 -m venv "$venv"
+"$venv/bin/pip" install -q --upgrade pip
+"$venv/bin/pip" install -q "$root[test]"
+cd "$venv"  # import the installed package, not the source folder
+"$venv/bin/python" -c "import fpps; print('fpps', fpps.__version__, 'backends', fpps.backends())"
+"$venv/bin/python" -m pytest -q -p no:cacheprovider "$root/python/tests"
