@@ -18,3 +18,7 @@ if(benchmark_FOUND)
                                                       ${PROJECT_SOURCE_DIR}/kernels/cl)
   set_target_properties(fpps_micro_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 endif()
+
+add_executable(fpps_align_call align_call.cpp)
+target_link_libraries(fpps_align_call PRIVATE fpps)
+set_target_properties(fpps_align_call PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

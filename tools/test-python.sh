@@ -10,7 +10,7 @@ venv="$(mktemp -d /tmp/fpps-venv.XXXXXX)"
 trap 'rm -rf "$venv"' EXIT
 python3 -m venv "$venv"
 "$venv/bin/pip" install -q --upgrade pip
-"$venv/bin/pip" install -q "$root[test]"
+"$venv/bin/pip" install -q "$root[test,examples]"
 cd "$venv"  # import the installed package, not the source folder
 "$venv/bin/python" -c "import fpps; print('fpps', fpps.__version__, 'backends', fpps.backends())"
 "$venv/bin/python" -m pytest -q -p no:cacheprovider "$root/python/tests"

@@ -51,11 +51,13 @@ class IterativeClosestPoint {
   void setTransformationMatrix(const Eigen::Matrix4f& guess) { guess_ = guess; }
 
   void setInputSource(const PointCloud& cloud);
+  void setInputSource(PointCloud&& cloud);  // takes the cloud over: one copy less
   void setInputSource(const std::vector<Eigen::Vector3f>& points) { setInputSource(PointCloud(points)); }
   void setInputSource(const float* xyz, std::size_t n, std::size_t stride = 3) {
     setInputSource(PointCloud::fromBuffer(xyz, n, stride));
   }
   void setInputTarget(const PointCloud& cloud);
+  void setInputTarget(PointCloud&& cloud);
   void setInputTarget(const std::vector<Eigen::Vector3f>& points) { setInputTarget(PointCloud(points)); }
   void setInputTarget(const float* xyz, std::size_t n, std::size_t stride = 3) {
     setInputTarget(PointCloud::fromBuffer(xyz, n, stride));

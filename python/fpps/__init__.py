@@ -11,10 +11,10 @@ Transformations are 4 x 4 float64 arrays mapping source points onto the target.
 from typing import List, Optional
 
 from . import _fpps
-from ._fpps import IoError, Result, Sequence, backends, devices, read_sequence
+from ._fpps import IoError, Result, Sequence, backends, devices, find_sequences, read_sequence
 
 __all__ = ["align", "IterativeClosestPoint", "Odometry", "Result", "Sequence", "IoError", "read_cloud",
-           "read_sequence", "random_sample", "evaluate", "to_camera_poses", "devices", "backends", "__version__"]
+           "read_sequence", "find_sequences", "random_sample", "evaluate", "to_camera_poses", "devices", "backends", "__version__"]
 
 try:
     from importlib.metadata import version as _version
@@ -98,8 +98,9 @@ def align(source, target, *, max_correspondence_distance: float = 1.0, max_itera
 
     Result: transformation (4 x 4 float64), converged (PCL's meaning), iterations,
     stop_reason ("transformation", "absolute_mse", "relative_mse", "max_iterations",
-    "not_enough_correspondences", "degenerate"), fitness (PCL's getFitnessScore), rmse (of the inliers within the
-    max distance), time_ms (the align call, target preparation included).
+    "not_enough_correspondences", "degenerate"), fitness (PCL's getFitnessScore: a nearest-neighbour pass
+    without a distance limit, computed when first read, before the next align on the same object), rmse
+    (of the inliers within the max distance), time_ms (the align call, target preparation included).
     Raises ValueError for bad shapes, dtypes, empty or all-NaN clouds and invalid
     settings; RuntimeError for a missing OpenCL device or a failed kernel build.
     """

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <optional>
 
 #include "fpps/backend.h"
@@ -134,16 +135,23 @@ void apply(const Settings& s, IterativeClosestPoint& icp) {
   icp.setHuberThreshold(s.huber);
 }
 
+class Icp;
+
 struct Result {
   Eigen::Matrix4d transformation;
   bool converged;
   int iterations;
   std::string stop_reason;
-  double fitness, rmse, time_ms;
+  double rmse, time_ms;
+  // PCL's fitness score is a nearest-neighbour pass without a distance limit
+  // (a k-d tree over the target, ~20 ms for a KITTI scan): computed when read.
+  std::shared_ptr<Icp> owner;
+  std::uint64_t generation;
+  std::optional<double> fitness;
 };
 
 // ICP with a kept target; settings fixed at construction.
-class Icp {
+class Icp : public std::enable_shared_from_this<Icp> {
  public:
   Icp(const std::optional<std::string>& backend, const Settings& s, const BackendOptions& o)
       : icp_(backend ? *backend : defaultBackendName(), o), max_distance_(s.max_correspondence_distance) {
@@ -152,8 +160,9 @@ class Icp {
   void setTarget(const py::handle& target) {
     PointCloud c = toCloud(target, "target");
     py::gil_scoped_release release;
-    icp_.setInputTarget(c);
+    icp_.setInputTarget(std::move(c));
     have_target_ = true;
+    ++generation_;
   }
   Result align(const py::handle& source, const py::handle& init) {
     if (!have_target_) throw std::invalid_argument("fpps: no target set (call set_target first)");
@@ -161,7 +170,7 @@ class Icp {
     const Eigen::Matrix4f guess = init.is_none() ? Eigen::Matrix4f(Eigen::Matrix4f::Identity())
                                                  : Eigen::Matrix4f(toMatrix(init, "init").cast<float>());
     py::gil_scoped_release release;
-    icp_.setInputSource(c);
+    icp_.setInputSource(std::move(c));
     icp_.setTransformationMatrix(guess);
     const auto start = std::chrono::steady_clock::now();
     const Eigen::Matrix4f T = icp_.align();
@@ -170,9 +179,21 @@ class Icp {
             icp_.hasConverged(),
             icp_.getIterations(),
             stopName(icp_.getStopReason()),
-            icp_.getFitnessScore(),
             std::sqrt(icp_.getFitnessScore(max_distance_ * max_distance_)),
-            ms};
+            ms,
+            shared_from_this(),
+            ++generation_,
+            std::nullopt};
+  }
+  double fitness(Result& r) {
+    if (r.fitness) return *r.fitness;
+    if (r.generation != generation_)
+      throw std::runtime_error(
+          "fpps: this result's fitness is no longer available: read result.fitness before the next align or "
+          "set_target on the same IterativeClosestPoint");
+    py::gil_scoped_release release;
+    r.fitness = icp_.getFitnessScore();
+    return *r.fitness;
   }
   std::string backend() { return icp_.backend().name(); }
   std::string description() { return icp_.backend().description(); }
@@ -182,6 +203,7 @@ class Icp {
   IterativeClosestPoint icp_;
   double max_distance_;
   bool have_target_ = false;
+  std::uint64_t generation_ = 0;
 };
 
 // Odometry owns its ICP (C++'s borrows one).
@@ -259,7 +281,7 @@ PYBIND11_MODULE(_fpps, m) {
       .def_readonly("converged", &Result::converged)
       .def_readonly("iterations", &Result::iterations)
       .def_readonly("stop_reason", &Result::stop_reason)
-      .def_readonly("fitness", &Result::fitness)
+      .def_property_readonly("fitness", [](Result& r) { return r.owner->fitness(r); })
       .def_readonly("rmse", &Result::rmse)
       .def_readonly("time_ms", &Result::time_ms)
       .def("__repr__", [](const Result& r) {
@@ -268,7 +290,7 @@ PYBIND11_MODULE(_fpps, m) {
                "', rmse=" + std::to_string(r.rmse) + ", time_ms=" + std::to_string(r.time_ms) + ")";
       });
 
-  py::class_<Icp>(m, "IterativeClosestPoint")
+  py::class_<Icp, std::shared_ptr<Icp>>(m, "IterativeClosestPoint")
       .def(py::init<std::optional<std::string>, Settings, BackendOptions>())
       .def("set_target", &Icp::setTarget)
       .def("align", &Icp::align, py::arg("source"), py::arg("init") = py::none())

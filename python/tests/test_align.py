@@ -146,3 +146,18 @@ def test_module_reports_backends_devices_and_version():
     assert {"flann", "cpu"} <= set(fpps.backends())
     assert isinstance(fpps.devices(), str) and fpps.devices()
     assert fpps.__version__[0].isdigit()
+
+
+def test_fitness_is_read_lazily_and_only_for_the_latest_alignment():
+    target = street(seed=8)
+    icp = fpps.IterativeClosestPoint("cpu")
+    icp.set_target(target)
+    src = moved(target[::2], np.linalg.inv(motion()))
+    first = icp.align(src)
+    f = first.fitness
+    assert f == first.fitness and 0 <= f < 0.01  # cached
+    stale = icp.align(src)
+    icp.align(src)
+    with pytest.raises(RuntimeError, match="before the next align"):
+        stale.fitness
+    assert first.fitness == f  # read before: kept

@@ -16,8 +16,11 @@ PointCloud PointCloud::fromBuffer(const float* data, std::size_t n, std::size_t 
   if (stride < 3) throw std::invalid_argument("fpps: a point buffer needs at least 3 floats per point");
   if (n > 0 && data == nullptr) throw std::invalid_argument("fpps: null point buffer");
   PointCloud cloud;
-  cloud.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) cloud.push_back(data[i * stride], data[i * stride + 1], data[i * stride + 2]);
+  cloud.xyzw_.resize(4 * n);
+  float* out = cloud.xyzw_.data();
+  for (std::size_t i = 0; i < n; ++i, out += 4, data += stride) {
+    out[0] = data[0], out[1] = data[1], out[2] = data[2], out[3] = 1.0f;
+  }
   return cloud;
 }
 
@@ -39,9 +42,16 @@ std::size_t PointCloud::countNonFinite() const {
 }
 
 PointCloud finitePoints(const PointCloud& cloud, std::vector<std::size_t>* kept) {
+  if (cloud.countNonFinite() == 0) {  // the usual case: one block copy
+    if (kept) {
+      kept->resize(cloud.size());
+      for (std::size_t i = 0; i < cloud.size(); ++i) (*kept)[i] = i;
+    }
+    return cloud;
+  }
   PointCloud out;
   out.reserve(cloud.size());
-  if (kept) kept->clear();
+  if (kept) kept->clear(), kept->reserve(cloud.size());
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     if (!cloud.isFinite(i)) continue;
     out.push_back(cloud.point(i));

@@ -60,19 +60,26 @@ void IterativeClosestPoint::hardwareInitialize(const std::string& binary_path) {
 }
 
 void IterativeClosestPoint::setInputSource(const PointCloud& cloud) {
-  source_ = cloud;
-  finite_source_ = finitePoints(cloud, &source_kept_);
+  setInputSource(PointCloud(cloud));
+}
+void IterativeClosestPoint::setInputTarget(const PointCloud& cloud) {
+  setInputTarget(PointCloud(cloud));
+}
+
+void IterativeClosestPoint::setInputSource(PointCloud&& cloud) {
+  source_ = std::move(cloud);
+  finite_source_ = finitePoints(source_, &source_kept_);
   checkMagnitude(finite_source_, "source");
-  skipped_source_ = cloud.size() - finite_source_.size();
+  skipped_source_ = source_.size() - finite_source_.size();
   have_source_ = source_dirty_ = true;
 }
 
-void IterativeClosestPoint::setInputTarget(const PointCloud& cloud) {
-  target_ = cloud;
-  finite_target_ = finitePoints(cloud, &target_kept_);
+void IterativeClosestPoint::setInputTarget(PointCloud&& cloud) {
+  target_ = std::move(cloud);
+  finite_target_ = finitePoints(target_, &target_kept_);
   normals_dirty_ = true;
   checkMagnitude(finite_target_, "target");
-  skipped_target_ = cloud.size() - finite_target_.size();
+  skipped_target_ = target_.size() - finite_target_.size();
   have_target_ = target_dirty_ = true;
 }
 

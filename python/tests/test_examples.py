@@ -1,0 +1,47 @@
+"""Every Python example runs (so none rots): on built-in data, the shared KITTI
+frames, and the Ray example on a local Ray instance over two small sequences."""
+import os
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+from conftest import data_dir, require
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples"
+
+
+def run(*args, timeout=600):
+    r = subprocess.run([sys.executable, *map(str, args)], capture_output=True, text=True, timeout=timeout)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return r.stdout
+
+
+def test_align_numpy_on_synthetic_and_real_pairs():
+    assert "converged=True" in run(EXAMPLES / "python" / "align_numpy.py")
+    seq = data_dir() / "kitti" / "sequences" / "07" / "velodyne"
+    out = run(EXAMPLES / "python" / "align_numpy.py", require(seq / "000001.bin"), seq / "000000.bin")
+    assert out.count("converged=True") == 2
+
+
+def test_odometry_kitti_reports_accuracy():
+    seq = require(data_dir() / "kitti_raw_0005" / "sequences" / "00")
+    out = run(EXAMPLES / "python" / "odometry_kitti.py", seq, "--frames", 8)
+    assert out.count("frame ") == 8 and "ATE" in out and "drift n/a" in out
+
+
+def test_ray_odometry_over_two_sequences():
+    try:
+        import ray  # noqa: F401
+    except ImportError:
+        if os.environ.get("FPPS_REQUIRE_DATA") == "1":  # CI installs the examples extra
+            pytest.fail("ray missing: pip install .[examples]")
+        pytest.skip("ray missing: pip install .[examples]")
+    a = require(data_dir() / "kitti_raw_0005" / "sequences" / "00")
+    b = require(data_dir() / "kitti" / "sequences" / "07")
+    out = run(EXAMPLES / "ray_odometry.py", a, b, "--frames", 5)
+    rows = [l for l in out.splitlines() if l.rstrip().endswith(tuple("0123456789"))]
+    assert len(rows) == 2, out
+    for row in rows:
+        assert float(row.split()[-1]) < 0.5  # ATE over 5 frames, metres
