@@ -32,12 +32,12 @@ TEST(Cli, MainJobIsOdometryOnASyntheticSequence) {
   const auto r = runCli("");  // the README's main job
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("99 frames registered"), std::string::npos) << r.out;
-  // The measured-best odometry, said in the summary, well under 1 % drift (measured 0.46 %).
-  EXPECT_NE(r.out.find("odometry: point-to-plane, frame to frame, constant-velocity prediction"), std::string::npos)
+  // The measured-best odometry, said in the summary, well under 1 % drift (measured 0.08 %).
+  EXPECT_NE(r.out.find("odometry: point-to-plane, local map, constant-velocity prediction"), std::string::npos)
       << r.out;
   const auto at = r.out.find("m: translation ");
   ASSERT_NE(at, std::string::npos) << r.out;
-  EXPECT_LT(std::stod(r.out.substr(at + 15)), 1.0) << r.out;
+  EXPECT_LT(std::stod(r.out.substr(at + 15)), 0.3) << r.out;
 }
 
 TEST(Cli, AlignJsonHasTheDocumentedFields) {

@@ -154,6 +154,7 @@ TEST(Odometry, FrameToFrameEqualsThePlainIcpLoop) {
   FPPS_REQUIRE_FILE(dir);
   const Sequence seq = readSequence(dir);
   OdometryOptions o;
+  o.map = MapMode::Frame;
   o.last = 4;
   IterativeClosestPoint icp = paperIcp("cpu");
   const OdometryResult r = runOdometry(seq, icp, o);

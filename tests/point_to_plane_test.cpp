@@ -142,6 +142,7 @@ TEST_P(PointToPlane, KittiSeq07IsWithinACentimetreOfGroundTruth) {
   IterativeClosestPoint icp = planeIcp(GetParam());
   OdometryOptions o;
   o.constant_velocity = false;
+  o.map = MapMode::Frame;
   const OdometryResult r = runOdometry(seq, icp, o);
   ASSERT_EQ(r.frames.size(), 4u);
   for (std::size_t i = 0; i < r.frames.size(); ++i) {

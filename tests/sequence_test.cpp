@@ -145,6 +145,7 @@ TEST(Odometry, SyntheticSequenceStaysWithinTheMeasuredDriftBound) {
   icp.setTransformationEpsilon(1e-5);
   OdometryOptions o;
   o.constant_velocity = true;
+  o.map = MapMode::Frame;
   const OdometryResult r = runOdometry(seq, icp, o);
   ASSERT_EQ(r.velodyne_poses.size(), 8u);
   const Trajectory cam = toCameraPoses(r.velodyne_poses, seq.velo_to_cam, (*seq.ground_truth)[0]);
@@ -166,7 +167,8 @@ TEST(Odometry, RealKittiSeq07RunsEndToEnd) {
     icp.setMaxCorrespondenceDistance(1.0);
     icp.setTransformationEpsilon(1e-5);
     OdometryOptions o;
-    o.constant_velocity = false;  // the paper's frame-to-frame point-to-point
+    o.constant_velocity = false;
+  o.map = MapMode::Frame;  // the paper's frame-to-frame point-to-point
     const OdometryResult r = runOdometry(seq, icp, o);
     const Trajectory cam = toCameraPoses(r.velodyne_poses, seq.velo_to_cam, (*seq.ground_truth)[0]);
     const auto errors = relativePoseErrors(cam, *seq.ground_truth);

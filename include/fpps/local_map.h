@@ -13,7 +13,7 @@ namespace fpps {
 
 struct LocalMapOptions {
   double voxel_size = 1.0;            // m
-  std::size_t points_per_voxel = 20;  // a voxel takes no more once it has these
+  std::size_t points_per_voxel = 10;  // a voxel takes no more once it has these (10: as accurate as 20, faster)
   double radius = 100.0;              // m; voxels whose first point is farther from the vehicle are dropped
 };
 
@@ -23,19 +23,25 @@ class LocalMap {
   // Adds world-frame points (a voxel keeps its first points), then drops the
   // voxels beyond the radius from `position`.
   void update(const PointCloud& world_points, const Eigen::Vector3d& position);
-  void clear() { voxels_.clear(); }
-  // Every point, voxel after voxel (in a deterministic order).
+  void clear();
+  // Every point, voxel after voxel (the same updates give the same order).
   PointCloud points() const;
   std::size_t size() const;
-  std::size_t voxels() const { return voxels_.size(); }
-  bool empty() const { return voxels_.empty(); }
+  std::size_t voxels() const { return keys_.size(); }
+  bool empty() const { return keys_.empty(); }
   const LocalMapOptions& options() const { return o_; }
 
  private:
   using Key = std::uint64_t;  // three 21-bit voxel coordinates
   Key key(const Eigen::Vector3f& p) const;
+  void eraseVoxel(std::size_t v);
   LocalMapOptions o_;
-  std::unordered_map<Key, std::vector<Eigen::Vector3f>> voxels_;
+  // Voxels stored densely (points() is one linear pass): voxel v's points are
+  // xyz_[3 * points_per_voxel * v ...], count_[v] of them; index_ finds v.
+  std::unordered_map<Key, std::uint32_t> index_;
+  std::vector<Key> keys_;
+  std::vector<std::uint32_t> count_;
+  std::vector<float> xyz_;
 };
 
 // One point per voxel of `size` (the first one met, in input order).

@@ -20,14 +20,17 @@ enum class MapMode {
 
 struct OdometryOptions {
   std::size_t sample = 4096;        // source points per frame (0: all)
-  double source_voxel = 0;          // > 0: one point per voxel of this size (m) before sampling
+  // One source point per voxel of this size (m) before sampling; 0: none;
+  // < 0: the measured defaults, 1 m against the local map, none frame to frame.
+  double source_voxel = -1;
   bool constant_velocity = true;    // initial guess: the previous frame's motion (else the identity)
   bool deskew = false;              // motion-compensate each scan by its azimuth times (KITTI's raw scans)
-  MapMode map = MapMode::Frame;     //
+  MapMode map = MapMode::Local;    // measured best on the real drive and the synthetic sequence (README)
   LocalMapOptions local_map;        // MapMode::Local
   double map_voxel = 0.5;           // a scan enters the map downsampled to voxels of this size (m)
   bool adaptive_threshold = false;  // max correspondence distance 3 sigma of the model deviation (KISS-ICP)
-  double initial_sigma = 2.0, min_motion = 0.1, max_range = 100.0;        // its parameters (m)
+  double initial_sigma = 2.0, min_motion = 0.1, max_range = 100.0;  // its parameters (m)
+  bool fitness = false;  // fill FrameResult::fitness (PCL's score: an unbounded pass, a k-d tree per target)
   std::size_t first = 0, last = std::numeric_limits<std::size_t>::max();  // frames [first, last] (runOdometry)
 };
 
@@ -40,6 +43,7 @@ struct FrameResult {
   double fitness;                      // PCL's getFitnessScore()
   double rmse;                         // inlier RMSE within the max correspondence distance (the paper's RMSE)
   double max_correspondence_distance;  // used for this frame (adaptive or fixed)
+  std::size_t target_points;           // the map's (or the previous scan's) points
   Pose motion;                         // maps this frame's points into the previous frame's
 };
 
@@ -66,6 +70,7 @@ class Odometry {
   Trajectory poses_;
   std::vector<FrameResult> frames_;
   Pose velocity_ = Pose::Identity();
+  std::size_t target_points_ = 0;
 };
 
 struct OdometryResult {

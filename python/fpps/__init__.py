@@ -116,15 +116,19 @@ class Odometry:
     """LiDAR odometry, one scan at a time: register(points) returns the scan's pose (world <- sensor).
 
     Defaults are the measured best of `fpps odometry`: point-to-plane,
-    constant-velocity prediction, frame to frame (map="local": a voxel map of
-    the previous scans), 4096 sampled source points, 1.0 m.
+    constant-velocity prediction, a local map (a voxel map of the previous
+    scans, 1 m voxels of up to 10 points within 100 m; map="frame": the
+    previous scan), 4096
+    sampled source points (spread over 1 m voxels first with the local map;
+    source_voxel sets it), 1.0 m.
     """
 
     def __init__(self, backend: Optional[str] = None, *, method: str = "point-to-plane",
                  max_correspondence_distance: float = 1.0, max_iterations: int = 50,
                  transformation_epsilon: float = 1e-5, normal_radius: float = 0.5, huber: float = 0.0,
-                 sample: int = 4096, constant_velocity: bool = True, deskew: bool = False, map: str = "frame",
-                 voxel_size: float = 1.0, points_per_voxel: int = 20, map_radius: float = 100.0,
+                 sample: int = 4096, constant_velocity: bool = True, deskew: bool = False, map: str = "local",
+                 voxel_size: float = 1.0, points_per_voxel: int = 10, map_radius: float = 100.0,
+                 source_voxel: Optional[float] = None,
                  adaptive_threshold: bool = False, device: Optional[str] = None, threads: Optional[int] = None):
         if map not in ("frame", "local"):
             raise ValueError(f"fpps: map must be 'frame' or 'local', got {map!r}")
@@ -132,6 +136,10 @@ class Odometry:
             raise ValueError("fpps: sample must be >= 0 (0: all points)")
         o = _fpps.OdometryOptions()
         o.sample = int(sample)
+        if source_voxel is not None:
+            if float(source_voxel) < 0:
+                raise ValueError("fpps: source_voxel must be >= 0")
+            o.source_voxel = float(source_voxel)
         o.constant_velocity = bool(constant_velocity)
         o.deskew = bool(deskew)
         o.local_map = map == "local"

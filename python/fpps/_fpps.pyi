@@ -32,6 +32,7 @@ class LocalMapOptions:
 
 class OdometryOptions:
     sample: int
+    source_voxel: float
     constant_velocity: bool
     deskew: bool
     local_map: bool

@@ -267,6 +267,7 @@ PYBIND11_MODULE(_fpps, m) {
   py::class_<OdometryOptions>(m, "OdometryOptions")
       .def(py::init<>())
       .def_readwrite("sample", &OdometryOptions::sample)
+      .def_readwrite("source_voxel", &OdometryOptions::source_voxel)
       .def_readwrite("constant_velocity", &OdometryOptions::constant_velocity)
       .def_readwrite("deskew", &OdometryOptions::deskew)
       .def_property(

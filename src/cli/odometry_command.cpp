@@ -20,7 +20,7 @@ namespace fpps::cli {
 namespace {
 
 struct OdometryFlags {
-  std::string dir, poses, tum, csv, frames, init_model = "constant-velocity", map = "frame", deskew = "off",
+  std::string dir, poses, tum, csv, frames, init_model = "constant-velocity", map = "local", deskew = "off",
                                             threshold = "fixed";
   OdometryOptions options;
   std::size_t synthetic_frames = 100;
@@ -52,6 +52,7 @@ int run(OdometryFlags& f) {
   f.options.map = f.map == "local" ? MapMode::Local : MapMode::Frame;
   f.options.deskew = f.deskew == "on";
   f.options.adaptive_threshold = f.threshold == "adaptive";
+  f.options.fitness = !f.csv.empty();  // only the CSV reports it
   const Sequence seq = readSequence(f.dir);
   IterativeClosestPoint icp(f.icp.backend, f.icp.options);
   f.icp.apply(icp);
@@ -93,7 +94,12 @@ int run(OdometryFlags& f) {
   }
   double mean_rmse = 0;
   for (double x : rmse) mean_rmse += x / double(rmse.size());
-  double mean_ms = 0, mean_map = 0;
+  double mean_ms = 0, mean_map = 0, mean_target = 0;
+  std::size_t max_target = 0;
+  for (const auto& fr : r.frames) {
+    mean_target += double(fr.target_points) / double(r.frames.size());
+    max_target = std::max(max_target, fr.target_points);
+  }
   for (std::size_t i = 0; i < latency.size(); ++i) {
     mean_ms += latency[i] / double(latency.size());
     mean_map += map_ms[i] / double(latency.size());
@@ -106,6 +112,7 @@ int run(OdometryFlags& f) {
                                       : "max " + std::to_string(quantile(latency, 1.0)) + " ms")
             << (f.map == "local" ? ", of it the map (update + grid build) " + std::to_string(mean_map) + " ms" : "")
             << "\n"
+            << "target points per frame: mean " << mean_target << ", max " << max_target << "\n"
             << "mean inlier RMSE " << mean_rmse << " m\n";
   if (!gt.empty())
     printAccuracy(cam, gt, std::cout);
@@ -121,12 +128,14 @@ Verb addOdometry(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("odometry", "LiDAR odometry along a sequence (none given: a synthetic one)");
   cmd->add_option("sequence", f->dir, "KITTI sequence directory (with velodyne/) or a folder of scans");
   cmd->add_option("--sample", f->options.sample, "source points per frame (0: all)");
-  cmd->add_option("--source-voxel", f->options.source_voxel,
-                  "spread the source: one point per voxel of this size (m) before sampling (0: off)")
+  cmd->add_option(
+         "--source-voxel", f->options.source_voxel,
+         "spread the source: one point per voxel of this size (m) before sampling (0: off; default 1 with --map "
+         "local, else off)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--init-model", f->init_model, "initial guess per frame (default constant-velocity)")
       ->check(CLI::IsMember({"none", "constant-velocity"}));
-  cmd->add_option("--map", f->map, "register against the previous scan (frame, default) or a local voxel map (local)")
+  cmd->add_option("--map", f->map, "register against a local voxel map of the previous scans (local, default) or the previous scan (frame)")
       ->check(CLI::IsMember({"frame", "local"}));
   cmd->add_option("--voxel-size", f->options.local_map.voxel_size, "local map: voxel size (m)")
       ->check(CLI::PositiveNumber);

@@ -28,38 +28,63 @@ LocalMap::Key LocalMap::key(const Eigen::Vector3f& p) const {
   return packVoxel(p, 1.0 / o_.voxel_size);
 }
 
+void LocalMap::clear() {
+  index_.clear(), keys_.clear(), count_.clear(), xyz_.clear();
+}
+
 void LocalMap::update(const PointCloud& world, const Eigen::Vector3d& position) {
+  const std::size_t n = o_.points_per_voxel;
   for (std::size_t i = 0; i < world.size(); ++i) {
     if (!world.isFinite(i)) continue;
-    const Eigen::Vector3f p = world.point(i);
-    auto& v = voxels_[key(p)];
-    if (v.size() < o_.points_per_voxel) {
-      if (v.empty()) v.reserve(o_.points_per_voxel);
-      v.push_back(p);
+    const float* p = world.data() + 4 * i;
+    const auto [it, added] = index_.try_emplace(key(world.point(i)), std::uint32_t(keys_.size()));
+    if (added) {
+      keys_.push_back(it->first);
+      count_.push_back(0);
+      xyz_.resize(xyz_.size() + 3 * n);
     }
+    const std::uint32_t v = it->second;
+    if (count_[v] == n) continue;
+    std::copy(p, p + 3, xyz_.begin() + long(3 * (n * v + count_[v])));
+    ++count_[v];
   }
   const double r2 = o_.radius * o_.radius;
-  for (auto it = voxels_.begin(); it != voxels_.end();)
-    it = (it->second.front().cast<double>() - position).squaredNorm() > r2 ? voxels_.erase(it) : std::next(it);
+  for (std::size_t v = keys_.size(); v-- > 0;) {
+    const Eigen::Map<const Eigen::Vector3f> first(xyz_.data() + 3 * n * v);
+    if ((first.cast<double>() - position).squaredNorm() > r2) eraseVoxel(v);
+  }
+}
+
+// Swaps the last voxel into v's place.
+void LocalMap::eraseVoxel(std::size_t v) {
+  const std::size_t n = o_.points_per_voxel, last = keys_.size() - 1;
+  index_.erase(keys_[v]);
+  if (v != last) {
+    keys_[v] = keys_[last];
+    count_[v] = count_[last];
+    std::copy(xyz_.begin() + long(3 * n * last), xyz_.begin() + long(3 * n * (last + 1)),
+              xyz_.begin() + long(3 * n * v));
+    index_[keys_[v]] = std::uint32_t(v);
+  }
+  keys_.pop_back(), count_.pop_back(), xyz_.resize(3 * n * last);
 }
 
 PointCloud LocalMap::points() const {
-  // Sorted by key: the same map gives the same cloud, whatever the hash order.
-  std::vector<Key> keys;
-  keys.reserve(voxels_.size());
-  for (const auto& kv : voxels_) keys.push_back(kv.first);
-  std::sort(keys.begin(), keys.end());
+  const std::size_t n = o_.points_per_voxel;
   PointCloud out;
   out.reserve(size());
-  for (Key k : keys)
-    for (const auto& p : voxels_.at(k)) out.push_back(p);
+  for (std::size_t v = 0; v < keys_.size(); ++v)
+    for (std::size_t j = 0; j < count_[v]; ++j) {
+      const float* p = xyz_.data() + 3 * (n * v + j);
+      out.push_back(p[0], p[1], p[2]);
+    }
   return out;
 }
 
 std::size_t LocalMap::size() const {
-  std::size_t n = 0;
-  for (const auto& kv : voxels_) n += kv.second.size();
-  return n;
+  std::size_t total = 0;
+  for (std::uint32_t c : count_) total += c;
+  return total;
 }
 
 PointCloud voxelDownsample(const PointCloud& cloud, double size) {

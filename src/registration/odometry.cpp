@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "fpps/deskew.h"
 #include "fpps/io.h"
@@ -40,10 +41,12 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
       map_.update(voxelDownsample(scan, o_.map_voxel), Eigen::Vector3d::Zero());
     else
       icp_.setInputTarget(scan);
+    target_points_ = o_.map == MapMode::Local ? map_.size() : scan.size();
     return poses_.back();
   }
   // A voxel grid first spreads the source evenly (far points constrain rotation).
-  const PointCloud spread = o_.source_voxel > 0 ? voxelDownsample(scan, o_.source_voxel) : scan;
+  const double voxel = o_.source_voxel >= 0 ? o_.source_voxel : (o_.map == MapMode::Local ? 1.0 : 0.0);
+  const PointCloud spread = voxel > 0 ? voxelDownsample(scan, voxel) : scan;
   const PointCloud source = o_.sample ? randomSample(spread, o_.sample, index) : spread;
 
   // Register: against the map in world coordinates, or the previous scan.
@@ -68,15 +71,14 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   if (o_.adaptive_threshold) threshold_.update((last * guess).inverse() * pose);
   // Diagnostics against this frame's target, kept out of the latency: a search pass each.
   const auto diagnostics = std::chrono::steady_clock::now();
-  FrameResult r{index,
-                0,
-                0,
-                icp_.getIterations(),
-                icp_.hasConverged(),
-                icp_.getFitnessScore(),
-                std::sqrt(icp_.getFitnessScore(distance * distance)),
-                distance,
-                motion};
+  FrameResult r{};
+  r.frame = index;
+  r.iterations = icp_.getIterations();
+  r.converged = icp_.hasConverged();
+  r.fitness = o_.fitness ? icp_.getFitnessScore() : std::numeric_limits<double>::quiet_NaN();
+  r.rmse = std::sqrt(icp_.getFitnessScore(distance * distance));
+  r.max_correspondence_distance = distance;
+  r.motion = motion;
   const double diagnostics_ms = msSince(diagnostics);
 
   // Update: the new scan becomes (part of) the next target.
@@ -86,6 +88,8 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   else
     icp_.setInputTarget(scan);
   r.map_ms = map_ms + (o_.map == MapMode::Local ? msSince(t) : 0);
+  r.target_points = target_points_;
+  target_points_ = o_.map == MapMode::Local ? map_.size() : scan.size();
   poses_.push_back(pose);
   velocity_ = motion;
   r.latency_ms = msSince(start) - diagnostics_ms;
