@@ -103,7 +103,9 @@ TEST_P(PclDropIn, WithNormalsReadsTheTargetsNormalFields) {
   FPPS_REQUIRE_FILE(t);
   FPPS_REQUIRE_FILE(s);
   const PointCloud target = readCloud(t), source = randomSample(readCloud(s), 4096, 1);
-  const Normals normals = estimateNormals(target);
+  NormalOptions wide;  // not what fpps would estimate by itself (0.5 m): the fields must be read
+  wide.radius = 1.5;
+  const Normals normals = estimateNormals(target, wide);
   auto pt = toPcl<::pcl::PointNormal>(target), ps = toPcl<::pcl::PointNormal>(source);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (std::size_t i = 0; i < target.size(); ++i) {
