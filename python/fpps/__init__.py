@@ -39,8 +39,10 @@ def _settings(max_correspondence_distance, max_iterations, transformation_epsilo
     return s
 
 
-def _backend_options(device, search, threads):
+def _backend_options(device, search, threads, kernel_dir=None):
     o = _fpps.BackendOptions()
+    if kernel_dir is not None:
+        o.kernel_dir = str(kernel_dir)
     if device is not None:
         o.device = device
     if search is not None:
@@ -59,17 +61,18 @@ class IterativeClosestPoint:
 
     backend: "cpu" (default, or $FPPS_BACKEND), "flann", "opencl", "xrt".
     Settings default to the paper's: 1.0 m, 50 iterations, epsilon 1e-5,
-    point-to-point. device/search/threads choose the OpenCL device, the
-    opencl search ("grid" or "brute") and CPU threads.
+    point-to-point. device/search/threads/kernel_dir choose the OpenCL device,
+    the opencl search ("grid" or "brute"), CPU threads and a folder of kernel
+    sources to build instead of the embedded ones.
     """
 
     def __init__(self, backend: Optional[str] = None, *, max_correspondence_distance: float = 1.0,
                  max_iterations: int = 50, transformation_epsilon: float = 1e-5, method: str = "point-to-point",
                  normal_radius: float = 0.5, huber: float = 0.0, device: Optional[str] = None,
-                 search: Optional[str] = None, threads: Optional[int] = None):
+                 search: Optional[str] = None, threads: Optional[int] = None, kernel_dir: Optional[str] = None):
         self._icp = _fpps.IterativeClosestPoint(
             backend, _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method,
-                               normal_radius, huber), _backend_options(device, search, threads))
+                               normal_radius, huber), _backend_options(device, search, threads, kernel_dir))
 
     @property
     def backend(self) -> str:

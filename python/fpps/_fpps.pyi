@@ -21,6 +21,7 @@ class BackendOptions:
     variant: str
     threads: int
     binary: str
+    kernel_dir: str
     work_group_size: int
     def __init__(self) -> None: ...
 

@@ -258,6 +258,7 @@ PYBIND11_MODULE(_fpps, m) {
       .def_readwrite("variant", &BackendOptions::variant)
       .def_readwrite("threads", &BackendOptions::threads)
       .def_readwrite("binary", &BackendOptions::binary)
+      .def_readwrite("kernel_dir", &BackendOptions::kernel_dir)
       .def_readwrite("work_group_size", &BackendOptions::work_group_size);
   py::class_<LocalMapOptions>(m, "LocalMapOptions")
       .def(py::init<>())

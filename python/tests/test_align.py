@@ -130,6 +130,15 @@ def test_missing_opencl_device_raises_runtime_error():
         fpps.align(street(), street(), backend="opencl", device="no-such-device-xyz")
 
 
+@pytest.mark.skipif("opencl" not in fpps.backends(), reason="built without OpenCL")
+def test_failed_kernel_build_raises_runtime_error_with_the_log(tmp_path):
+    (tmp_path / "nn_accumulate.cl").write_text("__kernel void nn_accumulate(__global float* x) { x[0] = oops_here; }\n")
+    icp = fpps.IterativeClosestPoint("opencl", search="brute", kernel_dir=tmp_path)
+    icp.set_target(street())
+    with pytest.raises(RuntimeError, match="oops_here"):
+        icp.align(street())
+
+
 def test_read_cloud_and_errors(tmp_path):
     a = street(seed=7)
     p = tmp_path / "a.bin"
