@@ -40,6 +40,26 @@ TEST(Cli, MainJobIsOdometryOnASyntheticSequence) {
   EXPECT_LT(std::stod(r.out.substr(at + 15)), 0.3) << r.out;
 }
 
+// Range errors say the rule in words, not CLI11's range down to DBL_MAX's 309 digits.
+TEST(Cli, NumericFlagErrorsAreReadable) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"align --max-correspondence-distance -1", "must be > 0 (got -1)"},
+      {"align --max-iterations 0", "must be > 0 (got 0)"},
+      {"align --transformation-epsilon -1e-5", "must be >= 0 (got -1e-5)"},
+      {"align --huber -0.1", "must be >= 0"},
+      {"align --normal-radius abc", "'abc' is not a number"},
+      {"odometry --voxel-size 0", "must be > 0"},
+      {"odometry --source-voxel -1", "must be >= 0"},
+      {"bench --repeats 0", "must be > 0"},
+      {"fpga-model --source -5", "must be > 0"}};
+  for (const auto& [args, message] : cases) {
+    const auto r = runCli(args);
+    EXPECT_EQ(r.status, 2) << args;
+    EXPECT_NE(r.err.find(message), std::string::npos) << args << ": " << r.err;
+    EXPECT_EQ(r.err.find("179769"), std::string::npos) << args << ": " << r.err;
+  }
+}
+
 TEST(Cli, AlignJsonHasTheDocumentedFields) {
   const std::string a = test::dataDir() + "/pcl/bun0.pcd", b = test::dataDir() + "/pcl/bun4.pcd";
   FPPS_REQUIRE_FILE(a);

@@ -19,14 +19,15 @@ enum class MapMode {
 };
 
 struct OdometryOptions {
-  std::size_t sample = 4096;        // source points per frame (0: all)
+  std::size_t sample = 4096;  // source points per frame (0: all)
   // One source point per voxel of this size (m) before sampling; 0: none;
   // < 0: the measured defaults, 1 m against the local map, none frame to frame.
   double source_voxel = -1;
   bool constant_velocity = true;    // initial guess: the previous frame's motion (else the identity)
   bool deskew = false;              // motion-compensate each scan by its azimuth times (KITTI's raw scans)
-  MapMode map = MapMode::Local;    // measured best on the real drive and the synthetic sequence (README)
+  MapMode map = MapMode::Local;     // measured best on the real drive and the synthetic sequence (README)
   LocalMapOptions local_map;        // MapMode::Local
+  bool with_last_scan = false;      // the local map plus the previous scan at full resolution
   double map_voxel = 0.5;           // a scan enters the map downsampled to voxels of this size (m)
   bool adaptive_threshold = false;  // max correspondence distance 3 sigma of the model deviation (KISS-ICP)
   double initial_sigma = 2.0, min_motion = 0.1, max_range = 100.0;  // its parameters (m)
@@ -71,6 +72,7 @@ class Odometry {
   std::vector<FrameResult> frames_;
   Pose velocity_ = Pose::Identity();
   std::size_t target_points_ = 0;
+  PointCloud last_scan_world_;
 };
 
 struct OdometryResult {

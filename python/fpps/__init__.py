@@ -123,7 +123,8 @@ class Odometry:
     scans, 1 m voxels of up to 10 points within 100 m; map="frame": the
     previous scan), 4096
     sampled source points (spread over 1 m voxels first with the local map;
-    source_voxel sets it), 1.0 m.
+    source_voxel sets it), 1.0 m. with_last_scan=True adds the previous scan,
+    whole, to the map's points: more accurate, slower.
     """
 
     def __init__(self, backend: Optional[str] = None, *, method: str = "point-to-plane",
@@ -131,7 +132,7 @@ class Odometry:
                  transformation_epsilon: float = 1e-5, normal_radius: float = 0.5, huber: float = 0.0,
                  sample: int = 4096, constant_velocity: bool = True, deskew: bool = False, map: str = "local",
                  voxel_size: float = 1.0, points_per_voxel: int = 10, map_radius: float = 100.0,
-                 source_voxel: Optional[float] = None,
+                 source_voxel: Optional[float] = None, with_last_scan: bool = False,
                  adaptive_threshold: bool = False, device: Optional[str] = None, threads: Optional[int] = None):
         if map not in ("frame", "local"):
             raise ValueError(f"fpps: map must be 'frame' or 'local', got {map!r}")
@@ -150,6 +151,7 @@ class Odometry:
         m.voxel_size, m.points_per_voxel, m.radius = float(voxel_size), int(points_per_voxel), float(map_radius)
         o.map = m
         o.adaptive_threshold = bool(adaptive_threshold)
+        o.with_last_scan = bool(with_last_scan)
         self._odometry = _fpps.Odometry(
             backend, _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method,
                                normal_radius, huber), _backend_options(device, None, threads), o)

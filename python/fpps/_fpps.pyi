@@ -39,6 +39,7 @@ class OdometryOptions:
     local_map: bool
     map: LocalMapOptions
     map_voxel: float
+    with_last_scan: bool
     adaptive_threshold: bool
     def __init__(self) -> None: ...
 

@@ -276,6 +276,7 @@ PYBIND11_MODULE(_fpps, m) {
           [](OdometryOptions& o, bool local) { o.map = local ? MapMode::Local : MapMode::Frame; })
       .def_readwrite("map", &OdometryOptions::local_map)
       .def_readwrite("map_voxel", &OdometryOptions::map_voxel)
+      .def_readwrite("with_last_scan", &OdometryOptions::with_last_scan)
       .def_readwrite("adaptive_threshold", &OdometryOptions::adaptive_threshold);
 
   py::class_<Result>(m, "Result")

@@ -9,6 +9,7 @@
 #include "fpps/io.h"
 #include "fpps/sampling.h"
 #include "fpps/synthetic.h"
+#include "validators.h"
 
 namespace fpps::cli {
 namespace {
@@ -155,7 +156,7 @@ Verb addAlign(CLI::App& app) {
   cmd->add_option("--target-normals", f->target_normals,
                   "point-to-plane: the target's normals, from a .pcd's normal_x normal_y normal_z fields");
   cmd->add_option("--output", f->output, "write the aligned source here");
-  cmd->add_option("--repeat", f->repeat, "run R times, report the median time")->check(CLI::PositiveNumber);
+  cmd->add_option("--repeat", f->repeat, "run R times, report the median time")->check(Positive);
   cmd->add_flag("--json", f->json, "print one JSON object");
   f->icp.add(*cmd);
   return {cmd, [f]() {

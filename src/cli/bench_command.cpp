@@ -20,6 +20,7 @@
 #include "fpps/sampling.h"
 #include "fpps/synthetic_lidar.h"
 #include "pcl_baseline.h"
+#include "validators.h"
 
 namespace fpps::cli {
 namespace {
@@ -264,8 +265,8 @@ Verb addBench(CLI::App& app) {
   cmd->add_option("sequence", f->dir, "KITTI dataset root, sequence directory or scan folder (none: synthetic)");
   cmd->add_option("--engines", f->engines, "comma-separated: pcl, flann, cpu, opencl, opencl-brute (default: all)");
   cmd->add_option("--frames", f->frames, "A:B, the first and last frame");
-  cmd->add_option("--repeats", f->repeats, "runs per pair and engine (median)")->check(CLI::PositiveNumber);
-  cmd->add_option("--sample", f->sample, "source points per frame")->check(CLI::PositiveNumber);
+  cmd->add_option("--repeats", f->repeats, "runs per pair and engine (median)")->check(Positive);
+  cmd->add_option("--sample", f->sample, "source points per frame")->check(Positive);
   cmd->add_flag("--full", f->full, "use every source point instead of a sample");
   cmd->add_flag("--constant-velocity", f->constant_velocity, "initial guess: the engine's previous motion");
   cmd->add_option("--synthetic-frames", f->synthetic_frames, "frames of the synthetic default sequence")

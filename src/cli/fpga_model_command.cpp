@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "commands.h"
+#include "validators.h"
 
 namespace fpps::cli {
 
@@ -23,11 +24,11 @@ Verb addFpgaModel(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("fpga-model", "expected cycles, latency and resources of an Alveo build");
   cmd->add_option("--pe", f->pe, "PE array width (FPPS_XCLBIN_PE)")->check(CLI::Range(1, 4096));
   cmd->add_option("--clock", f->clock_mhz, "kernel clock in MHz")->check(CLI::Range(50.0, 700.0));
-  cmd->add_option("--source", f->source, "source points")->check(CLI::PositiveNumber);
-  cmd->add_option("--target", f->target, "target points")->check(CLI::PositiveNumber);
-  cmd->add_option("--iterations", f->iterations, "ICP iterations per frame")->check(CLI::PositiveNumber);
+  cmd->add_option("--source", f->source, "source points")->check(Positive);
+  cmd->add_option("--target", f->target, "target points")->check(Positive);
+  cmd->add_option("--iterations", f->iterations, "ICP iterations per frame")->check(Positive);
   cmd->add_option("--dsp-per-pe", f->dsp_per_pe, "DSPs per fp32 distance PE (9 with LUT adders, 19 all-DSP)")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive);
   return {cmd, [f]() {
             const double tiles = std::ceil(double(f->source) / f->pe);
             const double padded = std::ceil(double(f->target) / 16) * 16;

@@ -1,4 +1,5 @@
 #include "commands.h"
+#include "validators.h"
 
 namespace fpps::cli {
 
@@ -13,18 +14,18 @@ void IcpFlags::add(CLI::App& app) {
   app.add_option("--search", options.search, "opencl search: grid (exact within the max distance) or brute")
       ->check(CLI::IsMember({"grid", "brute"}));
   app.add_option("--threads", options.threads, "CPU threads (flann: 1 by default, as PCL; cpu: all cores)")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive);
   app.add_option("--method", method, "point-to-point (the paper's, PCL's default) or point-to-plane")
       ->check(CLI::IsMember({"point-to-point", "point-to-plane"}));
   app.add_option("--normal-radius", normal_radius, "point-to-plane: neighbourhood radius for target normals (m)")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive);
   app.add_option("--huber", huber, "point-to-plane: Huber robust threshold on residuals (m; 0: none)")
-      ->check(CLI::NonNegativeNumber);
-  app.add_option("--max-iterations", max_iterations, "maximum ICP iterations")->check(CLI::PositiveNumber);
+      ->check(NonNegative);
+  app.add_option("--max-iterations", max_iterations, "maximum ICP iterations")->check(Positive);
   app.add_option("--max-correspondence-distance", max_distance, "reject correspondences farther than this (m)")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive);
   app.add_option("--transformation-epsilon", transformation_epsilon, "convergence threshold on |dt|^2")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative);
 }
 
 void IcpFlags::apply(IterativeClosestPoint& icp) const {

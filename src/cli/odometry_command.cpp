@@ -15,6 +15,7 @@
 #include "fpps/odometry.h"
 #include "fpps/synthetic_lidar.h"
 #include "progress.h"
+#include "validators.h"
 
 namespace fpps::cli {
 namespace {
@@ -132,19 +133,21 @@ Verb addOdometry(CLI::App& app) {
          "--source-voxel", f->options.source_voxel,
          "spread the source: one point per voxel of this size (m) before sampling (0: off; default 1 with --map "
          "local, else off)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative);
   cmd->add_option("--init-model", f->init_model, "initial guess per frame (default constant-velocity)")
       ->check(CLI::IsMember({"none", "constant-velocity"}));
-  cmd->add_option("--map", f->map, "register against a local voxel map of the previous scans (local, default) or the previous scan (frame)")
+  cmd->add_option(
+         "--map", f->map,
+         "register against a local voxel map of the previous scans (local, default) or the previous scan (frame)")
       ->check(CLI::IsMember({"frame", "local"}));
-  cmd->add_option("--voxel-size", f->options.local_map.voxel_size, "local map: voxel size (m)")
-      ->check(CLI::PositiveNumber);
+  cmd->add_option("--voxel-size", f->options.local_map.voxel_size, "local map: voxel size (m)")->check(Positive);
   cmd->add_option("--points-per-voxel", f->options.local_map.points_per_voxel, "local map: points kept per voxel")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive);
   cmd->add_option("--map-radius", f->options.local_map.radius, "local map: voxels kept within this radius (m)")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive);
+  cmd->add_flag("--with-last-scan", f->options.with_last_scan, "local map: plus the previous scan, whole");
   cmd->add_option("--map-voxel", f->options.map_voxel, "local map: scans enter it downsampled to this voxel (m)")
-      ->check(CLI::PositiveNumber);
+      ->check(Positive);
   cmd->add_option("--deskew", f->deskew, "motion-compensate scans by azimuth (on for raw spinning-LiDAR scans)")
       ->check(CLI::IsMember({"on", "off"}));
   cmd->add_option("--threshold", f->threshold,

@@ -38,7 +38,7 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   if (poses_.empty()) {  // the first scan: the world's origin and the first target
     poses_.push_back(Pose::Identity());
     if (o_.map == MapMode::Local)
-      map_.update(voxelDownsample(scan, o_.map_voxel), Eigen::Vector3d::Zero());
+      map_.update(voxelDownsample(scan, o_.map_voxel), Eigen::Vector3d::Zero()), last_scan_world_ = scan;
     else
       icp_.setInputTarget(scan);
     target_points_ = o_.map == MapMode::Local ? map_.size() : scan.size();
@@ -56,7 +56,12 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   double map_ms = 0;
   if (o_.map == MapMode::Local) {
     const auto t = std::chrono::steady_clock::now();
-    icp_.setInputTarget(map_.points());
+    PointCloud target = map_.points();
+    if (o_.with_last_scan) {
+      target.reserve(target.size() + last_scan_world_.size());
+      for (std::size_t i = 0; i < last_scan_world_.size(); ++i) target.push_back(last_scan_world_.point(i));
+    }
+    icp_.setInputTarget(std::move(target));
     map_ms += msSince(t);
   }
   const Pose prediction = o_.map == MapMode::Local ? Pose(last * guess) : guess;
@@ -85,6 +90,8 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   const auto t = std::chrono::steady_clock::now();
   if (o_.map == MapMode::Local)
     map_.update(transformed(voxelDownsample(scan, o_.map_voxel), pose.cast<float>()), pose.topRightCorner<3, 1>());
+  if (o_.map == MapMode::Local && o_.with_last_scan)
+    last_scan_world_ = transformed(scan, pose.cast<float>());
   else
     icp_.setInputTarget(scan);
   r.map_ms = map_ms + (o_.map == MapMode::Local ? msSince(t) : 0);
