@@ -58,6 +58,40 @@ TEST(Sequence, CalibAndTimes) {
   EXPECT_THROW(parseTimes("0.0 1\n", "t"), IoError);
 }
 
+// A copy of a KITTI sequence whose calib.txt has only P0-P3: its camera-frame
+// poses cannot be compared with Velodyne-frame estimates. The reader sets the
+// ground truth aside and says why; the tools warn and print no ground-truth
+// figures; --velodyne-poses declares the poses Velodyne-frame.
+TEST(Sequence, GroundTruthWithoutTrIsSetAsideWithAReason) {
+  SyntheticLidarOptions so;
+  so.frames = 4;
+  const std::string root = tempDir("no_tr");
+  const std::string dir = writeSyntheticKitti(root, "00", so);
+  std::ofstream(dir + "/calib.txt") << "P0: 1 0 0 0 0 1 0 0 0 0 1 0\nP1: 1 0 0 0 0 1 0 0 0 0 1 0\n";
+  const Sequence plain = readSequence(dir);
+  EXPECT_FALSE(plain.ground_truth.has_value());
+  EXPECT_NE(plain.ground_truth_warning.find("calib.txt has no Tr line"), std::string::npos)
+      << plain.ground_truth_warning;
+  SequenceOptions velodyne;
+  velodyne.velodyne_poses = true;
+  const Sequence declared = readSequence(dir, velodyne);
+  ASSERT_TRUE(declared.ground_truth.has_value());
+  EXPECT_TRUE(declared.ground_truth_warning.empty());
+  EXPECT_EQ(declared.velo_to_cam, Eigen::Matrix4d::Identity());
+
+  const auto warned = test::runCli("odometry " + dir + " --map frame");
+  ASSERT_EQ(warned.status, 0) << warned.err;
+  EXPECT_NE(warned.err.find("warning: "), std::string::npos) << warned.err;
+  EXPECT_NE(warned.out.find("no ground truth: accuracy not evaluated"), std::string::npos) << warned.out;
+  EXPECT_EQ(warned.out.find("absolute trajectory error"), std::string::npos) << warned.out;
+  const auto bench = test::runCli("bench " + dir + " --engines cpu --frames 0:2");
+  ASSERT_EQ(bench.status, 0) << bench.err;
+  EXPECT_NE(bench.err.find("has no Tr line"), std::string::npos) << bench.err;
+  const auto trusted = test::runCli("odometry " + dir + " --map frame --velodyne-poses");
+  ASSERT_EQ(trusted.status, 0) << trusted.err;
+  EXPECT_NE(trusted.out.find("absolute trajectory error"), std::string::npos) << trusted.out;
+}
+
 TEST(Sequence, ReadsTheRealKittiLayoutWithGroundTruth) {
   const std::string dir = test::dataDir() + "/kitti/sequences/07";
   FPPS_REQUIRE_FILE(dir);
@@ -168,7 +202,7 @@ TEST(Odometry, RealKittiSeq07RunsEndToEnd) {
     icp.setTransformationEpsilon(1e-5);
     OdometryOptions o;
     o.constant_velocity = false;
-  o.map = MapMode::Frame;  // the paper's frame-to-frame point-to-point
+    o.map = MapMode::Frame;  // the paper's frame-to-frame point-to-point
     const OdometryResult r = runOdometry(seq, icp, o);
     const Trajectory cam = toCameraPoses(r.velodyne_poses, seq.velo_to_cam, (*seq.ground_truth)[0]);
     const auto errors = relativePoseErrors(cam, *seq.ground_truth);

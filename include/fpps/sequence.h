@@ -18,15 +18,25 @@ struct Sequence {
   Eigen::Matrix4d velo_to_cam = Eigen::Matrix4d::Identity();  // calib.txt's Tr (identity if absent)
   std::vector<double> times;                                  // seconds, when times.txt exists
   std::optional<Trajectory> ground_truth;                     // camera-frame poses (KITTI), when poses/NN.txt exists
+  // Why poses/NN.txt was set aside ("" if it was not): camera-frame poses
+  // with no Tr to relate them to the Velodyne would give errors in the wrong frame.
+  std::string ground_truth_warning;
 
   // Motion of the Velodyne from frame j to frame i, i.e. the transform that
   // maps scan j's points into scan i's frame: inv(Tr) inv(P_i) P_j Tr.
   Pose groundTruthMotion(std::size_t i, std::size_t j) const;
 };
 
+struct SequenceOptions {
+  // poses/NN.txt are already Velodyne-frame poses (Tr = identity), whatever calib.txt says.
+  bool velodyne_poses = false;
+};
+
 // Reads a KITTI sequence directory (with velodyne/) or a folder of scans.
-// Throws IoError naming what is missing or malformed.
-Sequence readSequence(const std::string& dir);
+// Throws IoError naming what is missing or malformed. Ground truth without a
+// Tr line in calib.txt is set aside (ground_truth_warning says so) unless
+// the options declare Velodyne-frame poses.
+Sequence readSequence(const std::string& dir, const SequenceOptions& options = {});
 // The sequence directories under a KITTI dataset root (root/sequences/NN),
 // or {dir} itself when it is a sequence or a folder of scans.
 std::vector<std::string> findSequences(const std::string& dir);
@@ -40,6 +50,8 @@ void writeTumPoses(const std::string& path, const Trajectory& poses, const std::
 Trajectory readTumPoses(const std::string& path);
 // calib.txt's "Tr:" line (12 numbers); identity when the file has none.
 Eigen::Matrix4d parseKittiCalibTr(const std::string& text, const std::string& name);
+// The same, or nothing when the file has no Tr line.
+std::optional<Eigen::Matrix4d> findKittiCalibTr(const std::string& text, const std::string& name);
 std::vector<double> parseTimes(const std::string& text, const std::string& name);
 
 }  // namespace fpps

@@ -319,12 +319,20 @@ PYBIND11_MODULE(_fpps, m) {
       .def_readonly("name", &Sequence::name)
       .def_readonly("scans", &Sequence::scans)
       .def_readonly("times", &Sequence::times)
+      .def_readonly("ground_truth_warning", &Sequence::ground_truth_warning)
       .def_property_readonly("velo_to_cam", [](const Sequence& s) { return toArray(Eigen::Matrix4d(s.velo_to_cam)); })
       .def_property_readonly("ground_truth", [](const Sequence& s) -> py::object {
         if (!s.ground_truth) return py::none();
         return toArray(*s.ground_truth);
       });
-  m.def("read_sequence", &readSequence);
+  m.def(
+      "read_sequence",
+      [](const std::string& dir, bool velodyne_poses) {
+        SequenceOptions o;
+        o.velodyne_poses = velodyne_poses;
+        return readSequence(dir, o);
+      },
+      py::arg("dir"), py::arg("velodyne_poses") = false);
   m.def("find_sequences", &findSequences);
   m.def("to_camera_poses", [](const py::handle& velodyne, const py::handle& velo_to_cam, const py::handle& first) {
     return toArray(

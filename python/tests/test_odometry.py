@@ -80,3 +80,17 @@ def test_align_releases_the_gil():
     # Holding the GIL would serialise the calls: no overlap, twice the time.
     assert overlap > 0.5 * min(a1 - a0, b1 - b0)
     assert both < 2.0 * one
+
+
+def test_read_sequence_sets_aside_ground_truth_without_tr(tmp_path):
+    seq = tmp_path / "sequences" / "00"
+    (seq / "velodyne").mkdir(parents=True)
+    (tmp_path / "poses").mkdir()
+    for i in range(3):
+        np.c_[street(500, seed=i), np.zeros(len(street(500, seed=i)), np.float32)].tofile(seq / "velodyne" / f"{i:06d}.bin")
+    (seq / "calib.txt").write_text("P0: 1 0 0 0 0 1 0 0 0 0 1 0\n")
+    (tmp_path / "poses" / "00.txt").write_text("1 0 0 0 0 1 0 0 0 0 1 0\n" * 3)
+    s = fpps.read_sequence(str(seq))
+    assert s.ground_truth is None and "no Tr line" in s.ground_truth_warning
+    v = fpps.read_sequence(str(seq), velodyne_poses=True)
+    assert v.ground_truth.shape == (3, 4, 4) and v.ground_truth_warning == ""

@@ -30,6 +30,7 @@ struct BenchFlags {
   bool sweep = false;
   int repeats = 1;
   bool full = false, constant_velocity = false;
+  SequenceOptions sequence;
   std::size_t sample = 4096, synthetic_frames = 10;
   IcpFlags icp;
 };
@@ -155,7 +156,8 @@ int run(BenchFlags& f) {
     csv << "sequence,pair,engine,latency_ms,prep_ms,iterations,rmse,trans_err_m,rot_err_deg\n";
   }
   for (const auto& dir : findSequences(f.dir)) {
-    const Sequence seq = readSequence(dir);
+    const Sequence seq = readSequence(dir, f.sequence);
+    if (!seq.ground_truth_warning.empty()) std::cerr << "fpps: warning: " << seq.ground_truth_warning << "\n";
     sequences.push_back(seq.name);
     const std::size_t end = std::min(last, seq.scans.size() - 1);
     std::map<std::string, Eigen::Matrix4f> previous;  // per engine, for the constant-velocity guess
@@ -268,6 +270,7 @@ Verb addBench(CLI::App& app) {
   cmd->add_option("--repeats", f->repeats, "runs per pair and engine (median)")->check(Positive);
   cmd->add_option("--sample", f->sample, "source points per frame")->check(Positive);
   cmd->add_flag("--full", f->full, "use every source point instead of a sample");
+  cmd->add_flag("--velodyne-poses", f->sequence.velodyne_poses, "poses/NN.txt are Velodyne-frame poses (ignore Tr)");
   cmd->add_flag("--constant-velocity", f->constant_velocity, "initial guess: the engine's previous motion");
   cmd->add_option("--synthetic-frames", f->synthetic_frames, "frames of the synthetic default sequence")
       ->check(CLI::Range(std::size_t(2), std::size_t(10000)));

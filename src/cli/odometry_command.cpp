@@ -24,6 +24,7 @@ struct OdometryFlags {
   std::string dir, poses, tum, csv, frames, init_model = "constant-velocity", map = "local", deskew = "off",
                                             threshold = "fixed";
   OdometryOptions options;
+  SequenceOptions sequence;
   std::size_t synthetic_frames = 100;
   IcpFlags icp = odometryDefaults();
   static IcpFlags odometryDefaults() {
@@ -54,7 +55,8 @@ int run(OdometryFlags& f) {
   f.options.deskew = f.deskew == "on";
   f.options.adaptive_threshold = f.threshold == "adaptive";
   f.options.fitness = !f.csv.empty();  // only the CSV reports it
-  const Sequence seq = readSequence(f.dir);
+  const Sequence seq = readSequence(f.dir, f.sequence);
+  if (!seq.ground_truth_warning.empty()) std::cerr << "fpps: warning: " << seq.ground_truth_warning << "\n";
   IterativeClosestPoint icp(f.icp.backend, f.icp.options);
   f.icp.apply(icp);
   icp.hardwareInitialize();
@@ -157,6 +159,7 @@ Verb addOdometry(CLI::App& app) {
   cmd->add_option("--tum", f->tum, "write the trajectory in TUM format");
   cmd->add_option("--csv", f->csv, "write per-frame latency, iterations, convergence, fitness, RMSE, errors");
   cmd->add_option("--frames", f->frames, "A:B, the first and last frame");
+  cmd->add_flag("--velodyne-poses", f->sequence.velodyne_poses, "poses/NN.txt are Velodyne-frame poses (ignore Tr)");
   cmd->add_option("--synthetic-frames", f->synthetic_frames, "frames of the synthetic default sequence")
       ->check(CLI::Range(std::size_t(2), std::size_t(100000)));
   f->icp.add(*cmd);

@@ -138,6 +138,10 @@ Trajectory readTumPoses(const std::string& path) {
 }
 
 Eigen::Matrix4d parseKittiCalibTr(const std::string& text, const std::string& name) {
+  return findKittiCalibTr(text, name).value_or(Eigen::Matrix4d::Identity());
+}
+
+std::optional<Eigen::Matrix4d> findKittiCalibTr(const std::string& text, const std::string& name) {
   std::size_t pos = 0, line_no = 0;
   std::string line;
   while (text::nextLine(text, pos, line)) {
@@ -148,7 +152,7 @@ Eigen::Matrix4d parseKittiCalibTr(const std::string& text, const std::string& na
     if (w.size() != 12) throw IoError(name + ": the Tr line has " + std::to_string(w.size()) + " values, not 12");
     return fromRow(numbers(w, name, line_no), 0);
   }
-  return Eigen::Matrix4d::Identity();
+  return std::nullopt;
 }
 
 std::vector<double> parseTimes(const std::string& text, const std::string& name) {
@@ -157,7 +161,7 @@ std::vector<double> parseTimes(const std::string& text, const std::string& name)
   return times;
 }
 
-Sequence readSequence(const std::string& dir_in) {
+Sequence readSequence(const std::string& dir_in, const SequenceOptions& options) {
   std::string dir = dir_in;
   while (dir.size() > 1 && dir.back() == '/') dir.pop_back();
   if (!isDir(dir)) throw IoError(dir + ": not a directory");
@@ -168,8 +172,9 @@ Sequence readSequence(const std::string& dir_in) {
   for (const auto& n : listDir(scan_dir))
     if (isScan(n)) s.scans.push_back(scan_dir + "/" + n);
   if (s.scans.empty()) throw IoError(scan_dir + ": no .bin, .pcd or .ply scans");
-  if (isFile(dir + "/calib.txt"))
-    s.velo_to_cam = parseKittiCalibTr(readFileBytes(dir + "/calib.txt"), dir + "/calib.txt");
+  std::optional<Eigen::Matrix4d> tr;
+  if (isFile(dir + "/calib.txt")) tr = findKittiCalibTr(readFileBytes(dir + "/calib.txt"), dir + "/calib.txt");
+  s.velo_to_cam = options.velodyne_poses ? Eigen::Matrix4d::Identity() : tr.value_or(Eigen::Matrix4d::Identity());
   if (isFile(dir + "/times.txt")) s.times = parseTimes(readFileBytes(dir + "/times.txt"), dir + "/times.txt");
   const std::string poses = dir + "/../../poses/" + s.name + ".txt";
   if (kitti && isFile(poses)) {
@@ -177,6 +182,12 @@ Sequence readSequence(const std::string& dir_in) {
     if (s.ground_truth->size() < s.scans.size())
       throw IoError(poses + ": " + std::to_string(s.ground_truth->size()) + " poses for " +
                     std::to_string(s.scans.size()) + " scans");
+    if (!tr && !options.velodyne_poses) {
+      s.ground_truth.reset();
+      s.ground_truth_warning = poses + " holds camera-frame poses, but " + dir +
+                               "/calib.txt has no Tr line (Velodyne to camera): the ground truth is not used "
+                               "(add the Tr line, or declare Velodyne-frame poses with --velodyne-poses)";
+    }
   }
   return s;
 }
