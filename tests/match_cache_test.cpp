@@ -12,7 +12,9 @@
 
 #include "backend/cpu_grid_backend.h"
 #include "backend/kernel_math.h"
+#ifdef FPPS_HAVE_OPENCL
 #include "backend/opencl/opencl_backend.h"
+#endif
 #include "backend/target_grid.h"
 #include "fpps/synthetic.h"
 #include "test_data.h"
@@ -151,15 +153,19 @@ TEST(MatchCache, ATieTheAnchorDidNotSeeGoesToTheLowestIndex) {
 TEST(MatchCache, BackendsEqualFlannAlongAnIcpLikeSequence) {
   const PointCloud target = sampleStreetScene(30000, 11, 1), source = sampleStreetScene(2000, 11, 2);
   auto flann = makeBackend("flann");
+  std::vector<std::unique_ptr<Backend>> backends;
+  backends.push_back(std::make_unique<CpuGridBackend>(BackendOptions{}));
+#ifdef FPPS_HAVE_OPENCL
   BackendOptions ndrange, task;
   ndrange.search = task.search = "grid";
   ndrange.variant = "ndrange";
   task.variant = "task";
-  std::vector<std::unique_ptr<Backend>> backends;
-  backends.push_back(std::make_unique<CpuGridBackend>(BackendOptions{}));
   backends.push_back(std::make_unique<OpenClBackend>(ndrange));
   backends.push_back(std::make_unique<OpenClBackend>(task));
-  for (Backend* b : {flann.get(), backends[0].get(), backends[1].get(), backends[2].get()}) {
+#endif
+  flann->setTarget(target);
+  flann->setSource(source);
+  for (auto& b : backends) {
     b->setTarget(target);
     b->setSource(source);
   }
