@@ -44,7 +44,7 @@ struct FrameResult {
   double fitness;                      // PCL's getFitnessScore()
   double rmse;                         // inlier RMSE within the max correspondence distance (the paper's RMSE)
   double max_correspondence_distance;  // used for this frame (adaptive or fixed)
-  std::size_t target_points;           // the map's (or the previous scan's) points
+  std::size_t target_points;           // the target's: the map (with the last scan if kept) or the previous scan
   Pose motion;                         // maps this frame's points into the previous frame's
 };
 
@@ -63,6 +63,8 @@ class Odometry {
   const OdometryOptions& options() const { return o_; }
 
  private:
+  // The registered scan becomes the next target: itself, or its part of the map.
+  void keepAsTarget(const PointCloud& scan, const Pose& pose);
   IterativeClosestPoint& icp_;
   OdometryOptions o_;
   LocalMap map_;

@@ -35,17 +35,14 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   // ... deskew with the predicted motion over the scan, sample the source.
   const PointCloud finite = finitePoints(raw);
   const PointCloud scan = o_.deskew ? deskew(finite, azimuthTimes(finite), guess) : finite;
+  const bool local = o_.map == MapMode::Local;
   if (poses_.empty()) {  // the first scan: the world's origin and the first target
     poses_.push_back(Pose::Identity());
-    if (o_.map == MapMode::Local)
-      map_.update(voxelDownsample(scan, o_.map_voxel), Eigen::Vector3d::Zero()), last_scan_world_ = scan;
-    else
-      icp_.setInputTarget(scan);
-    target_points_ = o_.map == MapMode::Local ? map_.size() : scan.size();
+    keepAsTarget(scan, Pose::Identity());
     return poses_.back();
   }
   // A voxel grid first spreads the source evenly (far points constrain rotation).
-  const double voxel = o_.source_voxel >= 0 ? o_.source_voxel : (o_.map == MapMode::Local ? 1.0 : 0.0);
+  const double voxel = o_.source_voxel >= 0 ? o_.source_voxel : (local ? 1.0 : 0.0);
   const PointCloud spread = voxel > 0 ? voxelDownsample(scan, voxel) : scan;
   const PointCloud source = o_.sample ? randomSample(spread, o_.sample, index) : spread;
 
@@ -54,7 +51,7 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   icp_.setMaxCorrespondenceDistance(distance);
   icp_.setInputSource(source);
   double map_ms = 0;
-  if (o_.map == MapMode::Local) {
+  if (local) {
     const auto t = std::chrono::steady_clock::now();
     PointCloud target = map_.points();
     if (o_.with_last_scan) {
@@ -64,15 +61,15 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
     icp_.setInputTarget(std::move(target));
     map_ms += msSince(t);
   }
-  const Pose prediction = o_.map == MapMode::Local ? Pose(last * guess) : guess;
+  const Pose prediction = local ? Pose(last * guess) : guess;
   icp_.setTransformationMatrix(prediction.cast<float>());
   const Pose registered = icp_.align().cast<double>();
-  map_ms += o_.map == MapMode::Local ? icp_.getLastPreparationMs() : 0;  // the map's grid build
+  map_ms += local ? icp_.getLastPreparationMs() : 0;  // the map's grid build
   const StopReason why = icp_.getStopReason();
   if (why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate)
     throw std::runtime_error("fpps: odometry lost track at frame " + std::to_string(index) + ": " + toString(why));
-  const Pose pose = o_.map == MapMode::Local ? registered : Pose(last * registered);
-  const Pose motion = o_.map == MapMode::Local ? Pose(last.inverse() * pose) : registered;
+  const Pose pose = local ? registered : Pose(last * registered);
+  const Pose motion = local ? Pose(last.inverse() * pose) : registered;
   if (o_.adaptive_threshold) threshold_.update((last * guess).inverse() * pose);
   // Diagnostics against this frame's target, kept out of the latency: a search pass each.
   const auto diagnostics = std::chrono::steady_clock::now();
@@ -88,20 +85,25 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
 
   // Update: the new scan becomes (part of) the next target.
   const auto t = std::chrono::steady_clock::now();
-  if (o_.map == MapMode::Local)
-    map_.update(transformed(voxelDownsample(scan, o_.map_voxel), pose.cast<float>()), pose.topRightCorner<3, 1>());
-  if (o_.map == MapMode::Local && o_.with_last_scan)
-    last_scan_world_ = transformed(scan, pose.cast<float>());
-  else
-    icp_.setInputTarget(scan);
-  r.map_ms = map_ms + (o_.map == MapMode::Local ? msSince(t) : 0);
   r.target_points = target_points_;
-  target_points_ = o_.map == MapMode::Local ? map_.size() : scan.size();
+  keepAsTarget(scan, pose);
+  r.map_ms = map_ms + (local ? msSince(t) : 0);
   poses_.push_back(pose);
   velocity_ = motion;
   r.latency_ms = msSince(start) - diagnostics_ms;
   frames_.push_back(r);
   return pose;
+}
+
+void Odometry::keepAsTarget(const PointCloud& scan, const Pose& pose) {
+  if (o_.map == MapMode::Frame) {
+    icp_.setInputTarget(scan);
+    target_points_ = scan.size();
+    return;
+  }
+  map_.update(transformed(voxelDownsample(scan, o_.map_voxel), pose.cast<float>()), pose.topRightCorner<3, 1>());
+  if (o_.with_last_scan) last_scan_world_ = transformed(scan, pose.cast<float>());
+  target_points_ = map_.size() + last_scan_world_.size();
 }
 
 OdometryResult runOdometry(const Sequence& seq, IterativeClosestPoint& icp, const OdometryOptions& o,
