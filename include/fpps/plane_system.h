@@ -39,6 +39,10 @@ struct PlaneEstimate {
   bool degenerate = false;
 };
 
+// Some motion is unobservable: A^T A has an eigenvalue within float noise of
+// zero after scaling its columns to a unit diagonal (a plane, a line, a point).
+bool isRankDeficient(const Eigen::Matrix<double, 6, 6>& AtA);
+
 // x = (A^T A)^-1 A^T b = (alpha, beta, gamma, tx, ty, tz), R = Rz(gamma) Ry(beta) Rx(alpha).
 PlaneEstimate solvePointToPlane(const PlaneSystem& system);
 

@@ -32,11 +32,22 @@ PlaneSystem toPlaneSystem(const PlaneSums& sums, const PlaneScales& k) {
   return p;
 }
 
+bool isRankDeficient(const Eigen::Matrix<double, 6, 6>& AtA) {
+  // Rotation rows carry a lever arm (metres) that translation rows do not, so
+  // the columns are scaled to a unit diagonal first; each entry of the scaled
+  // matrix is then off by about 2^-24 (float products), and a direction with
+  // an eigenvalue within a small multiple of that is unconstrained.
+  const Eigen::Matrix<double, 6, 1> d = AtA.diagonal();
+  if (!(d.minCoeff() > 0) || !d.allFinite()) return true;
+  const Eigen::Matrix<double, 6, 1> w = d.cwiseSqrt().cwiseInverse();
+  const Eigen::Matrix<double, 6, 6> N = w.asDiagonal() * AtA * w.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(N, Eigen::EigenvaluesOnly);
+  return !(eig.eigenvalues()(0) > std::ldexp(1.0, -16));
+}
+
 PlaneEstimate solvePointToPlane(const PlaneSystem& p) {
   PlaneEstimate e;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(p.AtA, Eigen::EigenvaluesOnly);
-  const double lo = eig.eigenvalues()(0), hi = eig.eigenvalues()(5);
-  e.degenerate = !(hi > 0) || lo <= 1e-10 * hi;
+  e.degenerate = isRankDeficient(p.AtA);
   const Eigen::Matrix<double, 6, 1> x = p.AtA.ldlt().solve(p.Atb);
   const double ca = std::cos(x(0)), sa = std::sin(x(0)), cb = std::cos(x(1)), sb = std::sin(x(1));
   const double cg = std::cos(x(2)), sg = std::sin(x(2));
