@@ -17,19 +17,31 @@ namespace {
 
 using test::randomCloud;
 
-void expectSameAsFlann(Backend& b, const PointCloud& target, const PointCloud& source, double max_sq) {
+// The same correspondences as FLANN after the motion T, target for target
+// (ties go to the lowest index on both), and at least `min_matches` of them.
+void expectSameAsFlann(Backend& b, const PointCloud& target, const PointCloud& source, double max_sq,
+                       std::size_t min_matches, const Eigen::Matrix4f& T = rigidMotion(0.05, 0.01, 0, {0.05, 0, 0})) {
   auto flann = makeBackend("flann");
   flann->setTarget(target);
   flann->setSource(source);
   b.setTarget(target);
   b.setSource(source);
-  const Eigen::Matrix4f T = rigidMotion(0.05, 0.01, 0, {0.05, 0, 0});
   const Correspondences a = b.correspondences(T, max_sq), ref = flann->correspondences(T, max_sq);
   ASSERT_EQ(a.size(), ref.size());
+  ASSERT_GE(a.size(), min_matches) << "too few matches to compare anything";
   for (std::size_t i = 0; i < a.size(); ++i) {
     EXPECT_EQ(a[i].source_index, ref[i].source_index);
+    EXPECT_EQ(a[i].target_index, ref[i].target_index) << "source " << a[i].source_index;
     EXPECT_EQ(a[i].squared_distance, ref[i].squared_distance);
   }
+}
+
+// Points near the first targets (target i * every, within `jitter`).
+PointCloud nearTargets(const PointCloud& target, std::size_t count, std::size_t every, float jitter) {
+  PointCloud source;
+  const PointCloud noise = randomCloud(count, jitter, 6);
+  for (std::size_t i = 0; i < count; ++i) source.push_back(target.point(i * every) + noise.point(i));
+  return source;
 }
 
 void expectCellsPartitionInStableOrder(const PointCloud& t);
@@ -87,12 +99,10 @@ TEST(Grid, HashedGridForHugeSparseBoxesIsStillExact) {
   const TargetGrid g = buildTargetGrid(target, 0.5);
   EXPECT_NE(g.seg_mask, 0u);
   EXPECT_LT(g.bytes(), std::size_t(1) << 20);
-  // Sources near targets so that correspondences exist.
-  PointCloud source;
-  const PointCloud jitter = randomCloud(500, 0.3f, 6);
-  for (std::size_t i = 0; i < 500; ++i) source.push_back(target.point(i * 6) + jitter.point(i));
+  // Sources near targets and a motion that moves them centimetres (1e-4 rad
+  // over 1 km: 10 cm), so that most keep a correspondence.
   CpuGridBackend cpu({});
-  expectSameAsFlann(cpu, target, source, 0.25);
+  expectSameAsFlann(cpu, target, nearTargets(target, 500, 6, 0.3f), 0.25, 400, rigidMotion(0.0001, 0, 0, {0.05, 0, 0}));
   EXPECT_NE(cpu.description().find("hashed"), std::string::npos) << cpu.description();
 }
 
@@ -104,12 +114,13 @@ TEST(Grid, TinyRadiiOverHugeBoxesStayBoundedInMemory) {
   EXPECT_NE(g.seg_mask, 0u);
   EXPECT_LT(g.bytes(), 200u * target.size());
   CpuGridBackend cpu({});
-  expectSameAsFlann(cpu, target, randomCloud(100, 5000, 8), 1e-6);
+  // Within a few float steps (~0.5 mm at 5 km) of targets, barely moved.
+  expectSameAsFlann(cpu, target, nearTargets(target, 100, 7, 3e-4f), 1e-6, 90, rigidMotion(0, 0, 0, {1e-4, 0, 0}));
 }
 
 TEST(Grid, NoFiniteMaxDistanceFallsBack) {
   CpuGridBackend cpu({});
-  expectSameAsFlann(cpu, randomCloud(3000, 5, 9), randomCloud(300, 5, 10), 1e300);
+  expectSameAsFlann(cpu, randomCloud(3000, 5, 9), randomCloud(300, 5, 10), 1e300, 300);
   EXPECT_NE(cpu.description().find("no finite max distance"), std::string::npos) << cpu.description();
   cpu.accumulate(Eigen::Matrix4f::Identity(), 0.25);  // the description tells of the latest call
   EXPECT_EQ(cpu.description().find("fallback"), std::string::npos) << cpu.description();
@@ -128,7 +139,7 @@ TEST(Grid, ANewTargetIsGriddedAtOnceAndRecoveredForOtherSearches) {
   cpu.setTarget(first);
   cpu.setSource(source);
   cpu.accumulate(Eigen::Matrix4f::Identity(), 1.0);  // a radius known
-  for (double max_sq : {1.0, 0.25, 1e300, 1.0}) expectSameAsFlann(cpu, second, source, max_sq);
+  for (double max_sq : {1.0, 0.25, 1e300, 1.0}) expectSameAsFlann(cpu, second, source, max_sq, 250);
 }
 
 TEST(Grid, ResultsDoNotDependOnThreadCount) {

@@ -30,22 +30,30 @@ BackendOptions variant(const std::string& v, std::size_t wg = 0, std::size_t row
   return o;
 }
 
-// Same source indices; same targets, or an exact distance tie.
-void expectSameCorrespondences(Backend& a, Backend& b, const PointCloud& target, const Eigen::Matrix4f& T,
-                               double max_sq) {
+// The same correspondences, target for target (ties go to the lowest index
+// on every backend), and at least `min_matches` of them.
+void expectSameCorrespondences(Backend& a, Backend& b, const Eigen::Matrix4f& T, double max_sq,
+                               std::size_t min_matches = 1) {
   const Correspondences ca = a.correspondences(T, max_sq), cb = b.correspondences(T, max_sq);
   ASSERT_EQ(ca.size(), cb.size());
-  std::size_t ties = 0;
+  ASSERT_GE(ca.size(), min_matches) << "too few matches to compare anything";
   for (std::size_t i = 0; i < ca.size(); ++i) {
     ASSERT_EQ(ca[i].source_index, cb[i].source_index);
     ASSERT_EQ(ca[i].squared_distance, cb[i].squared_distance) << "source " << ca[i].source_index;
-    if (ca[i].target_index != cb[i].target_index) {
-      ++ties;  // equidistant targets: brute force keeps the lowest index, FLANN its traversal's first
-      EXPECT_LT(cb[i].target_index, ca[i].target_index) << "brute force must keep the lowest index";
-      (void)target;
-    }
+    ASSERT_EQ(ca[i].target_index, cb[i].target_index) << "source " << ca[i].source_index;
   }
-  EXPECT_LE(ties, ca.size() / 100 + 1);
+}
+
+// Sources that T moves to within `jitter` of targets (one in `every`), and
+// random ones: every radius has matches, and misses.
+PointCloud nearAndFar(const PointCloud& target, const Eigen::Matrix4f& T, std::size_t every, float jitter,
+                      const PointCloud& random) {
+  PointCloud near;
+  const PointCloud noise = randomCloud(target.size() / every, jitter, 11);
+  for (std::size_t i = 0; i < noise.size(); ++i) near.push_back(target.point(i * every) + noise.point(i));
+  PointCloud source = transformed(near, T.inverse());
+  for (std::size_t i = 0; i < random.size(); ++i) source.push_back(random.point(i));
+  return source;
 }
 
 struct Pair {
@@ -70,8 +78,9 @@ TEST(OpenCl, CorrespondencesEqualFlannOnRandomAndClusteredClouds) {
   PointCloud clustered = randomCloud(2000, 0.2f, 3);
   const PointCloud spread = randomCloud(2000, 5, 4);
   for (std::size_t i = 0; i < spread.size(); ++i) clustered.push_back(spread.point(i));
+  const Eigen::Matrix4f T = rigidMotion(0.1, 0.2, 0.3, {0.1, 0, 0});
   for (const PointCloud& target : {randomCloud(5000, 5, 1), clustered}) {
-    const PointCloud source = randomCloud(777, 5, 2);
+    const PointCloud source = nearAndFar(target, T, 10, 0.003f, randomCloud(777, 5, 2));
     auto flann = makeBackend("flann");
     flann->setTarget(target);
     flann->setSource(source);
@@ -82,10 +91,29 @@ TEST(OpenCl, CorrespondencesEqualFlannOnRandomAndClusteredClouds) {
       cl.setSource(source);
       for (double r : {0.0001, 0.0025, 0.09, 4.0, 1e300}) {
         SCOPED_TRACE(o.search + "/" + o.variant + " r^2=" + std::to_string(r));
-        expectSameCorrespondences(cl, *flann, target, rigidMotion(0.1, 0.2, 0.3, {0.1, 0, 0}), r);
+        expectSameCorrespondences(cl, *flann, T, r, 400);
       }
       EXPECT_EQ(cl.lastSearch(), "brute") << "no finite distance: brute force";
     }
+  }
+}
+
+// Sparse boxes far over the dense table's limit: the hashed grid, on real matches.
+TEST(OpenCl, HashedGridEqualsFlannWithManyMatches) {
+  const PointCloud target = randomCloud(3000, 1000, 5);  // 2 km box, r = 0.5 m
+  const Eigen::Matrix4f T = rigidMotion(0.0001, 0, 0, {0.05, 0, 0});
+  const PointCloud source = nearAndFar(target, T, 6, 0.3f, randomCloud(100, 1000, 6));
+  auto flann = makeBackend("flann");
+  flann->setTarget(target);
+  flann->setSource(source);
+  for (const char* v : {"ndrange", "task"}) {
+    SCOPED_TRACE(v);
+    OpenClBackend cl(variant(v, 0, 0, "grid"));
+    cl.setTarget(target);
+    cl.setSource(source);
+    expectSameCorrespondences(cl, *flann, T, 0.25, 400);
+    EXPECT_NE(cl.description().find("hashed"), std::string::npos) << cl.description();
+    EXPECT_EQ(cl.lastSearch(), "grid");
   }
 }
 
@@ -94,7 +122,9 @@ TEST(OpenCl, CorrespondencesEqualFlannOnBunnyAndKitti) {
   FPPS_REQUIRE_FILE(a);
   FPPS_REQUIRE_FILE(test::kittiScan("07", 1));
   const Pair bunny{readCloud(test::dataDir() + "/pcl/bun4.pcd"), readCloud(a), Eigen::Matrix4f::Identity()};
-  for (const Pair& p : {bunny, kittiPair()}) {
+  Pair at_rest = kittiPair();  // ICP's first step: no motion, where equidistant targets occur
+  at_rest.T.setIdentity();
+  for (const Pair& p : {bunny, kittiPair(), at_rest}) {
     auto flann = makeBackend("flann");
     flann->setTarget(p.target);
     flann->setSource(p.source);
@@ -102,7 +132,7 @@ TEST(OpenCl, CorrespondencesEqualFlannOnBunnyAndKitti) {
       OpenClBackend cl(variant("", 0, 0, search));
       cl.setTarget(p.target);
       cl.setSource(p.source);
-      for (double r : {0.25, 1.0, 4.0}) expectSameCorrespondences(cl, *flann, p.target, p.T, r);
+      for (double r : {0.25, 1.0, 4.0}) expectSameCorrespondences(cl, *flann, p.T, r, p.source.size() / 2);
       EXPECT_EQ(cl.lastSearch(), search);
     }
   }

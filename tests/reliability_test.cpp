@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "fpps/icp.h"
+#include "fpps/io.h"
 #include "fpps/sampling.h"
 #include "fpps/synthetic.h"
 #include "test_data.h"
@@ -143,8 +144,22 @@ TEST(Determinism, BitIdenticalAcrossRunsThreadsWorkGroupsAndBackends) {
           o.search = search;
           EXPECT_TRUE(alignOnce(backend, source, target, o) == ref) << search << " work-group " << wg;
         }
-  // FLANN may break exact distance ties differently; on tie-free data it agrees too.
-  EXPECT_EQ(alignOnce("flann", source, target).iterations, ref.iterations);
+  EXPECT_TRUE(alignOnce("flann", source, target) == ref) << "flann";
+}
+
+// The seq 07 pair from rest, the paper's workload: equidistant targets occur
+// here (ties go to the lowest index on every backend), and every backend
+// gives the same transform, bit for bit.
+TEST(Determinism, BitIdenticalAcrossBackendsOnARealKittiPair) {
+  FPPS_REQUIRE_FILE(test::kittiScan("07", 1));
+  const PointCloud target = readCloud(test::kittiScan("07", 0));
+  const PointCloud source = randomSample(readCloud(test::kittiScan("07", 1)), 4096, 1);
+  const Outcome ref = alignOnce("flann", source, target);
+  EXPECT_GT(ref.iterations, 1);
+  for (const auto& backend : test::runnableBackends())
+    EXPECT_TRUE(alignOnce(backend, source, target) == ref) << backend << "\n"
+                                                           << alignOnce(backend, source, target).T << "\n"
+                                                           << ref.T;
 }
 
 std::size_t residentKiB() {

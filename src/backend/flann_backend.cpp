@@ -1,5 +1,6 @@
 #include "flann_backend.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace fpps {
@@ -33,14 +34,55 @@ void FlannBackend::setSource(const PointCloud& source) {
 void FlannBackend::search(const Eigen::Matrix4f& T) {
   if (!index_) throw std::logic_error("fpps: flann backend has no target");
   moved_ = transformed(source_, T);
-  nearest_.assign(moved_.size(), 0);
-  distances_.assign(moved_.size(), 0.0f);
-  if (moved_.empty()) return;
-  flann::Matrix<std::size_t> indices(nearest_.data(), moved_.size(), 1);
-  flann::Matrix<float> dists(distances_.data(), moved_.size(), 1);
-  flann::SearchParams params(-1, 0.0f, true);
+  const std::size_t n = moved_.size(), k = std::min<std::size_t>(2, target_.size());
+  nearest_.assign(n, 0);
+  distances_.assign(n, 0.0f);
+  if (n == 0) return;
+  // The two nearest, so that a tie for the nearest shows: ties go to the
+  // lowest target index, as on every other backend (FLANN's own pick among
+  // equally near points follows its tree).
+  std::vector<std::size_t> index(n * k);
+  std::vector<float> dist(n * k);
+  knn(moved_, k, index, dist);
+  std::vector<std::size_t> tied;
+  for (std::size_t i = 0; i < n; ++i) {
+    nearest_[i] = index[i * k];
+    distances_[i] = dist[i * k];
+    if (k > 1 && dist[i * k + 1] == dist[i * k]) tied.push_back(i);
+  }
+  resolveTies(std::move(tied));
+}
+
+void FlannBackend::knn(const PointCloud& queries, std::size_t k, std::vector<std::size_t>& index,
+                       std::vector<float>& dist) const {
+  flann::Matrix<std::size_t> indices(index.data(), queries.size(), k);
+  flann::Matrix<float> dists(dist.data(), queries.size(), k);
+  flann::SearchParams params(-1, 0.0f, true);  // exact, sorted by distance
   params.cores = threads_;
-  index_->knnSearch(asMatrix(moved_), indices, dists, 1, params);
+  index_->knnSearch(asMatrix(queries), indices, dists, k, params);
+}
+
+void FlannBackend::resolveTies(std::vector<std::size_t> tied) {
+  // Twice as many neighbours each round, until the farthest returned is
+  // farther than the nearest: then every equally near target was seen.
+  for (std::size_t k = 4; !tied.empty(); k *= 2) {
+    k = std::min(k, target_.size());
+    PointCloud queries;
+    for (std::size_t i : tied) queries.push_back(moved_.point(i));
+    std::vector<std::size_t> index(tied.size() * k);
+    std::vector<float> dist(tied.size() * k);
+    knn(queries, k, index, dist);
+    std::vector<std::size_t> again;
+    for (std::size_t j = 0; j < tied.size(); ++j) {
+      const float* d = dist.data() + j * k;
+      const std::size_t* t = index.data() + j * k;
+      std::size_t lowest = t[0];
+      for (std::size_t m = 1; m < k && d[m] == d[0]; ++m) lowest = std::min(lowest, t[m]);
+      nearest_[tied[j]] = lowest;
+      if (k < target_.size() && d[k - 1] == d[0]) again.push_back(tied[j]);
+    }
+    tied.swap(again);
+  }
 }
 
 Moments FlannBackend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {

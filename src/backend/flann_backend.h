@@ -7,7 +7,8 @@
 namespace fpps {
 
 // The CPU reference: FLANN's exact k-d tree configured as PCL 1.13 configures
-// it (KDTreeSingleIndex, leaf size 15, eps 0, sorted).
+// it (KDTreeSingleIndex, leaf size 15, eps 0, sorted); ties for the nearest
+// go to the lowest target index, as on every backend.
 class FlannBackend : public Backend {
  public:
   explicit FlannBackend(const BackendOptions& options);
@@ -21,6 +22,11 @@ class FlannBackend : public Backend {
  private:
   // Transforms the source by T and fills nearest_/distances_ for every point.
   void search(const Eigen::Matrix4f& T);
+  // FLANN's exact k nearest of each query, sorted by distance (k per query).
+  void knn(const PointCloud& queries, std::size_t k, std::vector<std::size_t>& index, std::vector<float>& dist) const;
+  // For the queries whose two nearest tied: the lowest index among all
+  // equally near targets.
+  void resolveTies(std::vector<std::size_t> tied);
 
   int threads_;
   MomentBounds bounds_;
