@@ -55,6 +55,7 @@ endif()
 # XRT (Debian's libxrt-dev or AMD's /opt/xilinx/xrt): the "xrt" backend.
 # pkg-config's xrt.pc is broken on Debian, so the pieces are found directly.
 option(FPPS_WITH_XRT "Build the xrt backend when XRT is found" ON)
+option(FPPS_REQUIRE_XRT "Fail configuration when XRT's user space is missing (CI)" OFF)
 if(FPPS_WITH_XRT)
   find_path(FPPS_XRT_INCLUDE_DIR xrt/xrt_kernel.h PATHS /usr/include/xrt /opt/xilinx/xrt/include)
   find_library(FPPS_XRT_COREUTIL xrt_coreutil PATHS /opt/xilinx/xrt/lib)
@@ -63,6 +64,9 @@ if(FPPS_WITH_XRT)
     message(STATUS "fpps: XRT not found (apt-get install libxrt-dev uuid-dev): no xrt backend")
     set(FPPS_WITH_XRT OFF)
   endif()
+endif()
+if(FPPS_REQUIRE_XRT AND NOT FPPS_WITH_XRT)
+  message(FATAL_ERROR "FPPS_REQUIRE_XRT is ON but the xrt backend is not built (apt-get install libxrt-dev uuid-dev)")
 endif()
 message(STATUS "fpps: xrt backend: ${FPPS_WITH_XRT}")
 

@@ -78,15 +78,35 @@ TEST(Cli, AlignJsonHasTheDocumentedFields) {
 }
 
 TEST(Cli, SamplingInitAndOutputFiles) {
-  const std::string a = test::dataDir() + "/pcl/bun0.pcd", b = test::dataDir() + "/pcl/bun4.pcd";
-  FPPS_REQUIRE_FILE(a);
-  const std::string init = ::testing::TempDir() + "fpps_init.txt", out = ::testing::TempDir() + "fpps_out.ply";
-  std::ofstream(init) << "1 0 0 0\n0 1 0 0\n0 0 1 0\n";
-  const auto r = runCli("align --source " + b + " --target " + a + " --sample 100 --seed 3 --init " + init +
-                        " --output " + out + " --json");
+  // A source 3 m and 0.3 rad away: beyond ICP's 1 m reach from the identity,
+  // within it from the --init guess (the truth, 10 cm and 0.01 rad off).
+  const std::string base = ::testing::TempDir() + "fpps_init_" + std::to_string(::getpid());
+  const PointCloud target = sampleStreetScene(20000, 6, 1);
+  const Eigen::Matrix4f motion = rigidMotion(0.3, 0, 0, {3, 1, 0});
+  writeCloud(base + "_target.pcd", target);
+  writeCloud(base + "_source.pcd", transformed(sampleStreetScene(5000, 6, 2), motion));
+  const Eigen::Matrix4f truth = motion.inverse(), guess = rigidMotion(0.01, 0, 0, {0.1, -0.05, 0}) * truth;
+  std::ofstream(base + "_init.txt") << guess.topRows<3>() << "\n";
+  const std::string align = "align --source " + base + "_source.pcd --target " + base + "_target.pcd --sample 400 " +
+                            "--seed 3 --max-iterations 50 --json";
+  const auto r = runCli(align + " --init " + base + "_init.txt --output " + base + "_out.ply");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(r.out)["source_points"], 100);
-  EXPECT_NE(test::slurp(out).find("element vertex 100"), std::string::npos);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["source_points"], 400);
+  const std::vector<double> m = j["transformation"].get<std::vector<double>>();
+  for (int row = 0; row < 3; ++row) EXPECT_NEAR(m[std::size_t(4 * row + 3)], truth(row, 3), 0.1) << "row " << row;
+  const auto plain = nlohmann::json::parse(runCli(align).out);  // no guess: stuck far from the truth
+  EXPECT_GT(std::fabs(plain["transformation"][3].get<double>() - truth(0, 3)), 0.5) << plain.dump();
+  // The output is the 400 sampled points, aligned: among the target's points
+  // (~0.2 m apart; unaligned, they lie metres away).
+  const PointCloud out = readCloud(base + "_out.ply");
+  ASSERT_EQ(out.size(), 400u);
+  auto flann = makeBackend("flann");
+  flann->setTarget(target);
+  flann->setSource(out);
+  EXPECT_GT(flann->correspondences(Eigen::Matrix4f::Identity(), 0.3 * 0.3).size(), 360u);
+  EXPECT_EQ(nlohmann::json::parse(runCli(align).out)["transformation"], plain["transformation"])
+      << "the same seed, the same sample";
 }
 
 TEST(Cli, PointToPlaneWithNormalsFromAPcd) {

@@ -1,6 +1,8 @@
 // The HLS C++ top function (kernels/hls/nn_accumulate_hls.cpp), compiled here
-// as plain C++, gives the reference's sums bit for bit.
+// as plain C++, gives the reference's sums and per-point matches bit for bit.
 #include <gtest/gtest.h>
+
+#include <limits>
 
 #include "backend/padded_target.h"
 #include "fpps/backend.h"
@@ -45,6 +47,14 @@ TEST(HlsWrapper, MatchesTheReferenceBitForBit) {
   EXPECT_EQ(hls.sum_target, ref.sum_target);
   EXPECT_EQ(hls.sum_target_source, ref.sum_target_source);
   EXPECT_EQ(hls.sum_squared_distance, ref.sum_squared_distance);
+  // Per point, what the xrt backend reads back for correspondences(): the
+  // nearest target (any distance; ties to the lowest index) and its d^2.
+  const Correspondences all = flann->correspondences(T, std::numeric_limits<double>::infinity());
+  ASSERT_EQ(all.size(), source.size());
+  for (std::size_t i = 0; i < source.size(); ++i) {
+    ASSERT_EQ(best[i], int(all[i].target_index)) << "source " << i;
+    ASSERT_EQ(dist[i], all[i].squared_distance) << "source " << i;
+  }
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 
 #include "fpps/io.h"
 #include "fpps/sampling.h"
+#include "fpps/sequence.h"
 #include "fpps/synthetic.h"
 #include "test_data.h"
 
@@ -208,18 +209,23 @@ TEST_P(Icp, CollinearCloudsAreReportedDegenerate) {
 }
 
 TEST_P(Icp, AlignsARealKittiPairCloseToGroundTruth) {
-  const std::string f0 = test::kittiScan("07", 0), f1 = test::kittiScan("07", 1);
-  FPPS_REQUIRE_FILE(f0);
-  FPPS_REQUIRE_FILE(f1);
+  const std::string dir = test::dataDir() + "/kitti/sequences/07";
+  FPPS_REQUIRE_FILE(test::kittiScan("07", 1));
+  const Sequence seq = readSequence(dir);
+  ASSERT_TRUE(seq.ground_truth) << seq.ground_truth_warning;
   IterativeClosestPoint icp = make();
   paperSettings(icp);
-  icp.setInputTarget(readCloud(f0));
-  icp.setInputSource(randomSample(readCloud(f1), 4096, 1));
-  const Eigen::Matrix4f T = icp.align();
+  icp.setInputTarget(readCloud(seq.scans[0]));
+  icp.setInputSource(randomSample(readCloud(seq.scans[1]), 4096, 1));
+  const Eigen::Matrix4d T = icp.align().cast<double>();
   EXPECT_TRUE(icp.hasConverged());
-  // Seq 07 moves ~0.09-0.10 m per frame; point-to-point ICP lands within ~10 cm.
-  EXPECT_GT(T(0, 3), 0.0f);
-  EXPECT_LT(T.block(0, 3, 3, 1).norm(), 0.3f);
+  // The true step is 9.2 cm (poses/07.txt through calib.txt's Tr); the
+  // paper's point-to-point ICP measures 3.8 cm from it, identity would be 9.2.
+  const Pose truth = seq.groundTruthMotion(0, 1), err = truth.inverse() * T;
+  const double step = truth.block(0, 3, 3, 1).norm(), off = err.block(0, 3, 3, 1).norm();
+  EXPECT_GT(step, 0.09);
+  EXPECT_LT(off, 0.5 * step) << "translation error " << off << " m of a " << step << " m step";
+  EXPECT_LT(Eigen::AngleAxisd(err.topLeftCorner<3, 3>()).angle() * 180 / M_PI, 0.1);
   EXPECT_LT(std::sqrt(icp.getFitnessScore(1.0)), 0.3);
 }
 

@@ -146,10 +146,13 @@ TEST(Metrics, HandComputedValues) {
     est.push_back(Q);
   }
   const KittiMetric k = kittiOdometryError(est, gt, {100, 200});
-  EXPECT_NEAR(k.translation_percent, 1.0, 1e-9);
+  // As the devkit counts (a segment ends at the first frame strictly beyond
+  // its length, so a 100 m one spans 101 m here): starts every 10 frames, 20
+  // for 100 m (0..190), 10 for 200 m (0..90); each 1 % of 101 m (201 m) over
+  // 100 m (200 m): (20 * 1.01 + 10 * 1.005) / 30.
+  EXPECT_EQ(k.segments, 30u);
+  EXPECT_NEAR(k.translation_percent, (20 * 1.01 + 10 * 1.005) / 30, 1e-9);
   EXPECT_NEAR(k.rotation_deg_per_m, 0.0, 1e-9);
-  // Starts every 10 frames: 21 for 100 m (0..200), 11 for 200 m (0..100).
-  EXPECT_EQ(k.segments, 32u);
   // ATE: frame i is off by 0.01 i, RMS over i = 0..300.
   double sum = 0;
   for (int i = 0; i <= 300; ++i) sum += (0.01 * i) * (0.01 * i);
@@ -207,14 +210,23 @@ TEST(Odometry, RealKittiSeq07RunsEndToEnd) {
     const Trajectory cam = toCameraPoses(r.velodyne_poses, seq.velo_to_cam, (*seq.ground_truth)[0]);
     const auto errors = relativePoseErrors(cam, *seq.ground_truth);
     ASSERT_EQ(errors.size(), 4u);
+    ASSERT_EQ(r.frames.size(), 4u);
+    double error_sum = 0, path = 0;
     for (std::size_t i = 0; i < errors.size(); ++i) {
       std::cout << "[seq07] " << backend << " frame " << i + 1 << ": " << errors[i].translation_m * 100 << " cm, "
                 << errors[i].rotation_deg << " deg\n";
       // Measured: 3.8-9.9 cm and 0.02-0.21 deg per frame; point-to-point ICP
-      // stops 3-10 cm short of these ~0.1 m steps (point-to-plane is issue 9).
+      // stops 3-10 cm short of these 9-10 cm steps (point-to-plane: 3-8 mm).
       EXPECT_LT(errors[i].translation_m, 0.12);
       EXPECT_LT(errors[i].rotation_deg, 0.3);
+      const Eigen::Vector3d truth = seq.groundTruthMotion(i, i + 1).block<3, 1>(0, 3),
+                            estimate = r.frames[i].motion.block<3, 1>(0, 3);
+      EXPECT_GT(estimate.dot(truth), 0.0) << "frame " << i + 1 << " moves the right way (frame 4: 5 % of its step)";
+      error_sum += errors[i].translation_m;
+      path += truth.norm();
     }
+    // Standing still would give errors summing to the path (38.8 cm); measured 26.8 cm.
+    EXPECT_LT(error_sum, 0.8 * path) << error_sum << " m of errors over a " << path << " m path";
   }
 }
 

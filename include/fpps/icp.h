@@ -80,6 +80,7 @@ class IterativeClosestPoint {
   // preparation) with these options unless given with setTargetNormals, one
   // per point of the cloud passed to setInputTarget (zero or NaN: none).
   void setNormalOptions(const NormalOptions& o) { normal_options_ = o, normals_dirty_ = true; }
+  const NormalOptions& getNormalOptions() const { return normal_options_; }
   // Point-to-plane: a Huber robust kernel on the residuals n.(t - s) (m);
   // rows beyond it weigh delta / |residual| (iteratively reweighted least
   // squares, against outliers such as moving objects). 0 (default): PCL's

@@ -65,6 +65,8 @@ class Odometry {
  private:
   // The registered scan becomes the next target: itself, or its part of the map.
   void keepAsTarget(const PointCloud& scan, const Pose& pose);
+  // Why point-to-plane may find no normals in the map ("" when not that).
+  std::string sparseMapHint(bool local) const;
   IterativeClosestPoint& icp_;
   OdometryOptions o_;
   LocalMap map_;

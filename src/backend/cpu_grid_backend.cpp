@@ -14,7 +14,7 @@ CpuGridBackend::CpuGridBackend(const BackendOptions& options)
     : threads_(options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()))) {}
 
 std::string CpuGridBackend::description() const {
-  std::string d = "cpu (exact grid search, " + std::to_string(threads_) + " threads";
+  std::string d = "cpu (exact grid search, " + std::to_string(threads_) + (threads_ == 1 ? " thread" : " threads");
   if (grid_) d += "; " + grid_->describe();
   if (cache_answers_ >= 0)
     d += "; match caches answered " + std::to_string(cache_answers_) + " of " + std::to_string(source_.size()) +

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -137,7 +138,11 @@ std::string fixed(double v, int digits) {
 }
 
 int run(BenchFlags& f) {
-  if (f.sweep) return runSweep(f.icp, f.sweep_prefix + ".csv", f.sweep_prefix + ".svg");
+  if (f.sweep) {
+    std::vector<std::string> engines = engineNames(f.engines);
+    if (f.engines.empty()) engines.erase(std::remove(engines.begin(), engines.end(), "pcl"), engines.end());
+    return runSweep(f.icp, engines, f.sweep_prefix + ".csv", f.sweep_prefix + ".svg");
+  }
   std::unique_ptr<SyntheticDataset> synthetic;
   if (f.dir.empty()) {
     synthetic = std::make_unique<SyntheticDataset>(f.synthetic_frames);

@@ -1,9 +1,10 @@
 // fpps bench --sweep: how one iteration and one frame grow with the source
 // (1k-64k points, target ~122k) and with the target (10k-500k, source 4096),
-// per backend, on synthetic street scenes. Writes CSV and an SVG chart.
+// per engine (--engines; default every fpps engine), on synthetic street scenes. Writes CSV and an SVG chart.
 #include <chrono>
 #include <fstream>
 #include <iostream>
+#include <stdexcept>
 
 #include "bench_stats.h"
 #include "commands.h"
@@ -13,12 +14,11 @@
 
 namespace fpps::cli {
 
-int runSweep(const IcpFlags& flags, const std::string& csv_path, const std::string& svg_path) {
+int runSweep(const IcpFlags& flags, const std::vector<std::string>& engines, const std::string& csv_path,
+             const std::string& svg_path) {
   const std::vector<std::size_t> sources = {1000, 4096, 16384, 65536}, targets = {10000, 40000, 122000, 500000};
-  std::vector<std::string> engines;
-  for (const auto& b : availableBackends())
-    if (b != "xrt") engines.push_back(b);
-  if (engines.back() == "opencl") engines.push_back("opencl-brute");
+  for (const auto& name : engines)
+    if (name == "pcl") throw std::invalid_argument("fpps: bench --sweep times fpps's engines only, not 'pcl'");
   std::ofstream csv(csv_path);
   csv << "engine,axis,source_points,target_points,iteration_ms,frame_ms,iterations\n";
   std::map<std::string, SeriesPoints> by_source, by_target;

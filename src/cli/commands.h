@@ -39,7 +39,8 @@ Verb addBench(CLI::App& app);
 Verb addFpgaModel(CLI::App& app);
 
 // fpps bench --sweep (bench_sweep.cpp).
-int runSweep(const IcpFlags& flags, const std::string& csv_path, const std::string& svg_path);
+int runSweep(const IcpFlags& flags, const std::vector<std::string>& engines, const std::string& csv_path,
+             const std::string& svg_path);
 
 // KITTI metric, ATE and mean RPE of `est` against `gt`, as lines of text.
 void printAccuracy(const Trajectory& est, const Trajectory& gt, std::ostream& out);

@@ -1,5 +1,6 @@
 // fpps: point-cloud registration on OpenCL devices, FPGAs and the CPU.
 #include <iostream>
+#include <string>
 
 #include "commands.h"
 
@@ -26,7 +27,8 @@ int main(int argc, char** argv) {
     std::cerr << "fpps: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "fpps: error: " << e.what() << "\n";
+    const std::string what = e.what();  // the library's messages start "fpps: " too
+    std::cerr << "fpps: error: " << (what.rfind("fpps: ", 0) == 0 ? what.substr(6) : what) << "\n";
     return 1;
   }
 }

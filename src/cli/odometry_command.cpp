@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "bench_stats.h"
 #include "cli_support.h"
@@ -35,10 +36,11 @@ struct OdometryFlags {
 };
 
 std::string settings(const OdometryFlags& f) {
-  return f.icp.method + ", " + (f.map == "local" ? "local map" : "frame to frame") + ", " + f.init_model +
-         " prediction, deskew " + f.deskew + ", " +
-         (f.threshold == "adaptive" ? "adaptive max distance"
-                                    : "max distance " + std::to_string(f.icp.max_distance) + " m");
+  std::ostringstream distance;
+  distance << "max distance " << f.icp.max_distance << " m";
+  return f.icp.method + ", " + (f.map == "local" ? "local map" : "frame to frame") + ", " +
+         (f.init_model == "none" ? "no" : f.init_model) + " prediction, deskew " + f.deskew + ", " +
+         (f.threshold == "adaptive" ? "adaptive max distance" : distance.str());
 }
 
 int run(OdometryFlags& f) {

@@ -16,10 +16,12 @@ void checkSizes(const Trajectory& a, const Trajectory& b) {
                                 std::to_string(b.size()) + " ground-truth poses");
 }
 
-std::vector<double> pathDistances(const Trajectory& gt) {
-  std::vector<double> d(gt.size(), 0.0);
+// Stored as the devkit stores them (vector<float>), so that segment ends fall
+// on the same frames.
+std::vector<float> pathDistances(const Trajectory& gt) {
+  std::vector<float> d(gt.size(), 0.0f);
   for (std::size_t i = 1; i < gt.size(); ++i)
-    d[i] = d[i - 1] + (gt[i].topRightCorner<3, 1>() - gt[i - 1].topRightCorner<3, 1>()).norm();
+    d[i] = float(double(d[i - 1]) + (gt[i].topRightCorner<3, 1>() - gt[i - 1].topRightCorner<3, 1>()).norm());
   return d;
 }
 
@@ -43,13 +45,15 @@ std::vector<double> defaultSegmentLengths(const Trajectory& gt) {
 KittiMetric kittiOdometryError(const Trajectory& est, const Trajectory& gt_all, const std::vector<double>& lengths) {
   checkSizes(est, gt_all);
   const Trajectory gt(gt_all.begin(), gt_all.begin() + long(est.size()));
-  const std::vector<double> dist = pathDistances(gt);
+  const std::vector<float> dist = pathDistances(gt);
   KittiMetric m;
   m.lengths = lengths;
   for (std::size_t first = 0; first < gt.size(); first += 10) {  // the devkit's step size
     for (double len : lengths) {
+      // The devkit's lastFrameFromSegmentLength: the first frame strictly
+      // beyond len, compared in float.
       std::size_t last = first;
-      while (last < gt.size() && dist[last] < dist[first] + len) ++last;
+      while (last < gt.size() && !(dist[last] > dist[first] + float(len))) ++last;
       if (last >= gt.size()) continue;
       const Pose dg = gt[first].inverse() * gt[last], de = est[first].inverse() * est[last];
       const Pose e = de.inverse() * dg;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "fpps/deskew.h"
 #include "fpps/io.h"
@@ -67,7 +68,8 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   map_ms += local ? icp_.getLastPreparationMs() : 0;  // the map's grid build
   const StopReason why = icp_.getStopReason();
   if (why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate)
-    throw std::runtime_error("fpps: odometry lost track at frame " + std::to_string(index) + ": " + toString(why));
+    throw std::runtime_error("fpps: odometry lost track at frame " + std::to_string(index) + ": " + toString(why) +
+                             sparseMapHint(local));
   const Pose pose = local ? registered : Pose(last * registered);
   const Pose motion = local ? Pose(last.inverse() * pose) : registered;
   if (o_.adaptive_threshold) threshold_.update((last * guess).inverse() * pose);
@@ -123,6 +125,16 @@ Trajectory toCameraPoses(const Trajectory& velodyne, const Eigen::Matrix4d& Tr, 
   const Pose Tr_inv = Tr.inverse();
   for (const Pose& V : velodyne) out.push_back(first * Tr * V * Tr_inv);
   return out;
+}
+
+std::string Odometry::sparseMapHint(bool local) const {
+  const double radius = icp_.getNormalOptions().radius;
+  if (!local || icp_.getMethod() != Method::PointToPlane || o_.map_voxel <= radius) return "";
+  std::ostringstream s;
+  s << " (point-to-plane: scans enter the map thinned to one point per " << o_.map_voxel
+    << " m voxel, but a target normal needs neighbours within the normal radius, " << radius
+    << " m: lower the map voxel or raise the radius)";
+  return s.str();
 }
 
 }  // namespace fpps
