@@ -46,16 +46,19 @@ TEST(Bench, SmokeRunOnTwoSyntheticFramesWithEveryEngine) {
     for (const auto& rec : records)
       if (rec["engine"] == e) {
         found = true;
-        for (const char* k : {"sequence", "pairs", "median_ms", "p99_ms", "prep_ms", "iterations_mean", "rmse_mean",
-                              "speedup_vs_pcl", "trans_err_mean_m", "rot_err_mean_deg"})
+        for (const char* k : {"sequence", "pairs", "median_ms", "p99_ms", "max_ms", "prep_ms", "iterations_mean",
+                              "rmse_mean", "speedup_vs_pcl", "trans_err_mean_m", "rot_err_mean_deg"})
           EXPECT_TRUE(rec.contains(k)) << e << " lacks " << k;
         EXPECT_EQ(rec["pairs"], 1);
+        EXPECT_TRUE(rec["p99_ms"].is_null()) << "no 99th percentile of one pair";
+        EXPECT_EQ(rec["max_ms"], rec["median_ms"]);
         EXPECT_GT(rec["median_ms"].get<double>(), 0);
       }
     EXPECT_TRUE(found) << e;
     EXPECT_NE(table.find("| " + e + " |"), std::string::npos) << e;
   }
   EXPECT_NE(table.find("## Latency per frame"), std::string::npos);
+  EXPECT_NE(table.find("| n/a | "), std::string::npos) << "p99 of one pair: n/a";
   EXPECT_NE(table.find("## Accuracy"), std::string::npos);
   EXPECT_NE(table.find("machine:"), std::string::npos);
   EXPECT_EQ(test::runCli("bench --engines nosuch --synthetic-frames 2").status, 1);

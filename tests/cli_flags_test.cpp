@@ -170,3 +170,23 @@ TEST(CliFlags, EvalReadsTumPosesAsKittiOnes) {
 
 }  // namespace
 }  // namespace fpps
+
+namespace fpps {
+namespace {
+
+TEST(CliFlags, FrameRangesOutsideTheSequenceAreNamed) {
+  const std::string seq = synthSequence();
+  const auto reversed = runCli("odometry " + seq + " --frames 3:1");
+  EXPECT_EQ(reversed.status, 2);
+  EXPECT_NE(reversed.err.find("A <= B"), std::string::npos) << reversed.err;
+  for (const std::string verb : {"odometry", "bench --engines cpu"}) {
+    const auto beyond = runCli(verb + " " + seq + " --frames 5:9");  // frames 0 to 5: no pair from 5
+    EXPECT_EQ(beyond.status, 1) << verb;
+    EXPECT_NE(beyond.err.find("frames 5 to 9 asked, sequence 00 has 6 (0 to 5)"), std::string::npos)
+        << verb << ": " << beyond.err;
+  }
+  EXPECT_EQ(runCli("odometry " + seq + " --frames 4:9").status, 0) << "a range past the end ends at the last frame";
+}
+
+}  // namespace
+}  // namespace fpps

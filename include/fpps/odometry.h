@@ -84,6 +84,9 @@ struct OdometryResult {
   std::vector<FrameResult> frames;
 };
 
+// "frames 7 to 9 asked, sequence 00 has 4 (0 to 3)": for range errors.
+std::string frameRangeText(std::size_t first, std::size_t last, const Sequence& seq);
+
 // `progress(done, total)` is called after each frame. Throws on unreadable
 // scans and failed alignments: odometry cannot continue then.
 OdometryResult runOdometry(const Sequence& sequence, IterativeClosestPoint& icp, const OdometryOptions& options,

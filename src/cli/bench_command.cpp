@@ -18,6 +18,7 @@
 #include "commands.h"
 #include "fpps/evaluation.h"
 #include "fpps/io.h"
+#include "fpps/odometry.h"
 #include "fpps/sampling.h"
 #include "fpps/synthetic_lidar.h"
 #include "pcl_baseline.h"
@@ -165,6 +166,8 @@ int run(BenchFlags& f) {
     if (!seq.ground_truth_warning.empty()) std::cerr << "fpps: warning: " << seq.ground_truth_warning << "\n";
     sequences.push_back(seq.name);
     const std::size_t end = std::min(last, seq.scans.size() - 1);
+    if (seq.scans.empty() || first >= end)
+      throw std::invalid_argument("bench needs a frame pair; " + frameRangeText(first, last, seq));
     std::map<std::string, Eigen::Matrix4f> previous;  // per engine, for the constant-velocity guess
     for (std::size_t i = first; i < end; ++i) {
       const PointCloud target = readCloud(seq.scans[i]), next = finitePoints(readCloud(seq.scans[i + 1]));
@@ -216,8 +219,9 @@ int run(BenchFlags& f) {
      << " iterations at most, " << f.icp.max_distance << " m, epsilon " << f.icp.transformation_epsilon << ", "
      << f.repeats << " repeat(s) per pair (median)\n\nenergy: " << energyNote()
      << "\n\n## Latency per frame (ms; target preparation included)\n\n"
-     << "| sequence | pairs | engine | median | p99 | preparation | iterations | speed-up vs PCL |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+     << "| sequence | pairs | engine | median | p99 (from 100 pairs) | max | preparation | iterations | speed-up vs "
+        "PCL |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
   std::ostringstream accuracy;
   accuracy << "\n## Accuracy\n\n| sequence | engine | RMSE (m) | RMSE - PCL's (m) | translation error (m) | "
               "rotation error (deg) |\n|---|---|---|---|---|---|\n";
@@ -232,9 +236,13 @@ int run(BenchFlags& f) {
       if (s.ms.empty()) continue;
       const double median = quantile(s.ms, 0.5);
       const auto up = speedup(pcl_ms, median);
+      // A 99th percentile needs 100 samples; below that it would only be the maximum.
+      const std::optional<double> p99 =
+          s.ms.size() >= kP99Samples ? std::optional<double>(quantile(s.ms, 0.99)) : std::nullopt;
+      const double max_ms = *std::max_element(s.ms.begin(), s.ms.end());
       md << "| " << seq << " | " << s.ms.size() << " | " << e.name() << " | " << fixed(median, 2) << " | "
-         << fixed(quantile(s.ms, 0.99), 2) << " | " << fixed(quantile(s.prep, 0.5), 2) << " | "
-         << fixed(mean(s.iterations), 1) << " | " << (up ? fixed(*up, 2) + "x" : "n/a") << " |\n";
+         << (p99 ? fixed(*p99, 2) : "n/a") << " | " << fixed(max_ms, 2) << " | " << fixed(quantile(s.prep, 0.5), 2)
+         << " | " << fixed(mean(s.iterations), 1) << " | " << (up ? fixed(*up, 2) + "x" : "n/a") << " |\n";
       accuracy << "| " << seq << " | " << e.name() << " | " << fixed(mean(s.rmse), 4) << " | "
                << (pcl_rmse ? fixed(mean(s.rmse) - *pcl_rmse, 5) : "n/a") << " | "
                << (s.trans_err.empty() ? "n/a" : fixed(mean(s.trans_err), 4)) << " | "
@@ -244,7 +252,8 @@ int run(BenchFlags& f) {
                           {"sequence", seq},
                           {"pairs", s.ms.size()},
                           {"median_ms", median},
-                          {"p99_ms", quantile(s.ms, 0.99)},
+                          {"p99_ms", p99 ? nlohmann::json(*p99) : nlohmann::json(nullptr)},
+                          {"max_ms", max_ms},
                           {"prep_ms", quantile(s.prep, 0.5)},
                           {"iterations_mean", mean(s.iterations)},
                           {"rmse_mean", mean(s.rmse)},

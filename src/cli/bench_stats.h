@@ -18,6 +18,9 @@ inline double quantile(std::vector<double> v, double q) {
   return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
 
+// Fewer samples than this have no 99th percentile worth the name (it would be the maximum).
+constexpr std::size_t kP99Samples = 100;
+
 inline double mean(const std::vector<double>& v) {
   if (v.empty()) throw std::invalid_argument("fpps: mean of no values");
   double s = 0;

@@ -20,6 +20,7 @@ void parseFrameRange(const std::string& spec, std::size_t& first, std::size_t& l
   } catch (const std::exception&) {
     throw CLI::ValidationError("--frames", "expected A:B (first and last frame), got '" + spec + "'");
   }
+  if (first > last) throw CLI::ValidationError("--frames", "A:B needs A <= B, got '" + spec + "'");
 }
 
 SyntheticDataset::SyntheticDataset(std::size_t frames) {

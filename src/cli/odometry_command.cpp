@@ -113,8 +113,8 @@ int run(OdometryFlags& f) {
             << icp.backend().description() << "\n"
             << "odometry: " << settings(f) << "\n"
             << "latency per frame: mean " << mean_ms << " ms, median " << quantile(latency, 0.5) << " ms, "
-            << (latency.size() >= 100 ? "p99 " + std::to_string(quantile(latency, 0.99)) + " ms"
-                                      : "max " + std::to_string(quantile(latency, 1.0)) + " ms")
+            << (latency.size() >= kP99Samples ? "p99 " + std::to_string(quantile(latency, 0.99)) + " ms"
+                                              : "max " + std::to_string(quantile(latency, 1.0)) + " ms")
             << (f.map == "local" ? ", of it the map (update + grid build) " + std::to_string(mean_map) + " ms" : "")
             << "\n"
             << "target points per frame: mean " << mean_target << ", max " << max_target << "\n"

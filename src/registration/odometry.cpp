@@ -108,10 +108,18 @@ void Odometry::keepAsTarget(const PointCloud& scan, const Pose& pose) {
   target_points_ = map_.size() + last_scan_world_.size();
 }
 
+std::string frameRangeText(std::size_t first, std::size_t last, const Sequence& seq) {
+  std::string asked = "frames " + std::to_string(first) + " to " +
+                      (last == std::numeric_limits<std::size_t>::max() ? std::string("the end") : std::to_string(last));
+  return asked + " asked, sequence " + seq.name + " has " + std::to_string(seq.scans.size()) +
+         (seq.scans.empty() ? "" : " (0 to " + std::to_string(seq.scans.size() - 1) + ")");
+}
+
 OdometryResult runOdometry(const Sequence& seq, IterativeClosestPoint& icp, const OdometryOptions& o,
                            const std::function<void(std::size_t, std::size_t)>& progress) {
   const std::size_t last = std::min(o.last, seq.scans.size() - 1);
-  if (seq.scans.empty() || o.first >= last) throw std::invalid_argument("fpps: odometry needs at least two frames");
+  if (seq.scans.empty() || o.first >= last)
+    throw std::invalid_argument("fpps: odometry needs at least two frames; " + frameRangeText(o.first, o.last, seq));
   Odometry odometry(icp, o);
   for (std::size_t i = o.first; i <= last; ++i) {
     odometry.registerFrame(readCloud(seq.scans[i]));
