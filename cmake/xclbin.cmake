@@ -44,7 +44,7 @@ else()
 endif()
 set(common -t ${FPPS_XCLBIN_TARGET} --platform ${FPPS_XCLBIN_PLATFORM} --temp_dir ${out}/_x.${FPPS_XCLBIN_TARGET})
 add_custom_command(OUTPUT ${out}/nn_accumulate.xo
-  COMMAND ${FPPS_VPP} -c ${common} -k nn_accumulate --config ${out}/compile.cfg -I ${PROJECT_SOURCE_DIR}/kernels/cl
+  COMMAND ${FPPS_VPP} -c ${common} -k nn_accumulate --config ${out}/compile.cfg -I ${PROJECT_SOURCE_DIR}/kernels/cl -I ${PROJECT_SOURCE_DIR}/kernels/hls
           -D FPPS_TASK=1 -D FPPS_FPGA=1 -D FPPS_PE=${FPPS_XCLBIN_PE} -o ${out}/nn_accumulate.xo ${kernel_source}
   DEPENDS ${kernel_source} ${PROJECT_SOURCE_DIR}/kernels/cl/fpps_common.h ${PROJECT_SOURCE_DIR}/kernels/cl/fpps_pe_array.h
   COMMENT "v++ -c: nn_accumulate (${FPPS_XCLBIN_TARGET}, ${FPPS_XCLBIN_PE} PEs)")

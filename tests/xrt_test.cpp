@@ -18,9 +18,11 @@
 namespace fpps {
 namespace {
 
-std::string xclbin() {
-  const std::string path = ::testing::TempDir() + "fpps_noop_" + std::to_string(::getpid()) + ".xclbin";
-  test::writeNoopXclbin(path);
+std::string xclbin(const test::XclbinShape& shape = {}) {
+  const std::string path = ::testing::TempDir() + "fpps_noop_" + std::to_string(::getpid()) + "_" +
+                           std::to_string(shape.compute_units) + (shape.value_arguments_as_buffers ? "_old" : "") +
+                           ".xclbin";
+  test::writeNoopXclbin(path, shape);
   return path;
 }
 
@@ -34,9 +36,9 @@ void useDebianXrt() {
   setenv("XILINX_XRT", root.c_str(), 1);
 }
 
-BackendOptions withXclbin() {
+BackendOptions withXclbin(const test::XclbinShape& shape = {}) {
   BackendOptions o;
-  o.binary = xclbin();
+  o.binary = xclbin(shape);
   return o;
 }
 
@@ -89,6 +91,65 @@ TEST(Xrt, HostPathRunsEndToEndUnderTheNoopShim) {
   EXPECT_EQ(icp.getStopReason(), StopReason::NotEnoughCorrespondences);
   EXPECT_NO_THROW(icp.getCorrespondences());
   EXPECT_NE(icp.backend().description().find("fpps_noop_"), std::string::npos);
+}
+
+// Two compute units, each with its own banks: each gets its own kernel
+// handle and its share of the source, and the run goes through both.
+TEST(Xrt, EveryComputeUnitIsOpenedAndGetsAShare) {
+  useDebianXrt();
+  setenv("XCL_EMULATION_MODE", "noop", 1);
+  auto backend = std::make_unique<XrtBackend>(withXclbin({2, false}));
+  XrtBackend* xrt = backend.get();
+  IterativeClosestPoint icp(std::move(backend));
+  icp.hardwareInitialize();
+  EXPECT_EQ(xrt->computeUnits(), 2u);
+  EXPECT_NE(xrt->description().find("2 compute units"), std::string::npos) << xrt->description();
+  icp.setInputTarget(sampleStreetScene(3000, 1, 1));
+  icp.setInputSource(sampleStreetScene(301, 1, 2));
+  EXPECT_NO_THROW(icp.align());
+  EXPECT_EQ(icp.getStopReason(), StopReason::NotEnoughCorrespondences);  // noop computed nothing
+  const auto shares = xrt_detail::splitAcross(301, 2);
+  EXPECT_EQ(shares, (std::vector<std::pair<std::size_t, std::size_t>>{{0, 151}, {151, 150}}));
+  EXPECT_EQ(xrt_detail::splitAcross(1, 3)[2].second, 0u);
+}
+
+// An xclbin whose kernel takes the transform as buffers (an HLS wrapper with
+// float[4] parameters) would read this host's values as addresses: refused.
+TEST(Xrt, RefusesAnXclbinWhoseArgumentsDifferFromTheHosts) {
+  useDebianXrt();
+  setenv("XCL_EMULATION_MODE", "noop", 1);
+  XrtBackend b(withXclbin({1, true}));
+  expectError(b, "argument 6 (r0) is a buffer, this host passes a 16-byte value");
+}
+
+TEST(Xrt, ARefusedTargetNamesTheCapacity) {
+  FixedPointSums refused{};
+  refused[0] = -131072;
+  try {
+    xrt_detail::checkPartials(refused, 200000);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("200000 points exceed the kernel's on-chip capacity of 131072"),
+              std::string::npos)
+        << e.what();
+  }
+  FixedPointSums fine{};
+  fine[0] = 5;
+  EXPECT_NO_THROW(xrt_detail::checkPartials(fine, 10));
+}
+
+TEST(Xrt, RunTimeoutGrowsWithTheWorkAndUnderEmulation) {
+  unsetenv("FPPS_XRT_TIMEOUT_S");
+  unsetenv("XCL_EMULATION_MODE");
+  const auto small = xrt_detail::runTimeout(1e6), big = xrt_detail::runTimeout(1e12);
+  EXPECT_GE(small.count(), 10000);
+  EXPECT_GT(big.count(), 100 * small.count());
+  setenv("XCL_EMULATION_MODE", "hw_emu", 1);
+  EXPECT_GT(xrt_detail::runTimeout(4096.0 * 122000).count(), 600000) << "hw_emu at real sizes takes minutes";
+  setenv("FPPS_XRT_TIMEOUT_S", "2.5", 1);
+  EXPECT_EQ(xrt_detail::runTimeout(1e12).count(), 2500);
+  unsetenv("FPPS_XRT_TIMEOUT_S");
+  unsetenv("XCL_EMULATION_MODE");
 }
 
 TEST(Xrt, HardwareInitializeWithAPathSelectsTheXclbin) {

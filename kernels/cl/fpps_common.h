@@ -9,7 +9,14 @@
 #ifdef __OPENCL_C_VERSION__
 #define FPPS_GLOBAL __global
 #define FPPS_FN static inline
+#if defined(__xilinx__) || defined(FPPS_FPGA)
+/* v++: rint (round half to even, OpenCL's default mode) and an exact
+ * conversion of the integral result, rather than relying on the saturating
+ * conversion builtins; the callers' scales keep |v| < 2^63. */
+#define FPPS_FIXED(v) ((long)rint(v))
+#else
 #define FPPS_FIXED(v) convert_long_sat_rte(v)
+#endif
 #define FPPS_SQRT(v) sqrt(v)
 #define FPPS_ABS(v) fabs(v)
 typedef long fpps_i64;
@@ -47,13 +54,17 @@ inline fpps_i64 fpps_round_even(float v) {
 #endif
 
 #ifdef __OPENCL_C_VERSION__
-/* Kernel structure: v++ (__xilinx__) builds the single-work-item task
+/* Kernel structure: v++ (__xilinx__, or FPPS_FPGA, which fpps's xclbin build
+ * passes, should a release not define it) builds the single-work-item task
  * variant with Xilinx's HLS attributes; everywhere else they expand to
  * nothing, so PoCL and GPUs can run (and CI can test) the task variant too. */
-#if defined(__xilinx__) && !defined(FPPS_TASK)
+#if defined(__xilinx__) || defined(FPPS_FPGA)
+#define FPPS_XILINX 1
+#endif
+#if defined(FPPS_XILINX) && !defined(FPPS_TASK)
 #define FPPS_TASK 1
 #endif
-#if defined(__xilinx__)
+#if defined(FPPS_XILINX)
 #define FPPS_TASK_ATTR __attribute__((reqd_work_group_size(1, 1, 1)))
 #define FPPS_PIPELINE __attribute__((xcl_pipeline_loop(1)))
 #define FPPS_PARTITION __attribute__((xcl_array_partition(complete, 1)))

@@ -19,6 +19,18 @@
 #else
 #define FPPS_HLS(x)
 #endif
+#ifndef FPPS_MAX_TILES_HINT
+#define FPPS_MAX_TILES_HINT 8192 /* trip-count hints, for HLS's reports only */
+#endif
+#ifndef FPPS_MAX_TARGET_HINT
+#define FPPS_MAX_TARGET_HINT 131072
+#endif
+
+/* d < best for squared distances (never negative, possibly +inf): their
+ * bits order as unsigned integers do (FPPS_FLOAT_BITS), and an integer
+ * compare closes the stream loop's carried dependence at II = 1 where a float
+ * compare may not at 300 MHz. */
+#define FPPS_NEARER(d, best) (FPPS_FLOAT_BITS(d) < FPPS_FLOAT_BITS(best))
 
 /* source: x y z w per point; tx/ty/tz: n_target coordinates (padding at
  * +inf allowed); m: 12 floats of T; o, k: origin and fixed-point scales;
@@ -32,13 +44,18 @@ FPPS_FN void fpps_pe_array_nn(FPPS_GLOBAL const float* source, fpps_u32 n_source
   FPPS_HLS(ARRAY_PARTITION variable = acc complete)
   for (int j = 0; j < FPPS_SLOTS; ++j) acc[j] = 0;
   for (fpps_u32 base = 0; base < n_source; base += FPPS_PE) {
+    FPPS_HLS(LOOP_TRIPCOUNT min = 1 max = FPPS_MAX_TILES_HINT)
     float q[FPPS_PE][3] FPPS_PARTITION;
     float bd[FPPS_PE] FPPS_PARTITION;
     int bi[FPPS_PE] FPPS_PARTITION;
     FPPS_HLS(ARRAY_PARTITION variable = q complete dim = 0)
     FPPS_HLS(ARRAY_PARTITION variable = bd complete)
     FPPS_HLS(ARRAY_PARTITION variable = bi complete)
-    for (int p = 0; p < FPPS_PE; ++p) { /* burst-read and transform a tile */
+    /* Burst-read and transform a tile, one point per cycle: pipelined, not
+     * unrolled (v++ unrolls short loops by default: FPPS_PE copies of the
+     * transform). */
+    FPPS_PIPELINE
+    for (int p = 0; p < FPPS_PE; ++p) {
       FPPS_HLS(PIPELINE II = 1)
       const fpps_u32 i = base + (fpps_u32)p < n_source ? base + (fpps_u32)p : n_source - 1;
       const float pp[3] = {source[4 * i], source[4 * i + 1], source[4 * i + 2]};
@@ -49,19 +66,25 @@ FPPS_FN void fpps_pe_array_nn(FPPS_GLOBAL const float* source, fpps_u32 n_source
     FPPS_PIPELINE
     for (fpps_u32 j = 0; j < n_target; ++j) { /* the target streams past the PE array */
       FPPS_HLS(PIPELINE II = 1)
+      FPPS_HLS(LOOP_TRIPCOUNT min = 16 max = FPPS_MAX_TARGET_HINT)
       const float x = tx[j], y = ty[j], z = tz[j];
       for (int p = 0; p < FPPS_PE; ++p) {
         FPPS_HLS(UNROLL)
         const float d = fpps_distance2(q[p], x, y, z);
-        if (d < bd[p]) {
+        if (FPPS_NEARER(d, bd[p])) {
           bd[p] = d;
           bi[p] = (int)j;
         }
       }
     }
-    for (int p = 0; p < FPPS_PE && base + (fpps_u32)p < n_source; ++p)
+    /* Record and accumulate the tile: pipelined too (its 64-bit sums carry
+     * from point to point, so the achieved II is the adder's latency). */
+    FPPS_PIPELINE
+    for (int p = 0; p < FPPS_PE && base + (fpps_u32)p < n_source; ++p) {
+      FPPS_HLS(PIPELINE)
       fpps_record(acc, base + (fpps_u32)p, q[p], bi[p], bi[p], bd[p], tx, ty, tz, o, k, max_d2, best_index, best_dist,
                   0);
+    }
   }
   for (int j = 0; j < FPPS_SLOTS; ++j) partials[j] = acc[j];
 }

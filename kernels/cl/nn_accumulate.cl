@@ -11,7 +11,7 @@
  *   FPPS_TASK   a single-work-item task shaped for HLS (Alveo): FPPS_PE source
  *               points held in registers, the target streamed past them once
  *               per tile (the paper's PE array), one set of sums.
- * Under __xilinx__ (v++) the task gets the Xilinx attributes; elsewhere they
+ * Under v++ (__xilinx__, or FPPS_FPGA as the build passes) the task gets the Xilinx attributes; elsewhere they
  * expand to nothing, so PoCL runs and tests the task variant too.
  * The arithmetic is fpps_common.h's, which the host compiles too: with
  * contraction off, every backend produces bit-identical sums. */
@@ -26,7 +26,7 @@
   const float max_d2 = scales.w
 
 #define FPPS_ARGS                                                                                                   \
-  __global const float4 *restrict source, uint n_source, __global const float *restrict tx,                         \
+  __global const float *restrict source, uint n_source, __global const float *restrict tx,                         \
       __global const float *restrict ty, __global const float *restrict tz, uint n_blocks, float4 r0, float4 r1,    \
       float4 r2, float4 origin, float4 scales, __global long *restrict partials, __global int *restrict best_index, \
       __global float *restrict best_dist
@@ -41,7 +41,7 @@ __kernel void nn_accumulate(FPPS_ARGS) {
   float16 bd[FPPS_ROWS];
   int16 bi[FPPS_ROWS];
   for (int r = 0; r < FPPS_ROWS; ++r) {
-    const float4 p = source[min(first + r, n_source - 1)]; /* rows past the end are unused */
+    const float4 p = vload4(min(first + r, n_source - 1), source); /* rows past the end are unused */
     const float pp[3] = {p.x, p.y, p.z};
     fpps_move(m, pp, s[r]);
     bd[r] = (float16)(INFINITY);
@@ -84,7 +84,7 @@ __kernel void nn_accumulate(FPPS_ARGS) {
 
 __kernel FPPS_TASK_ATTR void nn_accumulate(FPPS_ARGS) {
   FPPS_UNPACK_ARGS;
-  fpps_pe_array_nn((__global const float*)source, n_source, tx, ty, tz, 16 * n_blocks, m, o, k, max_d2, partials,
+  fpps_pe_array_nn(source, n_source, tx, ty, tz, 16 * n_blocks, m, o, k, max_d2, partials,
                    best_index, best_dist);
 }
 

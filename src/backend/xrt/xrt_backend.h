@@ -1,10 +1,16 @@
 #pragma once
-// "xrt": the FPGA-style task kernel (kernels/cl/nn_accumulate.cl built by v++
-// into an .xclbin) on an Alveo card through XRT's native C++ API. The target
-// goes to the card once per setTarget, the source once per setSource; per
-// iteration the transform and scales are kernel arguments and 17 sums come
-// back. Built when Debian's libxrt-dev (or AMD's XRT) is found.
+// "xrt": the FPGA-style task kernel (kernels/cl/nn_accumulate.cl, or the HLS
+// C++ wrapper, built by v++ into an .xclbin) on an Alveo card through XRT's
+// native C++ API. Every compute unit of the xclbin gets the target (in its
+// own banks) once per setTarget and its share of the source once per
+// setSource; per iteration the transform and scales are kernel arguments,
+// the units run side by side and their 17 integer sums add up (so the result
+// does not depend on how many there are). Built when Debian's libxrt-dev (or
+// AMD's XRT) is found.
+#include <chrono>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "fpps/backend.h"
 #include "fpps/fixed_point_moments.h"
@@ -22,15 +28,29 @@ class XrtBackend : public Backend {
   void setSource(const PointCloud& source) override;
   Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) override;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
+  std::size_t computeUnits() const;
 
  private:
   struct Device;  // XRT objects, kept out of this header
-  FixedPointScales run(const Eigen::Matrix4f& T, double max_squared_distance);
+  FixedPointSums run(const Eigen::Matrix4f& T, double max_squared_distance, FixedPointScales& k);
 
   BackendOptions options_;
   std::unique_ptr<Device> xrt_;
   MomentBounds bounds_;
   std::size_t n_source_ = 0, n_target_ = 0, n_blocks_ = 0;
 };
+
+namespace xrt_detail {
+// Contiguous shares of n source points for `units` compute units: {first,
+// count} each, counts differing by at most one (units past n get none).
+std::vector<std::pair<std::size_t, std::size_t>> splitAcross(std::size_t n, std::size_t units);
+// How long a run may take before it is aborted: generous on a card (a 50x
+// slower stream than 16 PEs at 300 MHz), far longer under emulation
+// (XCL_EMULATION_MODE); FPPS_XRT_TIMEOUT_S overrides.
+std::chrono::milliseconds runTimeout(double pairs);
+// The summed partials, or an error when a unit refused the target (the HLS
+// wrapper's on-chip capacity, written as minus itself into the count slot).
+void checkPartials(const FixedPointSums& unit, std::size_t n_target);
+}  // namespace xrt_detail
 
 }  // namespace fpps
