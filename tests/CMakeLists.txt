@@ -73,17 +73,38 @@ add_test(NAME XclbinOptionWithoutVitisFailsClearly
           -DFPPS_BUILD_TESTS=OFF -DFPPS_BUILD_BENCH=OFF -DFPPS_WITH_PCL=OFF -DFPPS_VPP=FPPS_VPP-NOTFOUND)
 set_tests_properties(XclbinOptionWithoutVitisFailsClearly PROPERTIES PASS_REGULAR_EXPRESSION "needs Vitis's v\\+\\+")
 
-# The xclbin build graph with a stand-in v++: both steps run, with the
-# platform, PE width and clock, and the link config maps every argument.
+# The xclbin build graph with a stand-in v++ that rejects what v++ would not
+# take: both steps run, with the platform, PE width and clock, and the link
+# config maps every argument of both compute units; the HLS C++ variant too.
 set(probe ${CMAKE_CURRENT_BINARY_DIR}/xclbin_fake)
+set(fake_vpp /tmp/fpps_fake_vpp_${PROJECT_VERSION}.sh)
+set(xclbin_configure ${CMAKE_COMMAND} -S '${PROJECT_SOURCE_DIR}' -DFPPS_BUILD_XCLBIN=ON -DFPPS_VPP=${fake_vpp}
+    -DFPPS_BUILD_TESTS=OFF -DFPPS_BUILD_BENCH=OFF -DFPPS_WITH_PCL=OFF -DFPPS_BUILD_PYTHON=OFF)
+string(REPLACE ";" " " xclbin_configure "${xclbin_configure}")
 add_test(NAME XclbinBuildGraphWithAStandInVpp
-  COMMAND sh -c "rm -rf '${probe}' /tmp/vpp.log && cp '${PROJECT_SOURCE_DIR}/tests/fake_vpp.sh' /tmp/fpps_fake_vpp.sh && \
-${CMAKE_COMMAND} -S '${PROJECT_SOURCE_DIR}' -B '${probe}' -DFPPS_BUILD_XCLBIN=ON -DFPPS_VPP=/tmp/fpps_fake_vpp.sh \
--DFPPS_XCLBIN_PE=32 -DFPPS_XCLBIN_CU=2 -DFPPS_BUILD_TESTS=OFF -DFPPS_BUILD_BENCH=OFF -DFPPS_WITH_PCL=OFF >/dev/null && \
+  COMMAND sh -c "rm -rf '${probe}' '${probe}_hls' /tmp/vpp.log && cp '${PROJECT_SOURCE_DIR}/tests/fake_vpp.sh' ${fake_vpp} && \
+${xclbin_configure} -B '${probe}' -DFPPS_XCLBIN_PE=32 -DFPPS_XCLBIN_CU=2 >/dev/null && \
 ${CMAKE_COMMAND} --build '${probe}' --target xclbin >/dev/null && test -f '${probe}/fpps.xclbin' && \
 grep -q 'sp=nn_accumulate_2.best_dist:HBM\\[14\\]' '${probe}/xclbin/link.cfg' && grep -q 'nk=nn_accumulate:2' '${probe}/xclbin/link.cfg' && \
-grep -q 'FPPS_PE=32' /tmp/vpp.log && grep -q 'kernel_frequency 0:300' /tmp/vpp.log && echo graph-ok")
+grep -q 'FPPS_PE=32' /tmp/vpp.log && grep -q 'kernel_frequency 0:300' /tmp/vpp.log && \
+${xclbin_configure} -B '${probe}_hls' -DFPPS_XCLBIN_HLS=ON >/dev/null && \
+${CMAKE_COMMAND} --build '${probe}_hls' --target xclbin >/dev/null && test -f '${probe}_hls/fpps.xclbin' && \
+grep -q 'kernels/hls/nn_accumulate_hls.cpp' /tmp/vpp.log && echo graph-ok")
 set_tests_properties(XclbinBuildGraphWithAStandInVpp PROPERTIES PASS_REGULAR_EXPRESSION "graph-ok")
+# The stand-in itself refuses unknown options, kernels, platforms and config keys.
+add_test(NAME StandInVppRejectsWhatVppWouldNot
+  COMMAND sh -c "export FPPS_FAKE_VPP_LOG=/dev/null; v='${PROJECT_SOURCE_DIR}/tests/fake_vpp.sh'; f='${PROJECT_SOURCE_DIR}/kernels/cl/nn_accumulate.cl'; \
+c=/tmp/fpps_bad_$$.cfg; printf '[connectivity]\\nnk=nn_accumulate:1\\n' > $c; \
+bash $v -c -t hw --platform xilinx_u50_gen3x16_xdma_5_202210_1 -k nn_accumulate --config $c -o /tmp/fpps_ok_$$.xo $f && \
+! bash $v -c -t hw --platform xilinx_u50_gen3x16_xdma_5_202210_1 -k nn_accumulate --bogus -o /tmp/x.xo $f 2>/dev/null && \
+! bash $v -c -t hw --platform xilinx_u280_gen3x16_xdma_1_202211_1 -k nn_accumulate -o /tmp/x.xo $f 2>/dev/null && \
+! bash $v -c -t hw --platform xilinx_u50_gen3x16_xdma_5_202210_1 -k vadd -o /tmp/x.xo $f 2>/dev/null && \
+printf '[connectivity]\\nnk=nn_accumulate:1\\nsp=nn_accumulate_1.r0:HBM[0]\\n' > $c && \
+! bash $v -l -t hw --platform xilinx_u50_gen3x16_xdma_5_202210_1 --config $c -o /tmp/x.xclbin /tmp/fpps_ok_$$.xo 2>/dev/null && \
+printf '[hls]\\nclock=300\\n' > $c && \
+! bash $v -c -t hw --platform xilinx_u50_gen3x16_xdma_5_202210_1 -k nn_accumulate --config $c -o /tmp/x.xo $f 2>/dev/null && \
+echo rejects-ok")
+set_tests_properties(StandInVppRejectsWhatVppWouldNot PROPERTIES PASS_REGULAR_EXPRESSION "rejects-ok")
 
 # The installed package: CMake and pkg-config consumers (examples/) build and
 # run against a temporary prefix; the PCL drop-in example equals PCL.

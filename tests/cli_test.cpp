@@ -168,7 +168,23 @@ TEST(Cli, FpgaModelSizesABuild) {
   ASSERT_EQ(r.status, 0) << r.err;
   // 32 tiles x ~122k cycles at 300 MHz: ~13 ms per iteration.
   EXPECT_NE(r.out.find("time per iteration    13."), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("URAM288"), std::string::npos);
+  EXPECT_NE(r.out.find("target                in HBM"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("on chip"), std::string::npos) << "the OpenCL C task keeps no target on chip";
+  EXPECT_NE(r.out.find("assumes               II = 1"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("of ~2976 in SLR0"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("WARNING"), std::string::npos) << "128 x 19 + 40 DSPs fit SLR0's 2976";
+  EXPECT_NE(runCli("fpga-model --pe 160").out.find("WARNING: more DSPs than SLR0"), std::string::npos)
+      << "160 x 19 + 40 DSPs do not";
+  // The HLS wrapper: three arrays of FPPS_MAX_TARGET floats as declared, 32 URAMs each.
+  const auto hls = runCli("fpga-model --variant hls --target 200000");
+  ASSERT_EQ(hls.status, 0) << hls.err;
+  EXPECT_NE(hls.out.find("3 arrays of 131072 floats (FPPS_MAX_TARGET), 1.57 MB: 96 URAM288"), std::string::npos)
+      << hls.out;
+  EXPECT_NE(hls.out.find("exceeds the on-chip capacity"), std::string::npos) << hls.out;
+  // Two units halve the tiles each one streams.
+  const auto one = runCli("fpga-model --source 4096"), two = runCli("fpga-model --source 4096 --cu 2");
+  EXPECT_NE(one.out.find("256 tiles"), std::string::npos) << one.out;
+  EXPECT_NE(two.out.find("128 tiles"), std::string::npos) << two.out;
   EXPECT_EQ(runCli("fpga-model --pe 0").status, 2);
 }
 

@@ -1,10 +1,13 @@
 // fpps fpga-model: size an Alveo build before a three-hour synthesis. From the
-// PE array's width, the clock and the cloud sizes: cycles per iteration and
-// per frame for the task kernel (the target streams past the PEs at one point
-// per cycle, one pass per tile of PE source points), DSPs and on-chip memory,
-// next to the paper's measured Alveo U50 figures.
+// kernel variant, the PE array's width, the compute units, the clock and the
+// cloud sizes: cycles per iteration and per frame for the task kernel (the
+// target streams past the PEs at one point per cycle, one pass per tile of PE
+// source points), DSPs against what SLR0 offers, and the on-chip memory the
+// HLS wrapper declares, next to the paper's measured Alveo U50 figures. Every
+// assumption is printed with the numbers.
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "commands.h"
 #include "validators.h"
@@ -13,43 +16,87 @@ namespace fpps::cli {
 
 namespace {
 struct ModelFlags {
-  int pe = 16, iterations = 50, dsp_per_pe = 19, pipeline_depth = 120;
+  int pe = 16, iterations = 50, dsp_per_pe = 19, pipeline_depth = 120, record_cycles = 8, cu = 1;
   double clock_mhz = 300;
-  std::size_t source = 4096, target = 122000;
+  std::size_t source = 4096, target = 122000, max_target = 131072;
+  std::string variant = "opencl";
 };
+
+// XCU50: 5952 DSP48E2 over two SLRs; the link places every compute unit in
+// SLR0 (next to the HBM), so half of them, less the platform's share.
+constexpr int kSlr0Dsp = 5952 / 2;
+constexpr int kUram = 640, kBram36 = 1344;
 }  // namespace
 
 Verb addFpgaModel(CLI::App& app) {
   auto f = std::make_shared<ModelFlags>();
   CLI::App* cmd = app.add_subcommand("fpga-model", "expected cycles, latency and resources of an Alveo build");
+  cmd->add_option("--variant", f->variant,
+                  "kernel: opencl (the OpenCL C task, target streamed from HBM) or hls "
+                  "(the HLS C++ wrapper, target copied on chip)")
+      ->check(CLI::IsMember({"opencl", "hls"}));
   cmd->add_option("--pe", f->pe, "PE array width (FPPS_XCLBIN_PE)")->check(CLI::Range(1, 4096));
+  cmd->add_option("--cu", f->cu, "compute units (FPPS_XCLBIN_CU), the source split across them")
+      ->check(CLI::Range(1, 4));
   cmd->add_option("--clock", f->clock_mhz, "kernel clock in MHz")->check(CLI::Range(50.0, 700.0));
   cmd->add_option("--source", f->source, "source points")->check(Positive);
   cmd->add_option("--target", f->target, "target points")->check(Positive);
+  cmd->add_option("--max-target", f->max_target, "hls: on-chip target capacity (FPPS_MAX_TARGET)")->check(Positive);
   cmd->add_option("--iterations", f->iterations, "ICP iterations per frame")->check(Positive);
   cmd->add_option("--dsp-per-pe", f->dsp_per_pe, "DSPs per fp32 distance PE (9 with LUT adders, 19 all-DSP)")
       ->check(Positive);
+  cmd->add_option("--record-cycles", f->record_cycles,
+                  "cycles per source point to record and accumulate a tile (its 64-bit sums carry from point to point)")
+      ->check(Positive);
   return {cmd, [f]() {
-            const double tiles = std::ceil(double(f->source) / f->pe);
+            const bool hls = f->variant == "hls";
+            const double sources = std::ceil(double(f->source) / f->cu);  // per compute unit
+            const double tiles = std::ceil(sources / f->pe);
             const double padded = std::ceil(double(f->target) / 16) * 16;
-            // Per tile: PE source loads, the target stream, the pipeline drain, PE results accumulated.
-            const double cycles = tiles * (f->pe + padded + f->pipeline_depth + 2.0 * f->pe);
+            // Per tile: PE source loads, the target stream, the pipeline drain, the tile's record loop;
+            // the HLS wrapper first copies the target on chip, once per call.
+            const double cycles =
+                tiles * (f->pe + padded + f->pipeline_depth + double(f->record_cycles) * f->pe) + (hls ? padded : 0.0);
             const double ms = cycles / (f->clock_mhz * 1e3);
             const double pairs = double(f->source) * double(f->target);
-            const int dsp = f->pe * f->dsp_per_pe + 40;  // + the accumulator's multipliers
-            const double bytes = padded * 12, uram = std::ceil(bytes / (4096.0 * 9)), bram = std::ceil(bytes / 4608.0);
-            std::printf("fpps FPGA model: %d PEs at %.0f MHz, %zu source x %zu target points\n", f->pe, f->clock_mhz,
-                        f->source, f->target);
-            std::printf("  cycles per iteration  %.3g (%.0f tiles x (%.0f target points + overheads))\n", cycles, tiles,
-                        padded);
+            const int dsp = f->cu * (f->pe * f->dsp_per_pe + 40);  // + each accumulator's multipliers
+            std::printf(
+                "fpps FPGA model: %s kernel, %d compute unit%s of %d PEs at %.0f MHz, %zu source x %zu target "
+                "points\n",
+                f->variant.c_str(), f->cu, f->cu > 1 ? "s" : "", f->pe, f->clock_mhz, f->source, f->target);
+            std::printf(
+                "  assumes               II = 1 on the target stream at the given clock (check both in the "
+                "v++ reports), %d-cycle pipeline, %d cycles per recorded point, %d DSPs per PE\n",
+                f->pipeline_depth, f->record_cycles, f->dsp_per_pe);
+            std::printf("  cycles per iteration  %.3g per unit (%.0f tiles x (%.0f target points + overheads)%s)\n",
+                        cycles, tiles, padded, hls ? " + the on-chip copy" : "");
             std::printf("  time per iteration    %.2f ms  (%.1f G pairs/s)\n", ms, pairs / ms / 1e6);
             std::printf("  time per frame        %.1f ms at %d iterations (+ host transfers, SVD on the host)\n",
                         ms * f->iterations, f->iterations);
-            std::printf("  DSPs                  ~%d of 5952 (U50), the paper used 2384\n", dsp);
-            std::printf("  target on chip        %.2f MB: %.0f URAM288 (of 640) or %.0f BRAM36 (of 1344)\n",
-                        bytes / 1e6, uram, bram);
+            std::printf(
+                "  DSPs                  ~%d of ~%d in SLR0 (where the link places every unit; the paper "
+                "used 2384)\n",
+                dsp, kSlr0Dsp);
+            if (hls) {
+              // Three 32-bit arrays of the capacity, as declared: one URAM288 (4096 x 72 bits) per 4096 floats.
+              const double arrays = 3.0 * double(f->max_target) * 4, uram = 3 * std::ceil(f->max_target / 4096.0);
+              const double bram = 3 * std::ceil(f->max_target / 1024.0);  // BRAM36 as 1024 x 36 bits
+              std::printf(
+                  "  target on chip        3 arrays of %zu floats (FPPS_MAX_TARGET), %.2f MB: %.0f URAM288 "
+                  "(of %d) or %.0f BRAM36 (of %d), per unit\n",
+                  f->max_target, arrays / 1e6, uram * f->cu, kUram, bram * f->cu, kBram36);
+              if (f->target > f->max_target)
+                std::printf(
+                    "  WARNING: the target exceeds the on-chip capacity: the card refuses it; raise "
+                    "--max-target (FPPS_MAX_TARGET) or use the opencl variant\n");
+            } else {
+              std::printf(
+                  "  target                in HBM (its own pseudo-channels per unit), streamed once per "
+                  "tile: %.2f MB\n",
+                  padded * 12 / 1e6);
+            }
             std::printf("  the paper (U50, PCL baseline 1.4-8.6 s/frame): 136-537 ms per frame, 2384 DSPs, 613 BRAM\n");
-            if (dsp > 5952) std::printf("  WARNING: more DSPs than the U50 has; lower --pe\n");
+            if (dsp > kSlr0Dsp) std::printf("  WARNING: more DSPs than SLR0 has; lower --pe or --cu\n");
             return 0;
           }};
 }
