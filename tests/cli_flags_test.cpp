@@ -114,7 +114,7 @@ TEST(CliFlags, OdometryFlagsReachTheEngine) {
   EXPECT_GT(frame.target_points, base.target_points) << "a whole scan against the thinned map";
   EXPECT_NE(odometry("--max-correspondence-distance 0.5").settings.find("max distance 0.5 m"), std::string::npos);
   // The map's own knobs: fewer points kept, or a smaller radius, mean a smaller target.
-  EXPECT_LT(odometry("--points-per-voxel 3").target_points, base.target_points);
+  EXPECT_LT(odometry("--points-per-voxel 1").target_points, odometry("--points-per-voxel 4").target_points);
   EXPECT_LT(odometry("--map-radius 20").target_points, base.target_points);
   EXPECT_GT(odometry("--map-voxel 0.3").target_points, base.target_points);
   const auto sparse = runCli("odometry " + synthSequence() + " --map-voxel 1.0");  // too sparse for 0.5 m normals

@@ -220,25 +220,28 @@ TEST(Odometry, LocalMapOnTheSharedRawDriveStaysWithinMeasuredBounds) {
   }
 }
 
-// KITTI seq 07 (trustworthy ground truth, ~0.1 m steps): the local map with
-// the previous scan whole keeps every frame within a centimetre (measured
-// 0.61-0.77 cm; the map alone 0.5-1.3 cm, frame to frame 0.3-0.9 cm).
-TEST(Odometry, LocalMapWithTheLastScanIsWithinACentimetreOnKittiSeq07) {
+// KITTI seq 07 (trustworthy ground truth, ~0.1 m steps): the default local
+// map (0.3 m voxels of 2 points, scans entering it at 0.4 m) keeps every
+// frame within a centimetre (measured 0.63, 0.86, 0.19, 0.78 cm; the former
+// 1 m voxels of 10 points 0.5-1.3 cm), and so does the map with the previous
+// scan whole.
+TEST(Odometry, DefaultLocalMapIsWithinACentimetreOnKittiSeq07) {
   const std::string dir = test::dataDir() + "/kitti/sequences/07";
   FPPS_REQUIRE_FILE(dir);
   const Sequence seq = readSequence(dir);
-  OdometryOptions o;
-  o.with_last_scan = true;
-  o.source_voxel = 0.5;
-  IterativeClosestPoint icp = paperIcp("cpu", Method::PointToPlane);
-  const OdometryResult r = runOdometry(seq, icp, o);
-  ASSERT_EQ(r.frames.size(), 4u);
-  for (std::size_t i = 0; i < r.frames.size(); ++i) {
-    const Pose err = seq.groundTruthMotion(i, i + 1).inverse() * r.frames[i].motion;
-    std::cout << "[seq07 map+scan] pair " << i << "-" << i + 1 << ": " << err.block(0, 3, 3, 1).norm() * 100 << " cm, "
-              << rotationAngleDeg(err) << " deg\n";
-    EXPECT_LT(err.block(0, 3, 3, 1).norm(), 0.01);
-    EXPECT_LT(rotationAngleDeg(err), 0.1);
+  for (bool with_last_scan : {false, true}) {
+    OdometryOptions o;
+    o.with_last_scan = with_last_scan;
+    IterativeClosestPoint icp = paperIcp("cpu", Method::PointToPlane);
+    const OdometryResult r = runOdometry(seq, icp, o);
+    ASSERT_EQ(r.frames.size(), 4u);
+    for (std::size_t i = 0; i < r.frames.size(); ++i) {
+      const Pose err = seq.groundTruthMotion(i, i + 1).inverse() * r.frames[i].motion;
+      std::cout << "[seq07 map" << (with_last_scan ? "+scan" : "") << "] pair " << i << "-" << i + 1 << ": "
+                << err.block(0, 3, 3, 1).norm() * 100 << " cm, " << rotationAngleDeg(err) << " deg\n";
+      EXPECT_LT(err.block(0, 3, 3, 1).norm(), 0.01);
+      EXPECT_LT(rotationAngleDeg(err), 0.1);
+    }
   }
 }
 

@@ -12,9 +12,12 @@
 namespace fpps {
 
 struct LocalMapOptions {
-  double voxel_size = 1.0;            // m
-  std::size_t points_per_voxel = 10;  // a voxel takes no more once it has these (10: as accurate as 20, faster)
-  double radius = 100.0;              // m; voxels whose first point is farther from the vehicle are dropped
+  // Measured best on the 154-frame KITTI raw drive and seq 07 (README): small
+  // voxels of few points keep the map's surfaces thin; 1 m voxels of 10
+  // points (KISS-ICP-like) drift more and miss 1 cm on seq 07.
+  double voxel_size = 0.3;           // m
+  std::size_t points_per_voxel = 2;  // a voxel takes no more once it has these
+  double radius = 100.0;             // m; voxels whose first point is farther from the vehicle are dropped
 };
 
 class LocalMap {

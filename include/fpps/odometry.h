@@ -28,7 +28,7 @@ struct OdometryOptions {
   MapMode map = MapMode::Local;     // measured best on the real drive and the synthetic sequence (README)
   LocalMapOptions local_map;        // MapMode::Local
   bool with_last_scan = false;      // the local map plus the previous scan at full resolution
-  double map_voxel = 0.5;           // a scan enters the map downsampled to voxels of this size (m)
+  double map_voxel = 0.4;           // a scan enters the map downsampled to voxels of this size (m)
   bool adaptive_threshold = false;  // max correspondence distance 3 sigma of the model deviation (KISS-ICP)
   double initial_sigma = 2.0, min_motion = 0.1, max_range = 100.0;  // its parameters (m)
   bool fitness = false;  // fill FrameResult::fitness (PCL's score: an unbounded pass, a k-d tree per target)

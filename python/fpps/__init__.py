@@ -120,18 +120,19 @@ class Odometry:
 
     Defaults are the measured best of `fpps odometry`: point-to-plane,
     constant-velocity prediction, a local map (a voxel map of the previous
-    scans, 1 m voxels of up to 10 points within 100 m; map="frame": the
-    previous scan), 4096
+    scans, which enter it thinned to one point per map_voxel; 0.3 m voxels of
+    up to 3 points within 100 m; map="frame": the previous scan), 4096
     sampled source points (spread over 1 m voxels first with the local map;
     source_voxel sets it), 1.0 m. with_last_scan=True adds the previous scan,
-    whole, to the map's points: more accurate, slower.
+    whole, to the map's points. Unset map settings take the C++ defaults.
     """
 
     def __init__(self, backend: Optional[str] = None, *, method: str = "point-to-plane",
                  max_correspondence_distance: float = 1.0, max_iterations: int = 50,
                  transformation_epsilon: float = 1e-5, normal_radius: float = 0.5, huber: float = 0.0,
                  sample: int = 4096, constant_velocity: bool = True, deskew: bool = False, map: str = "local",
-                 voxel_size: float = 1.0, points_per_voxel: int = 10, map_radius: float = 100.0,
+                 voxel_size: Optional[float] = None, points_per_voxel: Optional[int] = None,
+                 map_radius: Optional[float] = None, map_voxel: Optional[float] = None,
                  source_voxel: Optional[float] = None, with_last_scan: bool = False,
                  adaptive_threshold: bool = False, device: Optional[str] = None, threads: Optional[int] = None):
         if map not in ("frame", "local"):
@@ -147,9 +148,16 @@ class Odometry:
         o.constant_velocity = bool(constant_velocity)
         o.deskew = bool(deskew)
         o.local_map = map == "local"
-        m = _fpps.LocalMapOptions()
-        m.voxel_size, m.points_per_voxel, m.radius = float(voxel_size), int(points_per_voxel), float(map_radius)
+        m = _fpps.LocalMapOptions()  # None: the C++ defaults, as `fpps odometry` has them
+        if voxel_size is not None:
+            m.voxel_size = float(voxel_size)
+        if points_per_voxel is not None:
+            m.points_per_voxel = int(points_per_voxel)
+        if map_radius is not None:
+            m.radius = float(map_radius)
         o.map = m
+        if map_voxel is not None:
+            o.map_voxel = float(map_voxel)
         o.adaptive_threshold = bool(adaptive_threshold)
         o.with_last_scan = bool(with_last_scan)
         self._odometry = _fpps.Odometry(
