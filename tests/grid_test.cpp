@@ -36,14 +36,6 @@ void expectSameAsFlann(Backend& b, const PointCloud& target, const PointCloud& s
   }
 }
 
-// Points near the first targets (target i * every, within `jitter`).
-PointCloud nearTargets(const PointCloud& target, std::size_t count, std::size_t every, float jitter) {
-  PointCloud source;
-  const PointCloud noise = randomCloud(count, jitter, 6);
-  for (std::size_t i = 0; i < count; ++i) source.push_back(target.point(i * every) + noise.point(i));
-  return source;
-}
-
 void expectCellsPartitionInStableOrder(const PointCloud& t);
 
 // Checks the layout for 5000 points and for 60000 (whose sort splits across threads).
@@ -102,7 +94,8 @@ TEST(Grid, HashedGridForHugeSparseBoxesIsStillExact) {
   // Sources near targets and a motion that moves them centimetres (1e-4 rad
   // over 1 km: 10 cm), so that most keep a correspondence.
   CpuGridBackend cpu({});
-  expectSameAsFlann(cpu, target, nearTargets(target, 500, 6, 0.3f), 0.25, 400, rigidMotion(0.0001, 0, 0, {0.05, 0, 0}));
+  expectSameAsFlann(cpu, target, test::nearTargets(target, 500, 6, 0.3f, 6), 0.25, 400,
+                    rigidMotion(0.0001, 0, 0, {0.05, 0, 0}));
   EXPECT_NE(cpu.description().find("hashed"), std::string::npos) << cpu.description();
 }
 
@@ -115,7 +108,8 @@ TEST(Grid, TinyRadiiOverHugeBoxesStayBoundedInMemory) {
   EXPECT_LT(g.bytes(), 200u * target.size());
   CpuGridBackend cpu({});
   // Within a few float steps (~0.5 mm at 5 km) of targets, barely moved.
-  expectSameAsFlann(cpu, target, nearTargets(target, 100, 7, 3e-4f), 1e-6, 90, rigidMotion(0, 0, 0, {1e-4, 0, 0}));
+  expectSameAsFlann(cpu, target, test::nearTargets(target, 100, 7, 3e-4f, 6), 1e-6, 90,
+                    rigidMotion(0, 0, 0, {1e-4, 0, 0}));
 }
 
 TEST(Grid, NoFiniteMaxDistanceFallsBack) {

@@ -48,10 +48,7 @@ void expectSameCorrespondences(Backend& a, Backend& b, const Eigen::Matrix4f& T,
 // random ones: every radius has matches, and misses.
 PointCloud nearAndFar(const PointCloud& target, const Eigen::Matrix4f& T, std::size_t every, float jitter,
                       const PointCloud& random) {
-  PointCloud near;
-  const PointCloud noise = randomCloud(target.size() / every, jitter, 11);
-  for (std::size_t i = 0; i < noise.size(); ++i) near.push_back(target.point(i * every) + noise.point(i));
-  PointCloud source = transformed(near, T.inverse());
+  PointCloud source = transformed(test::nearTargets(target, target.size() / every, every, jitter, 11), T.inverse());
   for (std::size_t i = 0; i < random.size(); ++i) source.push_back(random.point(i));
   return source;
 }

@@ -54,6 +54,16 @@ inline PointCloud randomCloud(std::size_t n, float extent, unsigned seed) {
   return c;
 }
 
+// Points within `jitter` (per axis) of targets 0, every, 2 every, ...:
+// sources that keep their correspondences.
+inline PointCloud nearTargets(const PointCloud& target, std::size_t count, std::size_t every, float jitter,
+                              unsigned seed) {
+  PointCloud near;
+  const PointCloud noise = randomCloud(count, jitter, seed);
+  for (std::size_t i = 0; i < count; ++i) near.push_back(target.point(i * every) + noise.point(i));
+  return near;
+}
+
 }  // namespace fpps::test
 
 // Skips (or fails under FPPS_REQUIRE_DATA=1) when `path` is missing.

@@ -66,7 +66,7 @@ class Odometry {
   // The registered scan becomes the next target: itself, or its part of the map.
   void keepAsTarget(const PointCloud& scan, const Pose& pose);
   // Why point-to-plane may find no normals in the map ("" when not that).
-  std::string sparseMapHint(bool local) const;
+  std::string sparseMapHint() const;
   IterativeClosestPoint& icp_;
   OdometryOptions o_;
   LocalMap map_;
@@ -84,8 +84,11 @@ struct OdometryResult {
   std::vector<FrameResult> frames;
 };
 
-// "frames 7 to 9 asked, sequence 00 has 4 (0 to 3)": for range errors.
-std::string frameRangeText(std::size_t first, std::size_t last, const Sequence& seq);
+// The last frame of [first, last] in the sequence (a range past the end ends
+// at its last frame); throws std::invalid_argument when fewer than two frames
+// are left, naming them: "<who> needs at least two frames; frames 7 to 9
+// asked, sequence 00 has 4 (0 to 3)".
+std::size_t lastFrameOf(std::size_t first, std::size_t last, const Sequence& seq, const std::string& who);
 
 // `progress(done, total)` is called after each frame. Throws on unreadable
 // scans and failed alignments: odometry cannot continue then.

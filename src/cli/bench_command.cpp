@@ -165,9 +165,7 @@ int run(BenchFlags& f) {
     const Sequence seq = readSequence(dir, f.sequence);
     if (!seq.ground_truth_warning.empty()) std::cerr << "fpps: warning: " << seq.ground_truth_warning << "\n";
     sequences.push_back(seq.name);
-    const std::size_t end = std::min(last, seq.scans.size() - 1);
-    if (seq.scans.empty() || first >= end)
-      throw std::invalid_argument("bench needs a frame pair; " + frameRangeText(first, last, seq));
+    const std::size_t end = lastFrameOf(first, last, seq, "bench");
     std::map<std::string, Eigen::Matrix4f> previous;  // per engine, for the constant-velocity guess
     for (std::size_t i = first; i < end; ++i) {
       const PointCloud target = readCloud(seq.scans[i]), next = finitePoints(readCloud(seq.scans[i + 1]));

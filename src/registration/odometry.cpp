@@ -1,10 +1,12 @@
 #include "fpps/odometry.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "fpps/deskew.h"
 #include "fpps/io.h"
@@ -69,7 +71,7 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   const StopReason why = icp_.getStopReason();
   if (why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate)
     throw std::runtime_error("fpps: odometry lost track at frame " + std::to_string(index) + ": " + toString(why) +
-                             sparseMapHint(local));
+                             sparseMapHint());
   const Pose pose = local ? registered : Pose(last * registered);
   const Pose motion = local ? Pose(last.inverse() * pose) : registered;
   if (o_.adaptive_threshold) threshold_.update((last * guess).inverse() * pose);
@@ -108,18 +110,19 @@ void Odometry::keepAsTarget(const PointCloud& scan, const Pose& pose) {
   target_points_ = map_.size() + last_scan_world_.size();
 }
 
-std::string frameRangeText(std::size_t first, std::size_t last, const Sequence& seq) {
-  std::string asked = "frames " + std::to_string(first) + " to " +
-                      (last == std::numeric_limits<std::size_t>::max() ? std::string("the end") : std::to_string(last));
-  return asked + " asked, sequence " + seq.name + " has " + std::to_string(seq.scans.size()) +
-         (seq.scans.empty() ? "" : " (0 to " + std::to_string(seq.scans.size() - 1) + ")");
+std::size_t lastFrameOf(std::size_t first, std::size_t last, const Sequence& seq, const std::string& who) {
+  const std::size_t end = seq.scans.empty() ? 0 : std::min(last, seq.scans.size() - 1);
+  if (!seq.scans.empty() && first < end) return end;
+  const std::string asked =
+      last == std::numeric_limits<std::size_t>::max() ? std::string("the end") : std::to_string(last);
+  throw std::invalid_argument(who + " needs at least two frames; frames " + std::to_string(first) + " to " + asked +
+                              " asked, sequence " + seq.name + " has " + std::to_string(seq.scans.size()) +
+                              (seq.scans.empty() ? "" : " (0 to " + std::to_string(seq.scans.size() - 1) + ")"));
 }
 
 OdometryResult runOdometry(const Sequence& seq, IterativeClosestPoint& icp, const OdometryOptions& o,
                            const std::function<void(std::size_t, std::size_t)>& progress) {
-  const std::size_t last = std::min(o.last, seq.scans.size() - 1);
-  if (seq.scans.empty() || o.first >= last)
-    throw std::invalid_argument("fpps: odometry needs at least two frames; " + frameRangeText(o.first, o.last, seq));
+  const std::size_t last = lastFrameOf(o.first, o.last, seq, "fpps: odometry");
   Odometry odometry(icp, o);
   for (std::size_t i = o.first; i <= last; ++i) {
     odometry.registerFrame(readCloud(seq.scans[i]));
@@ -135,9 +138,9 @@ Trajectory toCameraPoses(const Trajectory& velodyne, const Eigen::Matrix4d& Tr, 
   return out;
 }
 
-std::string Odometry::sparseMapHint(bool local) const {
+std::string Odometry::sparseMapHint() const {
   const double radius = icp_.getNormalOptions().radius;
-  if (!local || icp_.getMethod() != Method::PointToPlane || o_.map_voxel <= radius) return "";
+  if (o_.map != MapMode::Local || icp_.getMethod() != Method::PointToPlane || o_.map_voxel <= radius) return "";
   std::ostringstream s;
   s << " (point-to-plane: scans enter the map thinned to one point per " << o_.map_voxel
     << " m voxel, but a target normal needs neighbours within the normal radius, " << radius
