@@ -64,6 +64,10 @@ TEST(LocalMap, KeepsAtMostTheGivenPointsPerVoxelAndIsDeterministic) {
   const PointCloud pa = a.points(), pb = b.points();
   ASSERT_EQ(pa.size(), pb.size());
   for (std::size_t i = 0; i < pa.size(); ++i) ASSERT_EQ(pa.point(i), pb.point(i));
+  PointCloud reused = test::randomCloud(pa.size() + 100, 1, 2);  // a larger buffer of other points
+  a.points(reused);
+  ASSERT_EQ(reused.size(), pa.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) ASSERT_EQ(reused.point(i), pa.point(i));
   EXPECT_THROW(LocalMap(LocalMapOptions{0.0, 1, 1}), std::invalid_argument);
 }
 

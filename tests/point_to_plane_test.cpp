@@ -7,6 +7,7 @@
 #include <random>
 
 #include "backend/kernel_math.h"
+#include "backend/target_grid.h"
 #include "fpps/evaluation.h"
 #include "fpps/icp.h"
 #include "fpps/io.h"
@@ -61,6 +62,37 @@ TEST(Normals, PlanesSpheresAndDegenerateNeighbourhoods) {
 
 // The shared Jacobi eigen-solver (host and devices) against Eigen's, on
 // covariances of random flattened neighbourhoods.
+// A search grid of cell r / 2 = the normal radius is the normals' own grid:
+// the field uses it (no second build of a large map) with the same normals;
+// any other grid is passed over.
+TEST(Normals, ReuseASearchGridOnlyWhenItIsTheirGrid) {
+  const PointCloud cloud = sampleStreetScene(30000, 5, 1);
+  NormalOptions o;
+  o.radius = 0.5;
+  const Normals own = estimateNormals(cloud, o);
+  EXPECT_EQ(gridCell(1.0, 2, 300.0), gridCell(0.5, 1, 300.0));
+  std::vector<std::uint32_t> all(cloud.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = std::uint32_t(i);
+  for (int reach : {2, 3}) {
+    const auto search = std::make_shared<const TargetGrid>(buildTargetGrid(cloud, 1.0, reach));
+    EXPECT_EQ(sameGrid(*search, o.radius, 1), reach == 2);
+    NormalField field(cloud, o, search);
+    EXPECT_EQ(search.use_count(), reach == 2 ? 2 : 1) << "reach " << reach;
+    field.require(all);
+    ASSERT_EQ(field.normals().valid, own.valid);
+    for (std::size_t k = 0; k < own.nxyz.size(); ++k) ASSERT_EQ(field.normals().nxyz[k], own.nxyz[k]) << k;
+    field.reset(cloud, o);  // in its own memory, its own grid
+    EXPECT_EQ(search.use_count(), 1);
+    EXPECT_EQ(field.normals().valid, 0u);
+  }
+  // The cpu backend's point-to-plane ICP hands its grid to the normals.
+  IterativeClosestPoint icp = planeIcp("cpu");
+  icp.setInputTarget(cloud);
+  icp.setInputSource(sampleStreetScene(2000, 5, 2));
+  icp.align();
+  EXPECT_EQ(icp.backend().searchGrid().use_count(), 3) << "backend, normal field and this copy";
+}
+
 TEST(Normals, JacobiEigenvectorsEqualEigens) {
   std::mt19937 rng(11);
   std::normal_distribution<float> g(0, 1);

@@ -17,6 +17,8 @@
 
 namespace fpps {
 
+struct TargetGrid;  // the exact search's grid (internal)
+
 struct BackendOptions {
   std::string device;               // OpenCL: platform/device name or substring ("" = FPPS_OPENCL_DEVICE or first)
   std::string binary;               // prebuilt program (e.g. an .xclbin); "" = build from source
@@ -60,6 +62,10 @@ class Backend {
                                PlaneSums& /*sums*/) {
     return false;
   }
+  // The grid the backend searches the current target with, on the host,
+  // where it has one: normal estimation over the same cloud reuses it when
+  // it is the grid it would build itself (no second build of a large map).
+  virtual std::shared_ptr<const TargetGrid> searchGrid() const { return nullptr; }
   // The normals setPlaneNormals made the backend use (read back).
   virtual Normals planeNormals() { return {}; }
   // A line describing what runs (device name, variant), for reports.

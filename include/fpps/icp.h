@@ -19,6 +19,7 @@
 
 #include "fpps/backend.h"
 #include "fpps/convergence.h"
+#include "fpps/finite_cloud.h"
 #include "fpps/fixed_point_moments.h"
 #include "fpps/normals.h"
 #include "fpps/plane_system.h"
@@ -58,6 +59,9 @@ class IterativeClosestPoint {
   }
   void setInputTarget(const PointCloud& cloud);
   void setInputTarget(PointCloud&& cloud);
+  // Shares the cloud (PCL's ConstPtr): no copy of a large map; the caller
+  // must not change it while this ICP holds it (until the next target).
+  void setInputTarget(std::shared_ptr<const PointCloud> cloud);
   void setInputTarget(const std::vector<Eigen::Vector3f>& points) { setInputTarget(PointCloud(points)); }
   void setInputTarget(const float* xyz, std::size_t n, std::size_t stride = 3) {
     setInputTarget(PointCloud::fromBuffer(xyz, n, stride));
@@ -116,8 +120,8 @@ class IterativeClosestPoint {
   // the cloud given to setInputSource.
   Correspondences getCorrespondences();
   // Number of non-finite points dropped from the last source / target.
-  std::size_t getSkippedSourcePoints() const { return skipped_source_; }
-  std::size_t getSkippedTargetPoints() const { return skipped_target_; }
+  std::size_t getSkippedSourcePoints() const { return source_.skipped(); }
+  std::size_t getSkippedTargetPoints() const { return target_.skipped(); }
 
   // Milliseconds the last align() spent preparing the clouds (uploads, tree or
   // grid builds) before its first iteration; 0 when nothing had changed.
@@ -137,23 +141,22 @@ class IterativeClosestPoint {
   Step iterate(const Eigen::Matrix4d& T, double max_sq);
   // One point-to-plane step's system from the backend's correspondences.
   PlaneSystem planeStep(const Eigen::Matrix4d& T, double max_sq);
+  // Normals on demand for the current target (on the backend's grid where it serves).
+  void startNormalField();
 
   std::unique_ptr<Backend> backend_;
   bool initialized_ = false;
-  PointCloud source_, target_;  // as given (for output)
-  std::vector<std::size_t> source_kept_, target_kept_;
+  FiniteCloud source_, target_;  // as given (for output) and their finite points
   Method method_ = Method::PointToPoint;
   NormalOptions normal_options_;
   Normals normals_;                            // user-supplied
   std::unique_ptr<NormalField> normal_field_;  // estimated on demand
+  std::unique_ptr<NormalField> spare_field_;   // the last target's, for its memory
   std::vector<Eigen::Vector3f> user_normals_;
   bool normals_dirty_ = true;
   bool fused_plane_ = false;  // the backend accumulates the point-to-plane system itself
   double huber_ = 0;
-  double target_magnitude_ = 0;
   bool source_dirty_ = false, target_dirty_ = false, have_source_ = false, have_target_ = false;
-  std::size_t skipped_source_ = 0, skipped_target_ = 0;
-  PointCloud finite_source_, finite_target_;
 
   Eigen::Matrix4f guess_ = Eigen::Matrix4f::Identity();
   double max_distance_ = 1.34078079299425964e+154;  // sqrt(DBL_MAX), PCL's default

@@ -4,10 +4,14 @@
 // `radius` of the vehicle, so its size stays bounded however long the drive.
 #include <Eigen/Core>
 #include <cstdint>
-#include <unordered_map>
+#include <memory>
 #include <vector>
 
 #include "fpps/point_cloud.h"
+
+namespace fpps {
+class VoxelIndex;
+}
 
 namespace fpps {
 
@@ -23,12 +27,16 @@ struct LocalMapOptions {
 class LocalMap {
  public:
   explicit LocalMap(const LocalMapOptions& options = {});
+  ~LocalMap();
+  LocalMap(LocalMap&&) noexcept;
+  LocalMap& operator=(LocalMap&&) noexcept;
   // Adds world-frame points (a voxel keeps its first points), then drops the
   // voxels beyond the radius from `position`.
   void update(const PointCloud& world_points, const Eigen::Vector3d& position);
   void clear();
   // Every point, voxel after voxel (the same updates give the same order).
   PointCloud points() const;
+  void points(PointCloud& out) const;  // the same, in out's memory
   std::size_t size() const;
   std::size_t voxels() const { return keys_.size(); }
   bool empty() const { return keys_.empty(); }
@@ -41,7 +49,7 @@ class LocalMap {
   LocalMapOptions o_;
   // Voxels stored densely (points() is one linear pass): voxel v's points are
   // xyz_[3 * points_per_voxel * v ...], count_[v] of them; index_ finds v.
-  std::unordered_map<Key, std::uint32_t> index_;
+  std::unique_ptr<VoxelIndex> index_;
   std::vector<Key> keys_;
   std::vector<std::uint32_t> count_;
   std::vector<float> xyz_;

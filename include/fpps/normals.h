@@ -13,6 +13,8 @@
 
 namespace fpps {
 
+struct TargetGrid;
+
 struct NormalOptions {
   double radius = 0.5;                                  // neighbours within this distance (m), the query point included
   int min_neighbors = 5;                                // fewer: no normal
@@ -33,18 +35,22 @@ Normals estimateNormals(const PointCloud& cloud, const NormalOptions& options = 
 // computed once, the same whenever it is asked for.
 class NormalField {
  public:
-  NormalField(const PointCloud& cloud, const NormalOptions& options);
+  // `search`: a grid over the same cloud (a backend's), used instead of a
+  // new one when it is the very grid the normals need.
+  NormalField(const PointCloud& cloud, const NormalOptions& options,
+              std::shared_ptr<const TargetGrid> search = nullptr);
   ~NormalField();
+  // The same for another cloud, in this field's memory.
+  void reset(const PointCloud& cloud, const NormalOptions& options, std::shared_ptr<const TargetGrid> search = nullptr);
   // Computes the normals of `indices` not yet known (in parallel).
   void require(const std::vector<std::uint32_t>& indices);
   const float* normal(std::size_t i) const { return normals_.nxyz.data() + 4 * i; }
   const Normals& normals() const { return normals_; }
 
  private:
-  struct Grid;
-  const PointCloud& cloud_;
+  const PointCloud* cloud_ = nullptr;
   NormalOptions options_;
-  std::unique_ptr<Grid> grid_;
+  std::shared_ptr<const TargetGrid> grid_;
   Normals normals_;
   std::vector<std::uint8_t> known_;
 };

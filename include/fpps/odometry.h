@@ -77,6 +77,7 @@ class Odometry {
   Pose velocity_ = Pose::Identity();
   std::size_t target_points_ = 0;
   PointCloud last_scan_world_;
+  std::shared_ptr<PointCloud> target_, spare_target_;  // the map's points: this frame's target, the last one's
 };
 
 struct OdometryResult {

@@ -2,6 +2,7 @@
 // A cloud of 3D points stored as x y z w (w = 1) floats: the layout the OpenCL
 // kernels read directly and FLANN reads with a 16-byte stride.
 #include <Eigen/Core>
+#include <cmath>
 #include <cstddef>
 #include <vector>
 
@@ -19,11 +20,15 @@ class PointCloud {
   std::size_t size() const { return xyzw_.size() / 4; }
   bool empty() const { return xyzw_.empty(); }
   void reserve(std::size_t n) { xyzw_.reserve(4 * n); }
-  void push_back(float x, float y, float z);
+  // n points; new ones are (0, 0, 0), to be written through data().
+  void resize(std::size_t n);
+  void push_back(float x, float y, float z) { xyzw_.insert(xyzw_.end(), {x, y, z, 1.0f}); }
   void push_back(const Eigen::Vector3f& p) { push_back(p.x(), p.y(), p.z()); }
 
   Eigen::Vector3f point(std::size_t i) const { return {xyzw_[4 * i], xyzw_[4 * i + 1], xyzw_[4 * i + 2]}; }
-  bool isFinite(std::size_t i) const;
+  bool isFinite(std::size_t i) const {
+    return std::isfinite(xyzw_[4 * i]) && std::isfinite(xyzw_[4 * i + 1]) && std::isfinite(xyzw_[4 * i + 2]);
+  }
   // Number of points with a NaN or Inf coordinate.
   std::size_t countNonFinite() const;
 

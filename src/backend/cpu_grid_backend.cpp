@@ -33,7 +33,9 @@ void CpuGridBackend::setTarget(const PointCloud& target) {
   // holds the same points (target() recovers them). Else a copy waits for
   // the first search's radius.
   if (grid_ && grid_->radius > 0) try {
-      grid_ = std::make_unique<TargetGrid>(buildTargetGrid(target, grid_->radius, grid_->reach, std::move(*grid_)));
+      const double radius = grid_->radius;
+      const int reach = grid_->reach;
+      grid_ = std::make_shared<TargetGrid>(buildTargetGrid(target, radius, reach, recycle(grid_)));
       resetMatches();
       return;
     } catch (const std::length_error&) {
@@ -41,6 +43,10 @@ void CpuGridBackend::setTarget(const PointCloud& target) {
     }
   target_ = target;
   if (grid_) grid_->radius = 0;  // stale: rebuilt in its own memory
+}
+
+std::shared_ptr<const TargetGrid> CpuGridBackend::searchGrid() const {
+  return grid_ && grid_->radius > 0 ? grid_ : nullptr;  // radius 0: stale, of an earlier target
 }
 
 const PointCloud& CpuGridBackend::target() {

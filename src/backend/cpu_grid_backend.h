@@ -25,6 +25,7 @@ class CpuGridBackend : public Backend {
   Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) override;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
   const TargetGrid* grid() const { return grid_.get(); }
+  std::shared_ptr<const TargetGrid> searchGrid() const override;
 
  private:
   // Searches every source point; fills nearest_/distances_ (original indices).
@@ -39,7 +40,7 @@ class CpuGridBackend : public Backend {
   int threads_;
   PointCloud target_, source_;  // target_: empty while the grid holds the target
   MomentBounds bounds_;
-  std::unique_ptr<TargetGrid> grid_;
+  std::shared_ptr<TargetGrid> grid_;
   std::unique_ptr<FlannBackend> flann_;
   std::string fallback_reason_;
   long cache_answers_ = -1;           // of the latest search (-1: none yet)

@@ -70,11 +70,12 @@ Scratch& scratch() {
 }
 
 // Stable LSD radix sort of items by their high 32 bits (below 2^bits), in
-// passes of at most 8 bits (few enough buckets for the scatter to stay in
-// L1). Large inputs split across threads: each counts and scatters its own
-// contiguous part, in part order, so the result is the same.
+// passes of at most 12 bits (4096 counters stay in L1; every pass is a trip
+// through memory, the cost here). Large inputs split across threads: each
+// counts and scatters its own contiguous part, in part order, so the result
+// is the same.
 void radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w) {
-  const int passes = (bits + 7) / 8, width = passes ? (bits + passes - 1) / passes : 0;
+  const int passes = (bits + 11) / 12, width = passes ? (bits + passes - 1) / passes : 0;
   const std::size_t buckets = std::size_t(1) << width, n = items.size();
   const int parts = n > 50000 ? 2 : 1;
   w.count.assign(buckets * std::size_t(parts), 0);
@@ -143,9 +144,8 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   }
   double extent = 0;
   for (int a = 0; a < 3; ++a) extent = std::max({extent, std::fabs(double(lo[a])), std::fabs(double(hi[a]))});
-  // reach cells must span a little more than r, by more than float round-off
-  // of cell coordinates; no cell is under 2e-6 of the extent.
-  g.cell = float(std::max((radius + std::max(1e-4 * radius, 1e-6 * extent)) / reach, 2e-6 * extent));
+  g.extent = extent;
+  g.cell = gridCell(radius, reach, extent);
   g.inv_cell = 1.0f / g.cell;
   for (int a = 0; a < 3; ++a) {
     g.origin[a] = lo[a] - g.cell;  // one empty cell of margin below
@@ -293,6 +293,21 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   return g;
 }
 
+TargetGrid recycle(std::shared_ptr<TargetGrid>& grid) {
+  TargetGrid memory = grid && grid.use_count() == 1 ? std::move(*grid) : TargetGrid{};
+  grid.reset();
+  return memory;
+}
+
+float gridCell(double radius, int reach, double extent) {
+  const double r = radius / reach;
+  return float(std::max(r + std::max(1e-4 * r, 1e-6 * extent), 2e-6 * extent));
+}
+
+bool sameGrid(const TargetGrid& g, double radius, int reach) {
+  return g.radius > 0 && g.cell == gridCell(radius, reach, g.extent);
+}
+
 std::vector<std::uint32_t> spatialOrder(const PointCloud& points) {
   const std::size_t n = points.size();
   float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
@@ -325,7 +340,7 @@ std::vector<std::uint32_t> spatialOrder(const PointCloud& points) {
   return order;
 }
 
-GridState ensureGrid(std::unique_ptr<TargetGrid>& grid, const PointCloud& target, double max_squared_distance,
+GridState ensureGrid(std::shared_ptr<TargetGrid>& grid, const PointCloud& target, double max_squared_distance,
                      std::string& why) {
   if (!std::isfinite(max_squared_distance) || max_squared_distance >= 1e300) {
     why = "no finite max distance";
@@ -334,8 +349,7 @@ GridState ensureGrid(std::unique_ptr<TargetGrid>& grid, const PointCloud& target
   const double r = std::sqrt(max_squared_distance);
   if (grid && grid->radius == r) return GridState::Reused;
   try {
-    grid =
-        std::make_unique<TargetGrid>(buildTargetGrid(target, r, kDefaultReach, grid ? std::move(*grid) : TargetGrid{}));
+    grid = std::make_shared<TargetGrid>(buildTargetGrid(target, r, kDefaultReach, recycle(grid)));
     return GridState::Rebuilt;
   } catch (const std::length_error& e) {
     why = e.what();

@@ -31,6 +31,7 @@ struct TargetGrid {
   std::vector<float> x, y, z;             // target sorted by cell
   std::vector<int> original;              // sorted position -> index in the given cloud
   double radius = 0;                      // the max distance it was built for
+  double extent = 0;                      // largest |coordinate| of the target (m)
   double build_ms = 0;
 
   std::size_t occupied_cells = 0;
@@ -49,9 +50,24 @@ constexpr std::size_t kGridMemoryLimit = std::size_t(2) << 30;
 // std::length_error when the grid would exceed the memory limit or the
 // 2^21-cells-per-axis key range (callers fall back to brute force).
 // `recycled` lends its arrays' memory (a grid being replaced).
-constexpr int kDefaultReach = 3;
+// A grid's arrays to build the next one in, unless another holder (normal
+// estimation) still reads it; `grid` is left empty.
+TargetGrid recycle(std::shared_ptr<TargetGrid>& grid);
+
+// Reach 2 measured fastest on KITTI scans and local maps alike (fewer cells
+// a query visits; the same answers at any reach).
+constexpr int kDefaultReach = 2;
 TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = kDefaultReach,
                            TargetGrid recycled = {});
+
+// The cell edge of a grid for (radius, reach) over points within `extent`
+// of the origin: r / reach and a little more, by more than float round-off
+// of cell coordinates, never under 2e-6 of the extent. The same for (r, k)
+// and (r / k, 1): one grid can serve a search and the normals.
+float gridCell(double radius, int reach, double extent);
+// Whether `grid`, built from some cloud, is the very grid buildTargetGrid
+// would build from that cloud for (radius, reach).
+bool sameGrid(const TargetGrid& grid, double radius, int reach);
 
 // The points' indices in Morton (Z-curve) order: queries visited in this
 // order touch neighbouring cells one after another, so the grid stays in
@@ -60,11 +76,11 @@ std::vector<std::uint32_t> spatialOrder(const PointCloud& points);
 
 // Keeps `grid` fit for an exact search within sqrt(max_squared_distance) of
 // `target` (a grid with radius 0 is stale: callers mark it so on a new
-// target, keeping its memory): Reused, Rebuilt (callers reset what refers to sorted positions),
-// or Unusable with `why` set (no finite distance, or too large: callers fall
-// back to another search and report `why`).
+// target, keeping its memory unless another holder shares it): Reused, Rebuilt (callers reset what refers to sorted
+// positions), or Unusable with `why` set (no finite distance, or too large: callers fall back to another search and
+// report `why`).
 enum class GridState { Reused, Rebuilt, Unusable };
-GridState ensureGrid(std::unique_ptr<TargetGrid>& grid, const PointCloud& target, double max_squared_distance,
+GridState ensureGrid(std::shared_ptr<TargetGrid>& grid, const PointCloud& target, double max_squared_distance,
                      std::string& why);
 
 }  // namespace fpps

@@ -9,17 +9,24 @@
 
 namespace fpps {
 
-struct NormalField::Grid {
-  TargetGrid grid;
-};
+NormalField::NormalField(const PointCloud& cloud, const NormalOptions& o, std::shared_ptr<const TargetGrid> search) {
+  reset(cloud, o, std::move(search));
+}
 
-NormalField::NormalField(const PointCloud& cloud, const NormalOptions& o) : cloud_(cloud), options_(o) {
+void NormalField::reset(const PointCloud& cloud, const NormalOptions& o, std::shared_ptr<const TargetGrid> search) {
   if (!(o.radius > 0) || !std::isfinite(o.radius))
     throw std::invalid_argument("fpps: normal estimation needs a finite, positive radius");
   if (o.min_neighbors < 3) throw std::invalid_argument("fpps: normal estimation needs at least 3 neighbours");
-  normals_.nxyz.assign(4 * cloud.size(), 0.0f);
+  cloud_ = &cloud;
+  options_ = o;
+  grid_.reset();
+  normals_.nxyz.assign(4 * cloud.size(), 0.0f);  // in the memory of the last field, where reset
+  normals_.valid = 0;
   known_.assign(cloud.size(), 0);
-  if (!cloud.empty()) grid_ = std::make_unique<Grid>(Grid{buildNormalGrid(cloud, o)});
+  if (cloud.empty()) return;
+  const bool shared =
+      search && search->original.size() == cloud.size() && sameGrid(*search, o.radius, kNormalGridReach);
+  grid_ = shared ? std::move(search) : std::make_shared<const TargetGrid>(buildNormalGrid(cloud, o));
 }
 
 NormalField::~NormalField() = default;
@@ -32,7 +39,7 @@ void NormalField::require(const std::vector<std::uint32_t>& indices) {
       todo.push_back(i);
     }
   if (todo.empty()) return;
-  const TargetGrid& g = grid_->grid;
+  const TargetGrid& g = *grid_;
   const kernel::fpps_grid view = g.view();
   const float r2 = float(options_.radius * options_.radius);
   const int threads = options_.threads > 0 ? options_.threads : int(std::max(1u, std::thread::hardware_concurrency()));
@@ -42,7 +49,7 @@ void NormalField::require(const std::vector<std::uint32_t>& indices) {
   for (long t = 0; t < n; ++t) {
     const std::size_t i = todo[std::size_t(t)];
     float* out = normals_.nxyz.data() + 4 * i;
-    kernel::fpps_point_normal(cloud_.data() + 4 * i, &view, g.reach, r2, options_.min_neighbors,
+    kernel::fpps_point_normal(cloud_->data() + 4 * i, &view, kNormalGridReach, r2, options_.min_neighbors,
                               options_.viewpoint.data(), out);
     valid += out[3] > 0;
   }

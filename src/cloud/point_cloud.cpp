@@ -24,15 +24,10 @@ PointCloud PointCloud::fromBuffer(const float* data, std::size_t n, std::size_t 
   return cloud;
 }
 
-void PointCloud::push_back(float x, float y, float z) {
-  xyzw_.push_back(x);
-  xyzw_.push_back(y);
-  xyzw_.push_back(z);
-  xyzw_.push_back(1.0f);
-}
-
-bool PointCloud::isFinite(std::size_t i) const {
-  return std::isfinite(xyzw_[4 * i]) && std::isfinite(xyzw_[4 * i + 1]) && std::isfinite(xyzw_[4 * i + 2]);
+void PointCloud::resize(std::size_t n) {
+  const std::size_t old = size();
+  xyzw_.resize(4 * n, 0.0f);
+  for (std::size_t i = old; i < n; ++i) xyzw_[4 * i + 3] = 1.0f;
 }
 
 std::size_t PointCloud::countNonFinite() const {

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
-#include <unordered_set>
+
+#include "map/voxel_index.h"
 
 namespace fpps {
 
@@ -19,17 +21,21 @@ std::uint64_t packVoxel(const Eigen::Vector3f& p, double inv) {
 }
 }  // namespace
 
-LocalMap::LocalMap(const LocalMapOptions& o) : o_(o) {
+LocalMap::LocalMap(const LocalMapOptions& o) : o_(o), index_(std::make_unique<VoxelIndex>()) {
   if (!(o.voxel_size > 0) || !(o.radius > 0) || o.points_per_voxel == 0)
     throw std::invalid_argument("fpps: local map needs voxel size > 0, radius > 0 and points per voxel >= 1");
 }
+
+LocalMap::~LocalMap() = default;
+LocalMap::LocalMap(LocalMap&&) noexcept = default;
+LocalMap& LocalMap::operator=(LocalMap&&) noexcept = default;
 
 LocalMap::Key LocalMap::key(const Eigen::Vector3f& p) const {
   return packVoxel(p, 1.0 / o_.voxel_size);
 }
 
 void LocalMap::clear() {
-  index_.clear(), keys_.clear(), count_.clear(), xyz_.clear();
+  index_->clear(), keys_.clear(), count_.clear(), xyz_.clear();
 }
 
 void LocalMap::update(const PointCloud& world, const Eigen::Vector3d& position) {
@@ -37,13 +43,14 @@ void LocalMap::update(const PointCloud& world, const Eigen::Vector3d& position) 
   for (std::size_t i = 0; i < world.size(); ++i) {
     if (!world.isFinite(i)) continue;
     const float* p = world.data() + 4 * i;
-    const auto [it, added] = index_.try_emplace(key(world.point(i)), std::uint32_t(keys_.size()));
+    const Key k = key(world.point(i));
+    const auto [slot, added] = index_->insert(k, std::uint32_t(keys_.size()));
     if (added) {
-      keys_.push_back(it->first);
+      keys_.push_back(k);
       count_.push_back(0);
       xyz_.resize(xyz_.size() + 3 * n);
     }
-    const std::uint32_t v = it->second;
+    const std::uint32_t v = *slot;
     if (count_[v] == n) continue;
     std::copy(p, p + 3, xyz_.begin() + long(3 * (n * v + count_[v])));
     ++count_[v];
@@ -58,27 +65,30 @@ void LocalMap::update(const PointCloud& world, const Eigen::Vector3d& position) 
 // Swaps the last voxel into v's place.
 void LocalMap::eraseVoxel(std::size_t v) {
   const std::size_t n = o_.points_per_voxel, last = keys_.size() - 1;
-  index_.erase(keys_[v]);
+  index_->erase(keys_[v]);
   if (v != last) {
     keys_[v] = keys_[last];
     count_[v] = count_[last];
     std::copy(xyz_.begin() + long(3 * n * last), xyz_.begin() + long(3 * n * (last + 1)),
               xyz_.begin() + long(3 * n * v));
-    index_[keys_[v]] = std::uint32_t(v);
+    *index_->find(keys_[v]) = std::uint32_t(v);
   }
   keys_.pop_back(), count_.pop_back(), xyz_.resize(3 * n * last);
 }
 
 PointCloud LocalMap::points() const {
-  const std::size_t n = o_.points_per_voxel;
   PointCloud out;
-  out.reserve(size());
-  for (std::size_t v = 0; v < keys_.size(); ++v)
-    for (std::size_t j = 0; j < count_[v]; ++j) {
-      const float* p = xyz_.data() + 3 * (n * v + j);
-      out.push_back(p[0], p[1], p[2]);
-    }
+  points(out);
   return out;
+}
+
+void LocalMap::points(PointCloud& out) const {
+  const std::size_t n = o_.points_per_voxel;
+  out.resize(size());
+  float* o = out.data();
+  for (std::size_t v = 0; v < keys_.size(); ++v)
+    for (std::size_t j = 0; j < count_[v]; ++j, o += 4)
+      std::memcpy(o, xyz_.data() + 3 * (n * v + j), 3 * sizeof(float));
 }
 
 std::size_t LocalMap::size() const {
@@ -89,12 +99,13 @@ std::size_t LocalMap::size() const {
 
 PointCloud voxelDownsample(const PointCloud& cloud, double size) {
   if (!(size > 0)) throw std::invalid_argument("fpps: voxel size must be > 0");
-  std::unordered_set<std::uint64_t> seen;
-  seen.reserve(cloud.size());
+  VoxelIndex seen;
+  seen.reserve(cloud.size() / 4);
   PointCloud out;
+  out.reserve(cloud.size() / 4);
   const double inv = 1.0 / size;
   for (std::size_t i = 0; i < cloud.size(); ++i)
-    if (cloud.isFinite(i) && seen.insert(packVoxel(cloud.point(i), inv)).second) out.push_back(cloud.point(i));
+    if (cloud.isFinite(i) && seen.insert(packVoxel(cloud.point(i), inv), 0).second) out.push_back(cloud.point(i));
   return out;
 }
 

@@ -22,15 +22,6 @@ void checkRigid(const Eigen::Matrix4f& T) {
                                 std::to_string(orth) + ", det R = " + std::to_string(R.determinant()) + ")");
 }
 
-// Float coordinates this far from zero cannot resolve a centimetre.
-void checkMagnitude(const PointCloud& c, const char* what) {
-  for (std::size_t i = 0; i < c.size(); ++i)
-    if (std::fabs(c.data()[4 * i]) > 1e6f || std::fabs(c.data()[4 * i + 1]) > 1e6f ||
-        std::fabs(c.data()[4 * i + 2]) > 1e6f)
-      throw std::invalid_argument(std::string("fpps: ") + what + " point " + std::to_string(i) +
-                                  " lies over 1e6 m from the origin; float coordinates cannot resolve it "
-                                  "(subtract a local origin first)");
-}
 }  // namespace
 
 IterativeClosestPoint::IterativeClosestPoint() : IterativeClosestPoint(defaultBackendName()) {}
@@ -60,27 +51,27 @@ void IterativeClosestPoint::hardwareInitialize(const std::string& binary_path) {
 }
 
 void IterativeClosestPoint::setInputSource(const PointCloud& cloud) {
-  setInputSource(PointCloud(cloud));
+  source_.set(cloud, "source");
+  have_source_ = source_dirty_ = true;
 }
 void IterativeClosestPoint::setInputTarget(const PointCloud& cloud) {
-  setInputTarget(PointCloud(cloud));
+  target_.set(cloud, "target");
+  normals_dirty_ = have_target_ = target_dirty_ = true;
 }
 
 void IterativeClosestPoint::setInputSource(PointCloud&& cloud) {
-  source_ = std::move(cloud);
-  finite_source_ = finitePoints(source_, &source_kept_);
-  checkMagnitude(finite_source_, "source");
-  skipped_source_ = source_.size() - finite_source_.size();
+  source_.set(std::move(cloud), "source");
   have_source_ = source_dirty_ = true;
 }
 
 void IterativeClosestPoint::setInputTarget(PointCloud&& cloud) {
-  target_ = std::move(cloud);
-  finite_target_ = finitePoints(target_, &target_kept_);
-  normals_dirty_ = true;
-  checkMagnitude(finite_target_, "target");
-  skipped_target_ = target_.size() - finite_target_.size();
-  have_target_ = target_dirty_ = true;
+  target_.set(std::move(cloud), "target");
+  normals_dirty_ = have_target_ = target_dirty_ = true;
+}
+
+void IterativeClosestPoint::setInputTarget(std::shared_ptr<const PointCloud> cloud) {
+  target_.set(std::move(cloud), "target");
+  normals_dirty_ = have_target_ = target_dirty_ = true;
 }
 
 void IterativeClosestPoint::setTargetNormals(const std::vector<Eigen::Vector3f>& normals) {
@@ -122,31 +113,31 @@ void IterativeClosestPoint::setEuclideanFitnessEpsilon(double e) {
 }
 
 double IterativeClosestPoint::prepare() {
-  if (!have_source_ || finite_source_.empty())
+  if (!have_source_ || source_.finite().empty())
     throw std::invalid_argument(have_source_ ? "fpps: source cloud has no finite points (" +
-                                                   std::to_string(source_.size()) + " given)"
+                                                   std::to_string(source_.given().size()) + " given)"
                                              : "fpps: no source cloud set");
-  if (!have_target_ || finite_target_.empty())
+  if (!have_target_ || target_.finite().empty())
     throw std::invalid_argument(have_target_ ? "fpps: target cloud has no finite points (" +
-                                                   std::to_string(target_.size()) + " given)"
+                                                   std::to_string(target_.given().size()) + " given)"
                                              : "fpps: no target cloud set");
   hardwareInitialize();
   const auto start = std::chrono::steady_clock::now();
   if (target_dirty_) normals_dirty_ = true;  // the backend forgets its normals with its target
-  if (target_dirty_) backend_->setTarget(finite_target_);
-  if (source_dirty_) backend_->setSource(finite_source_);
+  if (target_dirty_) backend_->setTarget(target_.finite());
+  if (source_dirty_) backend_->setSource(source_.finite());
   if (target_dirty_ || source_dirty_) backend_->prepareSearch(max_distance_ * max_distance_);
   if (method_ == Method::PointToPlane && normals_dirty_) {
-    normal_field_.reset();
+    if (normal_field_) spare_field_ = std::move(normal_field_);
     normals_ = Normals();
     if (!user_normals_.empty()) {
-      if (user_normals_.size() != target_.size())
+      if (user_normals_.size() != target_.given().size())
         throw std::invalid_argument("fpps: " + std::to_string(user_normals_.size()) + " normals for a target of " +
-                                    std::to_string(target_.size()) + " points");
-      normals_.nxyz.assign(4 * finite_target_.size(), 0.0f);
+                                    std::to_string(target_.given().size()) + " points");
+      normals_.nxyz.assign(4 * target_.finite().size(), 0.0f);
       normals_.valid = 0;
-      for (std::size_t i = 0; i < finite_target_.size(); ++i) {
-        const Eigen::Vector3f n = user_normals_[target_kept_[i]];
+      for (std::size_t i = 0; i < target_.finite().size(); ++i) {
+        const Eigen::Vector3f n = user_normals_[target_.givenIndex(i)];
         if (!n.allFinite() || n.squaredNorm() < 1e-12f) continue;
         const Eigen::Vector3f u = n.normalized();
         for (int a = 0; a < 3; ++a) normals_.nxyz[4 * i + std::size_t(a)] = u(a);
@@ -157,11 +148,7 @@ double IterativeClosestPoint::prepare() {
     // The backend's own fused pass where it has one (normals estimated there
     // now), else normals on demand on the host.
     fused_plane_ = backend_->setPlaneNormals(user_normals_.empty() ? nullptr : &normals_, normal_options_);
-    if (!fused_plane_ && user_normals_.empty())
-      normal_field_ = std::make_unique<NormalField>(finite_target_, normal_options_);
-    target_magnitude_ = 0;
-    for (std::size_t i = 0; i < finite_target_.size(); ++i)
-      target_magnitude_ = std::max(target_magnitude_, double(finite_target_.point(i).norm()));
+    if (!fused_plane_ && user_normals_.empty()) startNormalField();
     normals_dirty_ = false;
   }
   target_dirty_ = source_dirty_ = false;
@@ -219,13 +206,13 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
   const Eigen::Matrix4f Tf = T.cast<float>();
   const kernel::RowMajorTransform m = kernel::toRowMajor(Tf);
   // |s| <= |t| + d for every correspondence: the bound that keeps the sums in range.
-  PlaneScales k = PlaneScales::choose(target_magnitude_ + std::min(std::sqrt(max_sq), 2 * target_magnitude_ + 1e3),
-                                      max_sq, finite_source_.size());
+  PlaneScales k = PlaneScales::choose(target_.maxNorm() + std::min(std::sqrt(max_sq), 2 * target_.maxNorm() + 1e3),
+                                      max_sq, source_.finite().size());
   k.huber = float(huber_);
   PlaneSums sums{};
   if (fused_plane_ && backend_->accumulatePlane(Tf, max_sq, k, sums)) return toPlaneSystem(sums, k);
   if (!normal_field_ && user_normals_.empty())  // the backend declined this time (a brute-force fallback)
-    normal_field_ = std::make_unique<NormalField>(finite_target_, normal_options_);
+    startNormalField();
   const Correspondences matches = backend_->correspondences(Tf, max_sq);
   if (normal_field_) {
     std::vector<std::uint32_t> targets;
@@ -235,10 +222,20 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
   const float* normals = normal_field_ ? normal_field_->normal(0) : normals_.nxyz.data();
   for (const Correspondence& c : matches) {
     float s[3];
-    kernel::fpps_move(m.data(), finite_source_.data() + 4 * c.source_index, s);  // as the backend moved it
-    addPlane(sums, k, s, finite_target_.data() + 4 * c.target_index, normals + 4 * c.target_index, c.squared_distance);
+    kernel::fpps_move(m.data(), source_.finite().data() + 4 * c.source_index, s);  // as the backend moved it
+    addPlane(sums, k, s, target_.finite().data() + 4 * c.target_index, normals + 4 * c.target_index,
+             c.squared_distance);
   }
   return toPlaneSystem(sums, k);
+}
+
+void IterativeClosestPoint::startNormalField() {
+  if (!spare_field_) {
+    normal_field_ = std::make_unique<NormalField>(target_.finite(), normal_options_, backend_->searchGrid());
+    return;
+  }
+  spare_field_->reset(target_.finite(), normal_options_, backend_->searchGrid());
+  normal_field_ = std::move(spare_field_);
 }
 
 const Normals& IterativeClosestPoint::getTargetNormals() {
@@ -249,7 +246,7 @@ const Normals& IterativeClosestPoint::getTargetNormals() {
 
 Eigen::Matrix4f IterativeClosestPoint::align(PointCloud& output) {
   const Eigen::Matrix4f T = align();
-  output = transformed(source_, T);
+  output = transformed(source_.given(), T);
   return T;
 }
 
@@ -267,7 +264,7 @@ double IterativeClosestPoint::getFitnessScore(double max_range) {
 Correspondences IterativeClosestPoint::getCorrespondences() {
   prepare();
   Correspondences c = backend_->correspondences(final_.cast<float>(), max_distance_ * max_distance_);
-  for (auto& x : c) x.source_index = static_cast<std::uint32_t>(source_kept_[x.source_index]);
+  for (auto& x : c) x.source_index = static_cast<std::uint32_t>(source_.givenIndex(x.source_index));
   return c;
 }
 

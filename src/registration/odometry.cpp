@@ -56,12 +56,13 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   double map_ms = 0;
   if (local) {
     const auto t = std::chrono::steady_clock::now();
-    PointCloud target = map_.points();
-    if (o_.with_last_scan) {
-      target.reserve(target.size() + last_scan_world_.size());
-      for (std::size_t i = 0; i < last_scan_world_.size(); ++i) target.push_back(last_scan_world_.point(i));
-    }
-    icp_.setInputTarget(std::move(target));
+    // Into the buffer the ICP no longer holds (no fresh pages), shared with it.
+    std::swap(target_, spare_target_);
+    if (!target_ || target_.use_count() > 1) target_ = std::make_shared<PointCloud>();
+    map_.points(*target_);
+    for (std::size_t i = 0; o_.with_last_scan && i < last_scan_world_.size(); ++i)
+      target_->push_back(last_scan_world_.point(i));
+    icp_.setInputTarget(std::shared_ptr<const PointCloud>(target_));
     map_ms += msSince(t);
   }
   const Pose prediction = local ? Pose(last * guess) : guess;

@@ -310,7 +310,11 @@ void OpenClBackend::estimatePlaneNormals() {
     plane_ready_ = true;
     return;
   }
-  const TargetGrid g = buildNormalGrid(target_, normal_options_);  // the host's NormalField grid: the same sums
+  // The host's NormalField grid (the same sums): the search grid, already on
+  // the device, where it is that very grid.
+  const bool shared = grid_ && sameGrid(*grid_, normal_options_.radius, kNormalGridReach);
+  const TargetGrid own = shared ? TargetGrid{} : buildNormalGrid(target_, normal_options_);
+  const TargetGrid& g = shared ? *grid_ : own;
   if (g.bytes() > session_->device.max_allocation)
     throw std::length_error("fpps: normal grid of " + megabytes(double(g.bytes())) +
                             " exceeds the device's buffer limit");
@@ -318,15 +322,20 @@ void OpenClBackend::estimatePlaneNormals() {
   ocl::guarded("estimating target normals", [&] {
     const cl::Context& c = session_->context;
     plane_normals_ = cl::Buffer(c, CL_MEM_READ_WRITE, bytes);
-    const cl::Buffer seg_table = readOnly(c, g.seg_table), seg_keys = readOnly(c, g.seg_keys),
-                     span_start = readOnly(c, g.span_start), x = readOnly(c, g.x), y = readOnly(c, g.y),
-                     z = readOnly(c, g.z), original = readOnly(c, g.original);
+    const auto on_device = [&](const cl::Buffer& uploaded, const auto& host) {
+      return shared ? uploaded : readOnly(c, host);
+    };
+    const cl::Buffer seg_table = on_device(grid_seg_table_, g.seg_table),
+                     seg_keys = on_device(grid_seg_keys_, g.seg_keys),
+                     span_start = on_device(grid_span_start_, g.span_start), x = on_device(grid_x_, g.x),
+                     y = on_device(grid_y_, g.y), z = on_device(grid_z_, g.z),
+                     original = on_device(grid_original_, g.original);
     int a = 0;
     kn.setArg(a++, cl_uint(n));
     kn.setArg(a++, cl_float4{{g.origin[0], g.origin[1], g.origin[2], g.cell}});
     kn.setArg(a++, cl_float2{{g.inv_cell, g.slack}});
     kn.setArg(a++, cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.seg_mask)}});
-    kn.setArg(a++, cl_int(g.reach));
+    kn.setArg(a++, cl_int(kNormalGridReach));
     for (const cl::Buffer* b : {&seg_table, &seg_keys, &span_start, &x, &y, &z, &original}) kn.setArg(a++, *b);
     kn.setArg(
         a++, cl_float2{{float(normal_options_.radius * normal_options_.radius), float(normal_options_.min_neighbors)}});

@@ -69,7 +69,7 @@ class OpenClBackend : public Backend {
   cl::Buffer source_, partials_, best_index_, best_dist_, hints_;
   cl::Buffer cache_f_, cache_i_;            // per source point (fpps_match_cache.h), with the hints
   cl::Buffer brute_x_, brute_y_, brute_z_;  // padded SoA, when brute force has run
-  std::unique_ptr<TargetGrid> grid_;
+  std::shared_ptr<TargetGrid> grid_;
   cl::Buffer grid_seg_table_, grid_seg_keys_, grid_span_start_, grid_x_, grid_y_, grid_z_, grid_original_;
   std::string fallback_reason_, last_search_;
   std::vector<cl_long> partials_host_;

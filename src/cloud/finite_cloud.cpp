@@ -1,0 +1,53 @@
+#include "fpps/finite_cloud.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace fpps {
+
+void FiniteCloud::set(PointCloud&& cloud, const char* what) {
+  set(std::make_shared<const PointCloud>(std::move(cloud)), what);
+}
+
+void FiniteCloud::set(const PointCloud& cloud, const char* what) {
+  set(std::make_shared<const PointCloud>(cloud), what);
+}
+
+void FiniteCloud::set(std::shared_ptr<const PointCloud> cloud, const char* what) {
+  if (!cloud) throw std::invalid_argument(std::string("fpps: null ") + what + " cloud");
+  given_ = std::move(cloud);
+  survey(what);
+}
+
+void FiniteCloud::survey(const char* what) {
+  finite_ = PointCloud();
+  kept_.clear();
+  const std::size_t n = given_->size();
+  const float* p = given_->data();
+  float max_abs = 0, max_sq = 0;
+  std::size_t non_finite = 0;
+  for (std::size_t i = 0; i < n; ++i, p += 4) {
+    const float probe = p[0] * 0.0f + p[1] * 0.0f + p[2] * 0.0f;  // NaN where a coordinate is NaN or inf
+    const bool ok = probe == 0.0f;
+    non_finite += ok ? 0 : 1;
+    const float a = std::max({std::fabs(p[0]), std::fabs(p[1]), std::fabs(p[2])});
+    const float sq = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
+    max_abs = ok && a > max_abs ? a : max_abs;
+    max_sq = ok && sq > max_sq ? sq : max_sq;
+  }
+  all_finite_ = non_finite == 0;
+  if (!all_finite_) finite_ = finitePoints(*given_, &kept_);
+  max_norm_ = std::sqrt(max_sq);  // == the largest point.norm(): sqrt is monotone and correctly rounded
+  if (max_abs <= 1e6f) return;
+  // Float coordinates this far from zero cannot resolve a centimetre.
+  const PointCloud& f = finite();
+  for (std::size_t i = 0; i < f.size(); ++i)
+    if (f.point(i).cwiseAbs().maxCoeff() > 1e6f)
+      throw std::invalid_argument(std::string("fpps: ") + what + " point " + std::to_string(i) +
+                                  " lies over 1e6 m from the origin; float coordinates cannot resolve it "
+                                  "(subtract a local origin first)");
+}
+
+}  // namespace fpps

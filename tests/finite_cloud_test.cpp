@@ -1,0 +1,81 @@
+// A cloud and its finite points: shared storage when all are finite, the
+// finite subset and its given indices otherwise, the magnitude guard; and
+// the ICP taking a shared target without a copy, with the same results.
+#include "fpps/finite_cloud.h"
+
+#include <gtest/gtest.h>
+
+#include <limits>
+
+#include "fpps/icp.h"
+#include "fpps/synthetic.h"
+#include "test_data.h"
+
+namespace fpps {
+namespace {
+
+TEST(FiniteCloud, SharesTheGivenCloudWhenEveryPointIsFinite) {
+  auto cloud = std::make_shared<const PointCloud>(test::randomCloud(100, 5, 1));
+  FiniteCloud c;
+  c.set(cloud, "target");
+  EXPECT_EQ(&c.given(), cloud.get()) << "a shared cloud is not copied";
+  EXPECT_EQ(&c.finite(), cloud.get()) << "nor are its finite points";
+  EXPECT_EQ(c.skipped(), 0u);
+  EXPECT_EQ(c.givenIndex(42), 42u);
+  double largest = 0;
+  for (std::size_t i = 0; i < cloud->size(); ++i) largest = std::max(largest, double(cloud->point(i).norm()));
+  EXPECT_EQ(c.maxNorm(), largest);
+  EXPECT_THROW(c.set(std::shared_ptr<const PointCloud>(), "target"), std::invalid_argument);
+}
+
+TEST(FiniteCloud, KeepsTheFinitePointsAndTheirIndices) {
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  PointCloud cloud;
+  cloud.push_back(nan, 0, 0);
+  cloud.push_back(1, 2, 2);  // norm 3
+  cloud.push_back(0, inf, 0);
+  cloud.push_back(0, 0, 1);
+  FiniteCloud c;
+  c.set(cloud, "source");
+  ASSERT_EQ(c.finite().size(), 2u);
+  EXPECT_EQ(c.skipped(), 2u);
+  EXPECT_EQ(c.givenIndex(0), 1u);
+  EXPECT_EQ(c.givenIndex(1), 3u);
+  EXPECT_EQ(c.finite().point(1), Eigen::Vector3f(0, 0, 1));
+  EXPECT_EQ(c.maxNorm(), 3.0) << "non-finite points are not measured";
+  PointCloud none;
+  none.push_back(nan, nan, nan);
+  c.set(none, "source");
+  EXPECT_TRUE(c.finite().empty()) << "no finite point: none, not the given cloud";
+  EXPECT_EQ(c.skipped(), 1u);
+}
+
+TEST(FiniteCloud, NamesAPointTooFarForFloats) {
+  PointCloud cloud = test::randomCloud(10, 5, 2);
+  cloud.push_back(0, 2e6f, 0);
+  FiniteCloud c;
+  try {
+    c.set(cloud, "target");
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("target point 10 lies over 1e6 m"), std::string::npos) << e.what();
+  }
+}
+
+TEST(FiniteCloud, IcpGivesTheSameResultForASharedTarget) {
+  const PointCloud target = sampleStreetScene(20000, 3, 1), source = sampleStreetScene(2000, 3, 2);
+  IterativeClosestPoint copied("cpu"), shared("cpu");
+  for (IterativeClosestPoint* icp : {&copied, &shared}) {
+    icp->setMethod(Method::PointToPlane);
+    icp->setMaxCorrespondenceDistance(1.0);
+    icp->setInputSource(source);
+    icp->setTransformationMatrix(rigidMotion(0.02, 0, 0.01, {0.3, 0.1, 0}));
+  }
+  copied.setInputTarget(target);
+  shared.setInputTarget(std::make_shared<const PointCloud>(target));
+  EXPECT_EQ(copied.align(), shared.align());
+  EXPECT_EQ(copied.getIterations(), shared.getIterations());
+}
+
+}  // namespace
+}  // namespace fpps
