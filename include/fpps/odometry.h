@@ -38,7 +38,7 @@ struct OdometryOptions {
 struct FrameResult {
   std::size_t frame;  // the registered frame
   double latency_ms;  // the whole frame: deskew, sampling, align (target preparation included), map update
-  double map_ms;      // of it: the map's update and the target's setting (0 frame to frame)
+  double map_ms;      // of it: the map's update and the target's setting, beside the source's (0 frame to frame)
   int iterations;
   bool converged;
   double fitness;                      // PCL's getFitnessScore()
@@ -63,8 +63,9 @@ class Odometry {
   const OdometryOptions& options() const { return o_; }
 
  private:
-  // The registered scan becomes the next target: itself, or its part of the map.
-  void keepAsTarget(const PointCloud& scan, const Pose& pose);
+  // The registered scan becomes the next target: itself, or its part of the
+  // map (`thinned`: the scan in map voxels).
+  void keepAsTarget(const PointCloud& scan, const PointCloud& thinned, const Pose& pose);
   // Why point-to-plane may find no normals in the map ("" when not that).
   std::string sparseMapHint() const;
   IterativeClosestPoint& icp_;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -17,6 +18,30 @@ namespace fpps {
 namespace {
 double msSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
+// Runs a and b on two threads (one after the other without OpenMP); an
+// exception of either comes out here.
+template <class A, class B>
+void bothAtOnce(A&& a, B&& b) {
+  std::exception_ptr failed[2];
+#pragma omp parallel sections num_threads(2)
+  {
+#pragma omp section
+    try {
+      a();
+    } catch (...) {
+      failed[0] = std::current_exception();
+    }
+#pragma omp section
+    try {
+      b();
+    } catch (...) {
+      failed[1] = std::current_exception();
+    }
+  }
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
 }
 }  // namespace
 
@@ -35,36 +60,47 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   // Predict: x_pred = x_{t-1} * velocity (constant velocity) ...
   const Pose& last = poses_.empty() ? Pose::Identity() : poses_.back();
   const Pose guess = o_.constant_velocity ? velocity_ : Pose::Identity();
-  // ... deskew with the predicted motion over the scan, sample the source.
-  const PointCloud finite = finitePoints(raw);
-  const PointCloud scan = o_.deskew ? deskew(finite, azimuthTimes(finite), guess) : finite;
+  // ... deskew with the predicted motion over the scan (its finite points:
+  // the scan itself when all are).
   const bool local = o_.map == MapMode::Local;
+  PointCloud finite_points, deskewed, thinned;  // thinned: the scan in map voxels, its share of the map
+  const PointCloud& finite = raw.countNonFinite() ? (finite_points = finitePoints(raw)) : raw;
+  const PointCloud& scan = o_.deskew ? (deskewed = deskew(finite, azimuthTimes(finite), guess)) : finite;
   if (poses_.empty()) {  // the first scan: the world's origin and the first target
+    if (local) thinned = voxelDownsample(scan, o_.map_voxel);
     poses_.push_back(Pose::Identity());
-    keepAsTarget(scan, Pose::Identity());
+    keepAsTarget(scan, thinned, Pose::Identity());
     return poses_.back();
   }
-  // A voxel grid first spreads the source evenly (far points constrain rotation).
-  const double voxel = o_.source_voxel >= 0 ? o_.source_voxel : (local ? 1.0 : 0.0);
-  const PointCloud spread = voxel > 0 ? voxelDownsample(scan, voxel) : scan;
-  const PointCloud source = o_.sample ? randomSample(spread, o_.sample, index) : spread;
-
-  // Register: against the map in world coordinates, or the previous scan.
   const double distance = o_.adaptive_threshold ? 3.0 * threshold_.sigma() : fixed_distance_;
   icp_.setMaxCorrespondenceDistance(distance);
-  icp_.setInputSource(source);
+  // Independent preparations, one per core: the source (a voxel grid first
+  // spreads it evenly, as far points constrain rotation; then the sample)
+  // and the scan's share of the map; the target (the map's points, in world
+  // coordinates).
   double map_ms = 0;
-  if (local) {
-    const auto t = std::chrono::steady_clock::now();
-    // Into the buffer the ICP no longer holds (no fresh pages), shared with it.
-    std::swap(target_, spare_target_);
-    if (!target_ || target_.use_count() > 1) target_ = std::make_shared<PointCloud>();
-    map_.points(*target_);
-    for (std::size_t i = 0; o_.with_last_scan && i < last_scan_world_.size(); ++i)
-      target_->push_back(last_scan_world_.point(i));
-    icp_.setInputTarget(std::shared_ptr<const PointCloud>(target_));
-    map_ms += msSince(t);
-  }
+  PointCloud source;
+  bothAtOnce(
+      [&] {
+        const double voxel = o_.source_voxel >= 0 ? o_.source_voxel : (local ? 1.0 : 0.0);
+        const PointCloud spread = voxel > 0 ? voxelDownsample(scan, voxel) : scan;
+        source = o_.sample ? randomSample(spread, o_.sample, index) : spread;
+        if (local) thinned = voxelDownsample(scan, o_.map_voxel);
+      },
+      [&] {
+        if (!local) return;
+        const auto t = std::chrono::steady_clock::now();
+        // Into the buffer the ICP no longer holds (no fresh pages), shared with it.
+        std::swap(target_, spare_target_);
+        if (!target_ || target_.use_count() > 1) target_ = std::make_shared<PointCloud>();
+        map_.points(*target_);
+        for (std::size_t i = 0; o_.with_last_scan && i < last_scan_world_.size(); ++i)
+          target_->push_back(last_scan_world_.point(i));
+        icp_.setInputTarget(std::shared_ptr<const PointCloud>(target_));
+        map_ms += msSince(t);
+      });
+  icp_.setInputSource(std::move(source));
+  // Register: against the map in world coordinates, or the previous scan.
   const Pose prediction = local ? Pose(last * guess) : guess;
   icp_.setTransformationMatrix(prediction.cast<float>());
   const Pose registered = icp_.align().cast<double>();
@@ -91,7 +127,7 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   // Update: the new scan becomes (part of) the next target.
   const auto t = std::chrono::steady_clock::now();
   r.target_points = target_points_;
-  keepAsTarget(scan, pose);
+  keepAsTarget(scan, thinned, pose);
   r.map_ms = map_ms + (local ? msSince(t) : 0);
   poses_.push_back(pose);
   velocity_ = motion;
@@ -100,13 +136,13 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   return pose;
 }
 
-void Odometry::keepAsTarget(const PointCloud& scan, const Pose& pose) {
+void Odometry::keepAsTarget(const PointCloud& scan, const PointCloud& thinned, const Pose& pose) {
   if (o_.map == MapMode::Frame) {
     icp_.setInputTarget(scan);
     target_points_ = scan.size();
     return;
   }
-  map_.update(transformed(voxelDownsample(scan, o_.map_voxel), pose.cast<float>()), pose.topRightCorner<3, 1>());
+  map_.update(transformed(thinned, pose.cast<float>()), pose.topRightCorner<3, 1>());
   if (o_.with_last_scan) last_scan_world_ = transformed(scan, pose.cast<float>());
   target_points_ = map_.size() + last_scan_world_.size();
 }
