@@ -62,6 +62,14 @@ TEST(VoxelIndex, ValuesCanBeUpdatedThroughTheirSlot) {
   EXPECT_EQ(*index.find(7), 9u);
   index.erase(8);  // absent: nothing happens
   EXPECT_EQ(index.size(), 1u);
+  for (std::uint32_t k = 0; k < 100000; ++k) index.insert(k, k);
+  for (std::size_t room : {50000u, 10u}) {  // kept memory, then shrunk memory: empty either way
+    index.clearFor(room);
+    EXPECT_EQ(index.size(), 0u);
+    EXPECT_EQ(index.find(7), nullptr);
+    EXPECT_TRUE(index.insert(7, 3).second);
+    EXPECT_EQ(*index.find(7), 3u);
+  }
 }
 
 }  // namespace

@@ -10,11 +10,19 @@
 namespace fpps {
 
 namespace {
+// std::floor without a libm call (x86-64's baseline has no roundsd); the
+// same value for |v| < 2^62, clamped below anyway.
+std::int64_t floorToInt(double v) {
+  const double c = std::clamp(v, -4e18, 4e18);
+  const auto i = static_cast<std::int64_t>(c);  // towards zero
+  return i - (double(i) > c ? 1 : 0);
+}
+
 // Voxel coordinates packed in 21 bits each (offset by 2^20): +-1e6 voxels.
 std::uint64_t packVoxel(const Eigen::Vector3f& p, double inv) {
   std::uint64_t k = 0;
   for (int a = 0; a < 3; ++a) {
-    const auto c = static_cast<std::int64_t>(std::floor(double(p(a)) * inv)) + (std::int64_t(1) << 20);
+    const auto c = floorToInt(double(p(a)) * inv) + (std::int64_t(1) << 20);
     k = (k << 21) | (std::uint64_t(std::clamp<std::int64_t>(c, 0, (1 << 21) - 1)));
   }
   return k;
@@ -99,13 +107,18 @@ std::size_t LocalMap::size() const {
 
 PointCloud voxelDownsample(const PointCloud& cloud, double size) {
   if (!(size > 0)) throw std::invalid_argument("fpps: voxel size must be > 0");
-  VoxelIndex seen;
-  seen.reserve(cloud.size() / 4);
+  thread_local VoxelIndex seen;  // its memory, from scan to scan
+  seen.clearFor(cloud.size() / 4);
   PointCloud out;
   out.reserve(cloud.size() / 4);
   const double inv = 1.0 / size;
-  for (std::size_t i = 0; i < cloud.size(); ++i)
-    if (cloud.isFinite(i) && seen.insert(packVoxel(cloud.point(i), inv), 0).second) out.push_back(cloud.point(i));
+  VoxelIndex::Key last = VoxelIndex::kEmpty;  // a scan's next point often shares its voxel: no lookup then
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!cloud.isFinite(i)) continue;
+    const VoxelIndex::Key key = packVoxel(cloud.point(i), inv);
+    if (key != last && seen.insert(key, 0).second) out.push_back(cloud.point(i));
+    last = key;
+  }
   return out;
 }
 

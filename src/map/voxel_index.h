@@ -50,13 +50,23 @@ class VoxelIndex {
   void clear() { keys_.assign(keys_.size(), kEmpty), size_ = 0; }
   // Room for n keys without growing.
   void reserve(std::size_t n) {
-    std::size_t slots = 16;
-    while (slots < 2 * n) slots <<= 1;
-    if (slots > keys_.size()) rehash(slots);
+    if (slotsFor(n) > keys_.size()) rehash(slotsFor(n));
+  }
+  // Empty, with room for about n keys: the memory held, unless far larger
+  // (one huge cloud does not leave every later clear a huge fill).
+  void clearFor(std::size_t n) {
+    if (keys_.size() > 8 * slotsFor(n)) keys_.clear(), values_.clear();
+    clear();
+    reserve(n);
   }
   std::size_t size() const { return size_; }
 
  private:
+  static std::size_t slotsFor(std::size_t n) {
+    std::size_t slots = 16;
+    while (slots < 2 * n) slots <<= 1;
+    return slots;
+  }
   std::size_t slot(Key key) const { return std::size_t((key * 0x9E3779B97F4A7C15ull) >> 29) & mask_; }
   void grow() { rehash(keys_.empty() ? 16 : 2 * keys_.size()); }
   void rehash(std::size_t slots) {

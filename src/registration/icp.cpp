@@ -220,11 +220,20 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
     normal_field_->require(targets);
   }
   const float* normals = normal_field_ ? normal_field_->normal(0) : normals_.nxyz.data();
-  for (const Correspondence& c : matches) {
-    float s[3];
-    kernel::fpps_move(m.data(), source_.finite().data() + 4 * c.source_index, s);  // as the backend moved it
-    addPlane(sums, k, s, target_.finite().data() + 4 * c.target_index, normals + 4 * c.target_index,
-             c.squared_distance);
+  const long n = long(matches.size());
+#pragma omp parallel if (n > 2048)
+  {
+    PlaneSums part{};  // integer sums: any split gives the same total
+#pragma omp for schedule(static)
+    for (long i = 0; i < n; ++i) {
+      const Correspondence& c = matches[std::size_t(i)];
+      float s[3];
+      kernel::fpps_move(m.data(), source_.finite().data() + 4 * c.source_index, s);  // as the backend moved it
+      addPlane(part, k, s, target_.finite().data() + 4 * c.target_index, normals + 4 * c.target_index,
+               c.squared_distance);
+    }
+#pragma omp critical
+    for (std::size_t j = 0; j < sums.size(); ++j) sums[j] += part[j];
   }
   return toPlaneSystem(sums, k);
 }
