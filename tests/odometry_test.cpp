@@ -175,6 +175,30 @@ TEST(Odometry, FrameToFrameEqualsThePlainIcpLoop) {
   }
 }
 
+// Each scan enters the map at the next frame (beside its source's
+// preparation); the map as seen from outside always holds the latest scan.
+TEST(Odometry, TheLocalMapHoldsTheLatestScan) {
+  const std::string dir = test::dataDir() + "/kitti_raw_0005/sequences/00";
+  FPPS_REQUIRE_FILE(dir);
+  const Sequence seq = readSequence(dir);
+  IterativeClosestPoint icp = paperIcp("cpu", Method::PointToPlane);
+  OdometryOptions o;
+  Odometry odometry(icp, o);
+  LocalMap expected(o.local_map);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const PointCloud scan = readCloud(seq.scans[i]);
+    const std::size_t before = expected.size();
+    const Pose pose = odometry.registerFrame(scan);
+    if (i > 0)
+      EXPECT_EQ(odometry.frames().back().target_points, before) << "frame " << i << "'s target: the map so far";
+    expected.update(transformed(voxelDownsample(finitePoints(scan), o.map_voxel), pose.cast<float>()),
+                    pose.topRightCorner<3, 1>());
+    const PointCloud a = odometry.localMap().points(), b = expected.points();
+    ASSERT_EQ(a.size(), b.size()) << "frame " << i;
+    for (std::size_t k = 0; k < a.size(); ++k) ASSERT_EQ(a.point(k), b.point(k)) << "frame " << i;
+  }
+}
+
 TEST(Odometry, EveryBackendGivesTheSameTrajectoryInBothMapModes) {
   const std::string dir = test::dataDir() + "/kitti_raw_0005/sequences/00";
   FPPS_REQUIRE_FILE(dir);

@@ -42,6 +42,8 @@ class MomentBounds {
   // Throws std::invalid_argument when the cloud spans more than float
   // coordinates can resolve (over 1e6 m from its centre).
   void setTarget(const PointCloud& target);
+  // The same from the target's bounding box (finite), where it is known.
+  void setTargetBox(const float lo[3], const float hi[3]);
   void setSource(const PointCloud& source);
   FixedPointScales scales(const Eigen::Matrix4f& T, double max_squared_distance) const;
 

@@ -59,24 +59,32 @@ class Odometry {
   Pose registerFrame(const PointCloud& scan);
   const Trajectory& poses() const { return poses_; }
   const std::vector<FrameResult>& frames() const { return frames_; }
-  const LocalMap& localMap() const { return map_; }
+  const LocalMap& localMap() const;  // with the latest scan entered
   const OdometryOptions& options() const { return o_; }
 
  private:
   // The registered scan becomes the next target: itself, or its part of the
   // map (`thinned`: the scan in map voxels).
-  void keepAsTarget(const PointCloud& scan, const PointCloud& thinned, const Pose& pose);
+  void keepAsTarget(const PointCloud& scan, PointCloud thinned, const Pose& pose);
   // Why point-to-plane may find no normals in the map ("" when not that).
   std::string sparseMapHint() const;
+  // The latest scan's share of the map (map voxels, its pose), entered when
+  // the map is next needed.
+  struct Pending {
+    PointCloud thinned;
+    Pose pose;
+  };
+  void applyPendingUpdate() const;
   IterativeClosestPoint& icp_;
   OdometryOptions o_;
-  LocalMap map_;
+  mutable LocalMap map_;
+  mutable std::unique_ptr<Pending> pending_;
   AdaptiveThreshold threshold_;
   double fixed_distance_;
   Trajectory poses_;
   std::vector<FrameResult> frames_;
   Pose velocity_ = Pose::Identity();
-  std::size_t target_points_ = 0;
+  std::size_t target_points_ = 0;  // frame to frame: the previous scan's
   PointCloud last_scan_world_;
   std::shared_ptr<PointCloud> target_, spare_target_;  // the map's points: this frame's target, the last one's
 };

@@ -25,7 +25,6 @@ std::string CpuGridBackend::description() const {
 
 void CpuGridBackend::setTarget(const PointCloud& target) {
   if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
-  bounds_.setTarget(target);
   flann_.reset();
   target_ = PointCloud();
   // With a radius known from before (ICP keeps its max distance), the grid
@@ -35,12 +34,15 @@ void CpuGridBackend::setTarget(const PointCloud& target) {
   if (grid_ && grid_->radius > 0) try {
       const double radius = grid_->radius;
       const int reach = grid_->reach;
-      grid_ = std::make_shared<TargetGrid>(buildTargetGrid(target, radius, reach, recycle(grid_)));
+      auto built = std::make_shared<TargetGrid>(buildTargetGrid(target, radius, reach, recycle(grid_)));
+      bounds_.setTargetBox(built->lo, built->hi);  // the grid's pass measured the box
+      grid_ = std::move(built);
       resetMatches();
       return;
     } catch (const std::length_error&) {
       grid_.reset();
     }
+  bounds_.setTarget(target);
   target_ = target;
   if (grid_) grid_->radius = 0;  // stale: rebuilt in its own memory
 }

@@ -28,8 +28,27 @@ FixedPointScales FixedPointScales::choose(const Eigen::Vector3f& origin, double 
 
 namespace {
 // A centre for the fixed-point sums and a radius about it that holds every
-// point: the bounding box's centre and half diagonal, from one vectorisable
-// pass (the scales need a bound, not the tightest one).
+// point: the bounding box's centre and half diagonal (the scales need a
+// bound, not the tightest one); NaN (or inf) in `probe` shows.
+std::pair<Eigen::Vector3f, double> boxCentreAndRadius(const float* lo, const float* hi, double probe,
+                                                      const char* what) {
+  Eigen::Vector3f centre;
+  double r2 = 0, off2 = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double mid = 0.5 * (double(lo[a]) + double(hi[a])), half = 0.5 * (double(hi[a]) - double(lo[a]));
+    centre[a] = float(mid);
+    r2 += half * half;
+    off2 += (double(centre[a]) - mid) * (double(centre[a]) - mid);
+  }
+  // About the rounded centre.
+  const double radius = std::sqrt(r2) + std::sqrt(off2) + probe;
+  if (!(radius <= 1e6))
+    throw std::invalid_argument(std::string("fpps: ") + what + " cloud spans " + std::to_string(radius) +
+                                " m from its centre; float coordinates cannot resolve clouds over 1e6 m");
+  return {centre, radius};
+}
+
+// The same from the points, in one vectorisable pass.
 std::pair<Eigen::Vector3f, double> centreAndRadius(const PointCloud& c, const char* what) {
   const std::size_t n = c.size();
   const float* p = c.data();
@@ -41,25 +60,16 @@ std::pair<Eigen::Vector3f, double> centreAndRadius(const PointCloud& c, const ch
       hi[a] = p[4 * i + a] > hi[a] ? p[4 * i + a] : hi[a];
       probe[a] += p[4 * i + a] * 0.0f;
     }
-  Eigen::Vector3f centre;
-  double r2 = 0, off2 = 0;
-  for (int a = 0; a < 3; ++a) {
-    const double mid = 0.5 * (double(lo[a]) + double(hi[a])), half = 0.5 * (double(hi[a]) - double(lo[a]));
-    centre[a] = float(mid);
-    r2 += half * half;
-    off2 += (double(centre[a]) - mid) * (double(centre[a]) - mid);
-  }
-  // About the rounded centre; NaN (or inf) where a coordinate is.
-  const double radius = std::sqrt(r2) + std::sqrt(off2) + double(probe[0] + probe[1] + probe[2]);
-  if (!(radius <= 1e6))
-    throw std::invalid_argument(std::string("fpps: ") + what + " cloud spans " + std::to_string(radius) +
-                                " m from its centre; float coordinates cannot resolve clouds over 1e6 m");
-  return {centre, radius};
+  return boxCentreAndRadius(lo, hi, double(probe[0] + probe[1] + probe[2]), what);
 }
 }  // namespace
 
 void MomentBounds::setTarget(const PointCloud& target) {
   std::tie(target_centre_, target_radius_) = centreAndRadius(target, "target");
+}
+
+void MomentBounds::setTargetBox(const float lo[3], const float hi[3]) {
+  std::tie(target_centre_, target_radius_) = boxCentreAndRadius(lo, hi, 0.0, "target");
 }
 
 void MomentBounds::setSource(const PointCloud& source) {

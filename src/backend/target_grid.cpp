@@ -131,7 +131,7 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   g.radius = radius;
   g.reach = reach;
   const float* p = target.data();
-  float lo[3], hi[3];
+  float *lo = g.lo, *hi = g.hi;
   for (int a = 0; a < 3; ++a) {  // one vectorisable pass per axis
     float l = p[a], h = p[a];
 #pragma omp simd reduction(min : l) reduction(max : h)

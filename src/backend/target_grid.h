@@ -23,15 +23,16 @@ struct TargetGrid {
   float slack = 0;  // float round-off of cell coordinates and faces, bounded (m)
   int reach = 1;    // cells searched on each side: cell = r / reach (a little more)
   int dims[3] = {0, 0, 0};
-  std::uint32_t seg_mask = 0;             // 0: dense segment table
-  std::vector<std::uint32_t> seg_table;   // two words a slot (fpps_common.h); dense or hashed
-  std::vector<std::uint64_t> seg_keys;    // hash only: slot -> packed key (one dummy entry when dense)
-  std::size_t segments = 0;               // occupied row segments
-  std::vector<std::uint32_t> span_start;  // per segment, cell x -> first sorted point at or after x; then its end
-  std::vector<float> x, y, z;             // target sorted by cell
-  std::vector<int> original;              // sorted position -> index in the given cloud
-  double radius = 0;                      // the max distance it was built for
-  double extent = 0;                      // largest |coordinate| of the target (m)
+  std::uint32_t seg_mask = 0;                  // 0: dense segment table
+  std::vector<std::uint32_t> seg_table;        // two words a slot (fpps_common.h); dense or hashed
+  std::vector<std::uint64_t> seg_keys;         // hash only: slot -> packed key (one dummy entry when dense)
+  std::size_t segments = 0;                    // occupied row segments
+  std::vector<std::uint32_t> span_start;       // per segment, cell x -> first sorted point at or after x; then its end
+  std::vector<float> x, y, z;                  // target sorted by cell
+  std::vector<int> original;                   // sorted position -> index in the given cloud
+  double radius = 0;                           // the max distance it was built for
+  double extent = 0;                           // largest |coordinate| of the target (m)
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the target's bounding box
   double build_ms = 0;
 
   std::size_t occupied_cells = 0;

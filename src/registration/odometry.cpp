@@ -69,7 +69,7 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   if (poses_.empty()) {  // the first scan: the world's origin and the first target
     if (local) thinned = voxelDownsample(scan, o_.map_voxel);
     poses_.push_back(Pose::Identity());
-    keepAsTarget(scan, thinned, Pose::Identity());
+    keepAsTarget(scan, std::move(thinned), Pose::Identity());
     return poses_.back();
   }
   const double distance = o_.adaptive_threshold ? 3.0 * threshold_.sigma() : fixed_distance_;
@@ -90,6 +90,7 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
       [&] {
         if (!local) return;
         const auto t = std::chrono::steady_clock::now();
+        applyPendingUpdate();  // the last scan's share of the map
         // Into the buffer the ICP no longer holds (no fresh pages), shared with it.
         std::swap(target_, spare_target_);
         if (!target_ || target_.use_count() > 1) target_ = std::make_shared<PointCloud>();
@@ -126,8 +127,8 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
 
   // Update: the new scan becomes (part of) the next target.
   const auto t = std::chrono::steady_clock::now();
-  r.target_points = target_points_;
-  keepAsTarget(scan, thinned, pose);
+  r.target_points = local ? target_->size() : target_points_;
+  keepAsTarget(scan, std::move(thinned), pose);
   r.map_ms = map_ms + (local ? msSince(t) : 0);
   poses_.push_back(pose);
   velocity_ = motion;
@@ -136,15 +137,27 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   return pose;
 }
 
-void Odometry::keepAsTarget(const PointCloud& scan, const PointCloud& thinned, const Pose& pose) {
+void Odometry::keepAsTarget(const PointCloud& scan, PointCloud thinned, const Pose& pose) {
   if (o_.map == MapMode::Frame) {
     icp_.setInputTarget(scan);
     target_points_ = scan.size();
     return;
   }
-  map_.update(transformed(thinned, pose.cast<float>()), pose.topRightCorner<3, 1>());
+  // Entered at the next frame, beside its source's preparation: the same map
+  // then, and the pose is out sooner.
+  pending_ = std::make_unique<Pending>(Pending{std::move(thinned), pose});
   if (o_.with_last_scan) last_scan_world_ = transformed(scan, pose.cast<float>());
-  target_points_ = map_.size() + last_scan_world_.size();
+}
+
+void Odometry::applyPendingUpdate() const {
+  if (!pending_) return;
+  map_.update(transformed(pending_->thinned, pending_->pose.cast<float>()), pending_->pose.topRightCorner<3, 1>());
+  pending_.reset();
+}
+
+const LocalMap& Odometry::localMap() const {
+  applyPendingUpdate();
+  return map_;
 }
 
 std::size_t lastFrameOf(std::size_t first, std::size_t last, const Sequence& seq, const std::string& who) {
