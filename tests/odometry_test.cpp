@@ -189,8 +189,9 @@ TEST(Odometry, TheLocalMapHoldsTheLatestScan) {
     const PointCloud scan = readCloud(seq.scans[i]);
     const std::size_t before = expected.size();
     const Pose pose = odometry.registerFrame(scan);
-    if (i > 0)
+    if (i > 0) {
       EXPECT_EQ(odometry.frames().back().target_points, before) << "frame " << i << "'s target: the map so far";
+    }
     expected.update(transformed(voxelDownsample(finitePoints(scan), o.map_voxel), pose.cast<float>()),
                     pose.topRightCorner<3, 1>());
     const PointCloud a = odometry.localMap().points(), b = expected.points();

@@ -198,7 +198,7 @@ TEST(Odometry, RealKittiSeq07RunsEndToEnd) {
   const std::string dir = test::dataDir() + "/kitti/sequences/07";
   FPPS_REQUIRE_FILE(dir);
   const Sequence seq = readSequence(dir);
-  for (const std::string backend : test::runnableBackends()) {
+  for (const std::string& backend : test::runnableBackends()) {
     IterativeClosestPoint icp(backend);
     icp.setMaximumIterations(50);
     icp.setMaxCorrespondenceDistance(1.0);

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -138,6 +139,11 @@ std::string fixed(double v, int digits) {
   return s.str();
 }
 
+// "n/a" where there is no value (NaN).
+std::string fixedOrNa(double v, int digits) {
+  return std::isnan(v) ? "n/a" : fixed(v, digits);
+}
+
 int run(BenchFlags& f) {
   if (f.sweep) {
     std::vector<std::string> engines = engineNames(f.engines);
@@ -227,22 +233,20 @@ int run(BenchFlags& f) {
     const auto pcl = results.find({seq, "pcl"});
     const std::optional<double> pcl_ms =
         pcl != results.end() ? std::optional<double>(quantile(pcl->second.ms, 0.5)) : std::nullopt;
-    const std::optional<double> pcl_rmse =
-        pcl != results.end() ? std::optional<double>(mean(pcl->second.rmse)) : std::nullopt;
+    const double pcl_rmse = pcl != results.end() ? mean(pcl->second.rmse) : NAN;
     for (const auto& e : engines) {
       const Series& s = results[{seq, e.name()}];
       if (s.ms.empty()) continue;
       const double median = quantile(s.ms, 0.5);
       const auto up = speedup(pcl_ms, median);
       // A 99th percentile needs 100 samples; below that it would only be the maximum.
-      const std::optional<double> p99 =
-          s.ms.size() >= kP99Samples ? std::optional<double>(quantile(s.ms, 0.99)) : std::nullopt;
+      const double p99 = s.ms.size() >= kP99Samples ? quantile(s.ms, 0.99) : NAN;
       const double max_ms = *std::max_element(s.ms.begin(), s.ms.end());
       md << "| " << seq << " | " << s.ms.size() << " | " << e.name() << " | " << fixed(median, 2) << " | "
-         << (p99 ? fixed(*p99, 2) : "n/a") << " | " << fixed(max_ms, 2) << " | " << fixed(quantile(s.prep, 0.5), 2)
-         << " | " << fixed(mean(s.iterations), 1) << " | " << (up ? fixed(*up, 2) + "x" : "n/a") << " |\n";
+         << fixedOrNa(p99, 2) << " | " << fixed(max_ms, 2) << " | " << fixed(quantile(s.prep, 0.5), 2) << " | "
+         << fixed(mean(s.iterations), 1) << " | " << (up ? fixed(*up, 2) + "x" : "n/a") << " |\n";
       accuracy << "| " << seq << " | " << e.name() << " | " << fixed(mean(s.rmse), 4) << " | "
-               << (pcl_rmse ? fixed(mean(s.rmse) - *pcl_rmse, 5) : "n/a") << " | "
+               << fixedOrNa(mean(s.rmse) - pcl_rmse, 5) << " | "
                << (s.trans_err.empty() ? "n/a" : fixed(mean(s.trans_err), 4)) << " | "
                << (s.rot_err.empty() ? "n/a" : fixed(mean(s.rot_err), 4)) << " |\n";
       nlohmann::json j = {{"engine", e.name()},
@@ -250,7 +254,7 @@ int run(BenchFlags& f) {
                           {"sequence", seq},
                           {"pairs", s.ms.size()},
                           {"median_ms", median},
-                          {"p99_ms", p99 ? nlohmann::json(*p99) : nlohmann::json(nullptr)},
+                          {"p99_ms", std::isnan(p99) ? nlohmann::json(nullptr) : nlohmann::json(p99)},
                           {"max_ms", max_ms},
                           {"prep_ms", quantile(s.prep, 0.5)},
                           {"iterations_mean", mean(s.iterations)},

@@ -242,7 +242,7 @@ std::string writeSyntheticKitti(const std::string& root, const std::string& sequ
   mkdirs(root + "/poses");
   std::size_t r = 0;
   for (std::size_t f = 0; f < s.scans.size(); ++f) {
-    char name[32];
+    char name[48];  // room for any size_t
     std::snprintf(name, sizeof name, "/velodyne/%06zu.bin", f);
     std::ofstream out(dir + name, std::ios::binary);
     for (std::size_t i = 0; i < s.scans[f].size(); ++i) {

@@ -165,7 +165,10 @@ void XrtBackend::initialize() {
   }
   for (const std::string& name : names) {
     try {  // one handle per unit: XRT gives a shared handle the first unit's banks only
-      d->units.push_back({name, xrt::kernel(d->device, d->uuid, "nn_accumulate:{" + name + "}")});
+      Unit unit;
+      unit.name = name;
+      unit.kernel = xrt::kernel(d->device, d->uuid, "nn_accumulate:{" + name + "}");
+      d->units.push_back(std::move(unit));
     } catch (const std::exception& e) {
       fail("opening compute unit " + name, e, "");
     }
