@@ -10,10 +10,8 @@
 #include "fpps/point_cloud.h"
 
 namespace fpps {
-class VoxelIndex;
-}
 
-namespace fpps {
+class VoxelIndex;  // src/map/voxel_index.h
 
 struct LocalMapOptions {
   // Measured best on the 154-frame KITTI raw drive and seq 07 (README): small

@@ -22,7 +22,9 @@ class PointCloud {
   void reserve(std::size_t n) { xyzw_.reserve(4 * n); }
   // n points; new ones are (0, 0, 0), to be written through data().
   void resize(std::size_t n);
-  void push_back(float x, float y, float z) { xyzw_.insert(xyzw_.end(), {x, y, z, 1.0f}); }
+  void push_back(float x, float y, float z) {
+    xyzw_.push_back(x), xyzw_.push_back(y), xyzw_.push_back(z), xyzw_.push_back(1.0f);
+  }
   void push_back(const Eigen::Vector3f& p) { push_back(p.x(), p.y(), p.z()); }
 
   Eigen::Vector3f point(std::size_t i) const { return {xyzw_[4 * i], xyzw_[4 * i + 1], xyzw_[4 * i + 2]}; }

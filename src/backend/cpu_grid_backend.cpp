@@ -1,17 +1,16 @@
 #include "backend/cpu_grid_backend.h"
 
 #include <cmath>
-#include <thread>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
 #include "backend/kernel_math.h"
+#include "backend/thread_count.h"
 
 namespace fpps {
 
-CpuGridBackend::CpuGridBackend(const BackendOptions& options)
-    : threads_(options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()))) {}
+CpuGridBackend::CpuGridBackend(const BackendOptions& options) : threads_(threadCount(options.threads)) {}
 
 std::string CpuGridBackend::description() const {
   std::string d = "cpu (exact grid search, " + std::to_string(threads_) + (threads_ == 1 ? " thread" : " threads");

@@ -14,6 +14,12 @@
 
 namespace fpps {
 
+double TargetGrid::extent() const {
+  double e = 0;
+  for (int a = 0; a < 3; ++a) e = std::max({e, std::fabs(double(lo[a])), std::fabs(double(hi[a]))});
+  return e;
+}
+
 std::size_t TargetGrid::bytes() const {
   return seg_table.size() * 4 + seg_keys.size() * sizeof(std::uint64_t) + span_start.size() * 4 +
          x.size() * 3 * sizeof(float) + original.size() * sizeof(int);
@@ -142,9 +148,7 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
     lo[a] = l;
     hi[a] = h;
   }
-  double extent = 0;
-  for (int a = 0; a < 3; ++a) extent = std::max({extent, std::fabs(double(lo[a])), std::fabs(double(hi[a]))});
-  g.extent = extent;
+  const double extent = g.extent();
   g.cell = gridCell(radius, reach, extent);
   g.inv_cell = 1.0f / g.cell;
   for (int a = 0; a < 3; ++a) {
@@ -305,7 +309,7 @@ float gridCell(double radius, int reach, double extent) {
 }
 
 bool sameGrid(const TargetGrid& g, double radius, int reach) {
-  return g.radius > 0 && g.cell == gridCell(radius, reach, g.extent);
+  return g.radius > 0 && g.cell == gridCell(radius, reach, g.extent());
 }
 
 std::vector<std::uint32_t> spatialOrder(const PointCloud& points) {

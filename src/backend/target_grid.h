@@ -31,11 +31,11 @@ struct TargetGrid {
   std::vector<float> x, y, z;                  // target sorted by cell
   std::vector<int> original;                   // sorted position -> index in the given cloud
   double radius = 0;                           // the max distance it was built for
-  double extent = 0;                           // largest |coordinate| of the target (m)
   float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the target's bounding box
   double build_ms = 0;
 
   std::size_t occupied_cells = 0;
+  double extent() const;  // the largest |coordinate| of the target (m), from its box
   std::size_t bytes() const;
   std::string describe() const;
   kernel::fpps_grid view() const;  // what the shared search reads

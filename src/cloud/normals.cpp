@@ -2,9 +2,9 @@
 
 #include <cmath>
 #include <stdexcept>
-#include <thread>
 
 #include "backend/kernel_math.h"
+#include "backend/thread_count.h"
 #include "cloud/normal_grid.h"
 
 namespace fpps {
@@ -42,7 +42,7 @@ void NormalField::require(const std::vector<std::uint32_t>& indices) {
   const TargetGrid& g = *grid_;
   const kernel::fpps_grid view = g.view();
   const float r2 = float(options_.radius * options_.radius);
-  const int threads = options_.threads > 0 ? options_.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = threadCount(options_.threads);
   std::size_t valid = 0;
   const long n = long(todo.size());
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threads) reduction(+ : valid) if (n > 256)

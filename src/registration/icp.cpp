@@ -7,6 +7,7 @@
 #include <string>
 
 #include "backend/kernel_math.h"
+#include "backend/thread_count.h"
 #include "fpps/estimation.h"
 
 namespace fpps {
@@ -221,7 +222,7 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
   }
   const float* normals = normal_field_ ? normal_field_->normal(0) : normals_.nxyz.data();
   const long n = long(matches.size());
-#pragma omp parallel if (n > 2048)
+#pragma omp parallel num_threads(threadCount(normal_options_.threads)) if (n > 2048)
   {
     PlaneSums part{};  // integer sums: any split gives the same total
 #pragma omp for schedule(static)
