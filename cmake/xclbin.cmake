@@ -46,7 +46,8 @@ set(common -t ${FPPS_XCLBIN_TARGET} --platform ${FPPS_XCLBIN_PLATFORM} --temp_di
 add_custom_command(OUTPUT ${out}/nn_accumulate.xo
   COMMAND ${FPPS_VPP} -c ${common} -k nn_accumulate --config ${out}/compile.cfg -I ${PROJECT_SOURCE_DIR}/kernels/cl -I ${PROJECT_SOURCE_DIR}/kernels/hls
           -D FPPS_TASK=1 -D FPPS_FPGA=1 -D FPPS_PE=${FPPS_XCLBIN_PE} -o ${out}/nn_accumulate.xo ${kernel_source}
-  DEPENDS ${kernel_source} ${PROJECT_SOURCE_DIR}/kernels/cl/fpps_common.h ${PROJECT_SOURCE_DIR}/kernels/cl/fpps_pe_array.h
+  DEPENDS ${kernel_source} ${PROJECT_SOURCE_DIR}/kernels/cl/fpps_common.h ${PROJECT_SOURCE_DIR}/kernels/cl/fpps_moments.h
+          ${PROJECT_SOURCE_DIR}/kernels/cl/fpps_pe_array.h
   COMMENT "v++ -c: nn_accumulate (${FPPS_XCLBIN_TARGET}, ${FPPS_XCLBIN_PE} PEs)")
 add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/fpps.xclbin
   COMMAND ${FPPS_VPP} -l ${common} --config ${out}/link.cfg --kernel_frequency 0:${FPPS_XCLBIN_CLOCK_MHZ}

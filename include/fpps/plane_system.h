@@ -10,7 +10,7 @@
 
 namespace fpps {
 
-using PlaneSums = std::array<std::int64_t, 30>;  // layout: fpps_add_plane in kernels/cl/fpps_common.h
+using PlaneSums = std::array<std::int64_t, 30>;  // layout: fpps_add_plane in kernels/cl/fpps_moments.h
 
 struct PlaneScales {
   float quadratic = 1, linear = 1, squared = 1;  // powers of two for j j^T, j d, and squared distances

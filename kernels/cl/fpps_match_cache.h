@@ -12,7 +12,7 @@
  * float round-off, so a certificate never depends on a rounding. */
 #ifndef FPPS_MATCH_CACHE_H
 #define FPPS_MATCH_CACHE_H
-#include "fpps_common.h"
+#include "fpps_grid_search.h"
 
 #ifndef FPPS_CACHE
 #define FPPS_CACHE 8 /* targets kept per source point */

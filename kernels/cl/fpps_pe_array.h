@@ -8,7 +8,7 @@
  * FPGA's logic is the one PoCL and the host tests run. */
 #ifndef FPPS_PE_ARRAY_H
 #define FPPS_PE_ARRAY_H
-#include "fpps_common.h"
+#include "fpps_moments.h"
 
 #ifndef FPPS_PE
 #define FPPS_PE 16 /* the array's width: source points per pass over the target */

@@ -12,6 +12,7 @@
  * its cache first: while ICP's steps are small it certifies most answers. */
 #pragma OPENCL FP_CONTRACT OFF
 #include "fpps_match_cache.h"
+#include "fpps_moments.h"
 
 /* r0..r2: the transform's top rows; origin and scales (xyz; w: the max
  * squared distance) of the sums; normals: 4 floats per target point (by

@@ -26,7 +26,7 @@
   const float max_d2 = scales.w
 
 #define FPPS_ARGS                                                                                                   \
-  __global const float *restrict source, uint n_source, __global const float *restrict tx,                         \
+  __global const float *restrict source, uint n_source, __global const float *restrict tx,                          \
       __global const float *restrict ty, __global const float *restrict tz, uint n_blocks, float4 r0, float4 r1,    \
       float4 r2, float4 origin, float4 scales, __global long *restrict partials, __global int *restrict best_index, \
       __global float *restrict best_dist
@@ -84,8 +84,7 @@ __kernel void nn_accumulate(FPPS_ARGS) {
 
 __kernel FPPS_TASK_ATTR void nn_accumulate(FPPS_ARGS) {
   FPPS_UNPACK_ARGS;
-  fpps_pe_array_nn(source, n_source, tx, ty, tz, 16 * n_blocks, m, o, k, max_d2, partials,
-                   best_index, best_dist);
+  fpps_pe_array_nn(source, n_source, tx, ty, tz, 16 * n_blocks, m, o, k, max_d2, partials, best_index, best_dist);
 }
 
 #endif

@@ -5,7 +5,7 @@
  *   FPPS_TASK   single-work-item task: one loop over all points.
  * normals: 4 floats per point, by original index (w = 0: none). */
 #pragma OPENCL FP_CONTRACT OFF
-#include "fpps_common.h"
+#include "fpps_normals.h"
 
 /* params: squared radius, fewest neighbours; viewpoint: xyz. */
 __kernel FPPS_TASK_ATTR void estimate_normals(uint n_points, FPPS_GRID_PARAMS, float2 params, float4 viewpoint,

@@ -1,5 +1,5 @@
 #pragma once
-// The host's view of kernels/cl/fpps_common.h: the very arithmetic the
+// The host's view of kernels/cl/fpps_*.h: the very arithmetic the
 // OpenCL kernels run, compiled as C++ (with contraction off) for the host.
 #include <Eigen/Core>
 #include <array>
@@ -12,7 +12,10 @@
 
 namespace fpps::kernel {
 #include "fpps_common.h"
+#include "fpps_grid_search.h"
 #include "fpps_match_cache.h"
+#include "fpps_moments.h"
+#include "fpps_normals.h"
 
 using RowMajorTransform = std::array<float, 12>;  // rows 0..2 of T
 

@@ -6,7 +6,7 @@
 // order, so a run of cells in a row is one contiguous range, found through
 // a table of row segments (dense, or a hash when that would be too large).
 // Shared by the OpenCL grid kernel, the native "cpu" backend and the normal
-// estimation; the search itself is fpps_grid_nearest in fpps_common.h.
+// estimation; the search itself is fpps_grid_nearest in fpps_grid_search.h.
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -24,7 +24,7 @@ struct TargetGrid {
   int reach = 1;    // cells searched on each side: cell = r / reach (a little more)
   int dims[3] = {0, 0, 0};
   std::uint32_t seg_mask = 0;                  // 0: dense segment table
-  std::vector<std::uint32_t> seg_table;        // two words a slot (fpps_common.h); dense or hashed
+  std::vector<std::uint32_t> seg_table;        // two words a slot (fpps_grid_search.h); dense or hashed
   std::vector<std::uint64_t> seg_keys;         // hash only: slot -> packed key (one dummy entry when dense)
   std::size_t segments = 0;                    // occupied row segments
   std::vector<std::uint32_t> span_start;       // per segment, cell x -> first sorted point at or after x; then its end
