@@ -64,5 +64,45 @@ TEST(Bench, SmokeRunOnTwoSyntheticFramesWithEveryEngine) {
   EXPECT_EQ(test::runCli("bench --engines nosuch --synthetic-frames 2").status, 1);
 }
 
+// --profile: each fpps engine's phases add up to no more than its frame
+// time, the cpu backend counts every query of every iteration, flann counts
+// none; without the flag there is no profile.
+TEST(Bench, ProfileSplitsEachFrameIntoPhasesAndCountsTheQueries) {
+  const std::string base = ::testing::TempDir() + "fpps_bench_profile_" + std::to_string(::getpid());
+  const std::string json = base + ".json", md = base + ".md";
+  const auto r = test::runCli("bench --synthetic-frames 3 --engines cpu,flann --sample 1000 --profile --json " + json +
+                              " --markdown " + md);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto records = nlohmann::json::parse(test::slurp(json));
+  ASSERT_EQ(records.size(), 2u);
+  for (const auto& rec : records) {
+    ASSERT_TRUE(rec.contains("profile")) << rec["engine"];
+    const auto& p = rec["profile"];
+    double phases = 0;
+    for (const char* k :
+         {"input_ms", "target_ms", "source_ms", "search_prep_ms", "normals_ms", "search_ms", "solve_ms"}) {
+      EXPECT_GE(p[k].get<double>(), 0.0) << k;
+      phases += p[k].get<double>();
+    }
+    EXPECT_GT(p["search_ms"].get<double>(), 0.0);
+    EXPECT_NEAR(phases + p["rest_ms"].get<double>(), p["frame_ms"].get<double>(), 1e-6);
+    EXPECT_GE(p["rest_ms"].get<double>(), 0.0);
+    EXPECT_EQ(p["iterations"].get<double>(), rec["iterations_mean"].get<double>());
+    const double queries = p["queries"].get<double>();
+    if (rec["engine"] == "cpu") {
+      EXPECT_EQ(queries, 1000 * p["iterations"].get<double>());
+      EXPECT_GT(p["candidates"].get<double>(), 0.0);
+    } else {
+      EXPECT_EQ(queries, 0.0);
+    }
+  }
+  const std::string table = test::slurp(md);
+  EXPECT_NE(table.find("## Where the time goes"), std::string::npos);
+  EXPECT_NE(table.find("| cpu | "), std::string::npos);
+
+  ASSERT_EQ(test::runCli("bench --synthetic-frames 2 --engines cpu --json " + json).status, 0);
+  EXPECT_FALSE(nlohmann::json::parse(test::slurp(json))[0].contains("profile"));
+}
+
 }  // namespace
 }  // namespace fpps

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 
 #include "fpps/icp.h"
@@ -26,6 +27,28 @@ TEST(FiniteCloud, SharesTheGivenCloudWhenEveryPointIsFinite) {
   for (std::size_t i = 0; i < cloud->size(); ++i) largest = std::max(largest, double(cloud->point(i).norm()));
   EXPECT_EQ(c.maxNorm(), largest);
   EXPECT_THROW(c.set(std::shared_ptr<const PointCloud>(), "target"), std::invalid_argument);
+}
+
+// A copied cloud refills the previous copy's memory (a frame's target, no
+// fresh pages), and holds exactly the new points, however it was set before.
+TEST(FiniteCloud, ACopyRefillsTheLastCopysMemory) {
+  const PointCloud a = test::randomCloud(1000, 5, 1), b = test::randomCloud(1000, 5, 2);
+  FiniteCloud c;
+  c.set(a, "target");
+  const float* storage = c.given().data();
+  c.set(b, "target");
+  EXPECT_EQ(c.given().data(), storage);
+  ASSERT_EQ(c.given().size(), b.size());
+  EXPECT_TRUE(std::equal(b.data(), b.data() + 4 * b.size(), c.given().data()));
+  c.set(c.given(), "target");  // itself
+  EXPECT_TRUE(std::equal(b.data(), b.data() + 4 * b.size(), c.given().data()));
+  auto shared = std::make_shared<const PointCloud>(a);
+  c.set(shared, "target");
+  EXPECT_EQ(&c.given(), shared.get());
+  c.set(b, "target");  // the shared cloud is left alone
+  EXPECT_TRUE(std::equal(a.data(), a.data() + 4 * a.size(), shared->data()));
+  EXPECT_TRUE(std::equal(b.data(), b.data() + 4 * b.size(), c.given().data()));
+  EXPECT_NE(c.given().data(), shared->data());
 }
 
 TEST(FiniteCloud, KeepsTheFinitePointsAndTheirIndices) {

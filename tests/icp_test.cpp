@@ -242,6 +242,40 @@ TEST_P(Icp, AlignsThePclBunnyPair) {
   EXPECT_LT(icp.getFitnessScore(), 1e-4);
 }
 
+// The profile adds up: its phases are the preparation getLastPreparationMs
+// reports, its iterations the align's, and the cpu backend counts each
+// query once (by its cache, or by a search and/or a collection); an align
+// with nothing new prepares nothing.
+TEST_P(Icp, TheProfileAccountsForEveryIterationAndQuery) {
+  const PointCloud target = sampleStreetScene(20000, 4, 1, 0.0f);
+  const Eigen::Matrix4f truth = rigidMotion(0.01, 0.002, 0, {0.2, -0.1, 0.0});
+  const PointCloud source = transformed(randomSample(target, 2000, 3), Eigen::Matrix4f(truth.inverse()));
+  IterativeClosestPoint icp = make();
+  paperSettings(icp);
+  icp.setInputSource(source);
+  icp.setInputTarget(target);
+  icp.align();
+  const AlignProfile p = icp.getLastProfile();
+  EXPECT_EQ(p.iterations, icp.getIterations());
+  EXPECT_GT(p.iterations, 2);
+  EXPECT_EQ(p.preparationMs(), icp.getLastPreparationMs());
+  EXPECT_GT(p.target_ms, 0.0);
+  EXPECT_GT(p.search_ms, 0.0);
+  EXPECT_GE(p.solve_ms, 0.0);
+  if (GetParam() == "cpu") {
+    EXPECT_EQ(p.counts.queries, std::uint64_t(p.iterations) * source.size());
+    EXPECT_GE(p.counts.searched, source.size());  // the first iteration has no caches
+    EXPECT_GT(p.counts.by_cache, 0u);
+    EXPECT_GT(p.counts.collected, 0u);
+    EXPECT_LE(p.counts.by_cache + std::max(p.counts.searched, p.counts.collected), p.counts.queries);
+    EXPECT_GE(p.counts.by_cache + p.counts.searched + p.counts.collected, p.counts.queries);
+    EXPECT_GT(p.counts.candidates, p.counts.searched);
+  }
+  icp.align();  // nothing changed: nothing to prepare, and the counts are this align's alone
+  EXPECT_EQ(icp.getLastProfile().target_ms + icp.getLastProfile().source_ms, 0.0);
+  if (GetParam() == "cpu") EXPECT_EQ(icp.getLastProfile().counts.queries, std::uint64_t(p.iterations) * source.size());
+}
+
 INSTANTIATE_TEST_SUITE_P(AllBackends, Icp, ::testing::ValuesIn(test::runnableBackends()),
                          [](const auto& info) { return info.param; });
 

@@ -61,7 +61,8 @@ PathStats followPaths(const PointCloud& target, const std::vector<Eigen::Vector3
       const float s[3] = {p.x(), p.y(), p.z()};
       int best;
       float d2;
-      stats.hits += kernel::fpps_cached_nearest(s, &view, g.reach, max_d2, hint, cf.data(), ci.data(), &best, &d2);
+      stats.hits += kernel::fpps_cached_nearest(s, &view, g.reach, max_d2, hint, cf.data(), ci.data(), &best, &d2,
+                                                nullptr) == FPPS_BY_CACHE;
       ++stats.answers;
       const Nearest truth = bruteNearest(target, s);
       if (truth.d2 <= max_d2) {
@@ -136,14 +137,22 @@ TEST(MatchCache, ATieTheAnchorDidNotSeeGoesToTheLowestIndex) {
   std::vector<int> ci(FPPS_CACHE_INTS, -2);
   int hint = FPPS_NO_INDEX, best;
   float d2;
-  for (float x : {1.35f, 1.1f}) {  // a search, then a slow step that collects both about x = 1.1
+  // A search, then a slow step that collects both about x = 1.1: each
+  // says how it answered and counts the two targets it examined.
+  for (const auto& [x, how] : {std::pair{1.35f, FPPS_BY_SEARCH}, std::pair{1.1f, FPPS_BY_COLLECT}}) {
     const float s[3] = {x, 0.0f, 0.0f};
-    EXPECT_EQ(kernel::fpps_cached_nearest(s, &view, g.reach, 100.0f, hint, cf.data(), ci.data(), &best, &d2), 0);
+    std::uint32_t scanned = 0;
+    EXPECT_EQ(kernel::fpps_cached_nearest(s, &view, g.reach, 100.0f, hint, cf.data(), ci.data(), &best, &d2, &scanned),
+              how);
+    EXPECT_EQ(scanned, 2u);
     hint = best;
   }
   ASSERT_EQ(ci[0], 2);
   const float s[3] = {1.0f, 0.0f, 0.0f};  // equally far from both
-  ASSERT_EQ(kernel::fpps_cached_nearest(s, &view, g.reach, 100.0f, hint, cf.data(), ci.data(), &best, &d2), 1);
+  std::uint32_t scanned = 0;
+  ASSERT_EQ(kernel::fpps_cached_nearest(s, &view, g.reach, 100.0f, hint, cf.data(), ci.data(), &best, &d2, &scanned),
+            FPPS_BY_CACHE);
+  EXPECT_EQ(scanned, 0u);
   EXPECT_EQ(g.original[best], 0);
   EXPECT_EQ(d2, 1.0f);
 }

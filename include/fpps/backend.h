@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "fpps/align_profile.h"
 #include "fpps/moments.h"
 #include "fpps/normals.h"
 #include "fpps/plane_system.h"
@@ -68,6 +69,8 @@ class Backend {
   virtual std::shared_ptr<const TargetGrid> searchGrid() const { return nullptr; }
   // The normals setPlaneNormals made the backend use (read back).
   virtual Normals planeNormals() { return {}; }
+  // What its searches did so far (zeros where the backend does not count).
+  virtual SearchCounts searchCounts() const { return {}; }
   // A line describing what runs (device name, variant), for reports.
   virtual std::string description() const { return name(); }
 };

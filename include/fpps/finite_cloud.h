@@ -26,8 +26,9 @@ class FiniteCloud {
 
  private:
   std::shared_ptr<const PointCloud> given_ = std::make_shared<const PointCloud>();
-  PointCloud finite_;              // unused while all are finite
-  std::vector<std::size_t> kept_;  // finite point -> given index (likewise)
+  std::shared_ptr<PointCloud> copy_;  // the last copy made, refilled in place while no one else holds it
+  PointCloud finite_;                 // unused while all are finite
+  std::vector<std::size_t> kept_;     // finite point -> given index (likewise)
   bool all_finite_ = true;
   double max_norm_ = 0;
   void survey(const char* what);

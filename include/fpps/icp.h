@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "fpps/align_profile.h"
 #include "fpps/backend.h"
 #include "fpps/convergence.h"
 #include "fpps/finite_cloud.h"
@@ -26,6 +27,8 @@
 #include "fpps/point_cloud.h"
 
 namespace fpps {
+
+class PhaseClock;  // src/registration/phase_clock.h
 
 // Point-to-point (the paper's and PCL's IterativeClosestPoint) or
 // point-to-plane (PCL's IterativeClosestPointWithNormals with
@@ -125,12 +128,14 @@ class IterativeClosestPoint {
 
   // Milliseconds the last align() spent preparing the clouds (uploads, tree or
   // grid builds) before its first iteration; 0 when nothing had changed.
-  double getLastPreparationMs() const { return preparation_ms_; }
+  double getLastPreparationMs() const { return profile_.preparationMs(); }
+  // The last align()'s time phase by phase and what its searches did.
+  const AlignProfile& getLastProfile() const { return profile_; }
 
   Backend& backend() { return *backend_; }
 
  private:
-  double prepare();  // returns the milliseconds it took
+  void prepare(AlignProfile& into);  // times its phases into `into`
   // One iteration's increment from the correspondences at T.
   struct Step {
     std::uint64_t correspondences = 0;
@@ -138,7 +143,8 @@ class IterativeClosestPoint {
     bool degenerate = false;
     double mse = 0;  // of the correspondences, before the update
   };
-  Step iterate(const Eigen::Matrix4d& T, double max_sq);
+  // The backend's share of its time goes to profile_.search_ms (from clock's last lap).
+  Step iterate(const Eigen::Matrix4d& T, double max_sq, PhaseClock& clock);
   // One point-to-plane step's system from the backend's correspondences.
   PlaneSystem planeStep(const Eigen::Matrix4d& T, double max_sq);
   // Normals on demand for the current target (on the backend's grid where it serves).
@@ -167,7 +173,7 @@ class IterativeClosestPoint {
   Eigen::Matrix4d final_ = Eigen::Matrix4d::Identity(), last_increment_ = Eigen::Matrix4d::Identity();
   StopReason reason_ = StopReason::NotStarted;
   int iterations_ = 0;
-  double preparation_ms_ = 0;
+  AlignProfile profile_;
 };
 
 }  // namespace fpps

@@ -109,9 +109,11 @@ FPPS_FN void fpps_segment_span(const fpps_grid* g, int iy, int iz, int block, in
 }
 
 /* The nearest target to s among the points [begin, end), folded into *best
- * (ties to the lowest original index): one pass keeping the least key
- * (distance bits, original index), which orders exactly as (distance, index),
- * then, only when that beats the best so far, where its point lies. */
+ * (ties to the lowest original index), the least key (distance bits,
+ * original index), which orders exactly as (distance, index). Two passes
+ * that vectorise: the least distance's bits (non-negative floats order as
+ * their bits), then, only when that can beat the best so far, the lowest
+ * original index at that distance and where its point lies. */
 FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, int* best, float* best_d2,
                             int* best_original) {
   FPPS_GLOBAL const float* rx = g->tx + begin;
@@ -120,19 +122,28 @@ FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, 
   FPPS_GLOBAL const int* ro = g->original + begin;
   const float sx = s[0], sy = s[1], sz = s[2];
   const int count = (int)(end - begin);
-  fpps_u64 least = ((fpps_u64)FPPS_FLOAT_BITS(*best_d2) << 32) | (fpps_u32)*best_original;
-  const fpps_u64 before = least;
+  fpps_u32 least = 0xffffffffu;
   for (int j = 0; j < count; ++j) {
     const float dx = sx - rx[j], dy = sy - ry[j], dz = sz - rz[j];
-    const float d = dx * dx + dy * dy + dz * dz; /* as fpps_distance2 */
-    const fpps_u64 key = ((fpps_u64)FPPS_FLOAT_BITS(d) << 32) | (fpps_u32)ro[j];
-    least = key < least ? key : least;
+    const fpps_u32 bits = FPPS_FLOAT_BITS(dx * dx + dy * dy + dz * dz); /* as fpps_distance2 */
+    least = bits < least ? bits : least;
   }
-  if (least == before) return;
-  const int omin = (int)(least & 0xffffffffu);
+  const fpps_u32 before = FPPS_FLOAT_BITS(*best_d2);
+  if (least > before) return;
+  /* At the least distance: the lowest original, the best's own if it ties. */
+  int omin = least == before ? *best_original : FPPS_NO_INDEX;
+  const int floor = omin;
+  for (int j = 0; j < count; ++j) {
+    const float dx = sx - rx[j], dy = sy - ry[j], dz = sz - rz[j];
+    const fpps_u32 bits = FPPS_FLOAT_BITS(dx * dx + dy * dy + dz * dz);
+    /* FPPS_NO_INDEX (all low bits) unless at the least distance: arithmetic, no branch, so it vectorises */
+    const int original = (int)((fpps_u32)ro[j] | ((fpps_u32)(bits != least) * (fpps_u32)FPPS_NO_INDEX));
+    omin = original < omin ? original : omin;
+  }
+  if (omin == floor) return;
   int at = 0;
   while (ro[at] != omin) ++at;
-  *best_d2 = fpps_distance2(s, rx[at], ry[at], rz[at]);
+  *best_d2 = FPPS_BITS_FLOAT(least);
   *best = (int)begin + at;
   *best_original = omin;
 }

@@ -115,9 +115,10 @@ FPPS_FN void fpps_keep_span(const float* s, const fpps_grid* g, fpps_u32 begin, 
 
 /* Collects the targets nearest to s within sqrt(r2) (r2 at most the max
  * squared distance the grid's reach spans) into a new cache for s, and
- * reports the nearest of them (FPPS_NO_INDEX when none is that near). */
+ * reports the nearest of them (FPPS_NO_INDEX when none is that near).
+ * `scanned`, when not null, counts the candidates examined. */
 FPPS_FN void fpps_cache_collect(const float* s, const fpps_grid* g, int reach, float r2, FPPS_GLOBAL float* cf,
-                                FPPS_GLOBAL int* ci, int* best, float* best_d2) {
+                                FPPS_GLOBAL int* ci, int* best, float* best_d2, fpps_u32* scanned) {
   int c[3], box[4];
   float lo[3], hi[3];
   fpps_keeper k;
@@ -137,6 +138,7 @@ FPPS_FN void fpps_cache_collect(const float* s, const fpps_grid* g, int reach, f
     for (int block = x0 >> FPPS_SEGMENT_BITS; block <= x1 >> FPPS_SEGMENT_BITS; ++block) {
       fpps_u32 begin, end;
       fpps_segment_span(g, iy, iz, block, x0, x1, &begin, &end);
+      if (scanned) *scanned += end - begin;
       fpps_keep_span(s, g, begin, end, &k);
     }
   }
@@ -161,7 +163,12 @@ FPPS_FN void fpps_cache_collect(const float* s, const fpps_grid* g, int reach, f
  * one to last (under FPPS_CACHE_MAX_STEP of the max distance), collecting
  * FPPS_CACHE_GROWTH steps beyond its previous match (hint) when that is in
  * range, else beyond what a search finds (none if nothing is in range).
- * 1 when the cache answered. */
+ * Returns how it answered: FPPS_BY_CACHE, or FPPS_BY_SEARCH and/or
+ * FPPS_BY_COLLECT (bits); `scanned`, when not null, counts the candidates
+ * examined. */
+#define FPPS_BY_CACHE 1
+#define FPPS_BY_SEARCH 2
+#define FPPS_BY_COLLECT 4
 #ifndef FPPS_CACHE_MAX_STEP
 #define FPPS_CACHE_MAX_STEP 0.03f
 #endif
@@ -169,26 +176,29 @@ FPPS_FN void fpps_cache_collect(const float* s, const fpps_grid* g, int reach, f
 #define FPPS_CACHE_GROWTH 3.0f
 #endif
 FPPS_FN int fpps_cached_nearest(const float* s, const fpps_grid* g, int reach, float max_d2, int hint,
-                                FPPS_GLOBAL float* cf, FPPS_GLOBAL int* ci, int* best, float* best_d2) {
+                                FPPS_GLOBAL float* cf, FPPS_GLOBAL int* ci, int* best, float* best_d2,
+                                fpps_u32* scanned) {
   const float step = ci[0] == -2 ? INFINITY : FPPS_SQRT(fpps_distance2(s, cf[4], cf[5], cf[6]));
   for (int a = 0; a < 3; ++a) cf[4 + a] = s[a];
-  if (ci[0] >= 0 && fpps_cache_nearest(s, cf, ci, max_d2, best, best_d2)) return 1;
+  if (ci[0] >= 0 && fpps_cache_nearest(s, cf, ci, max_d2, best, best_d2)) return FPPS_BY_CACHE;
   const int slow = step < FPPS_CACHE_MAX_STEP * FPPS_SQRT(max_d2);
   float d = hint == FPPS_NO_INDEX ? INFINITY : fpps_distance2(s, g->tx[hint], g->ty[hint], g->tz[hint]);
+  int how = 0;
   if (!slow || !(d <= max_d2)) { /* a search first: no cache would last, or no match bounds one yet */
-    fpps_grid_nearest(s, g, reach, max_d2, hint, best, best_d2, 0);
+    fpps_grid_nearest(s, g, reach, max_d2, hint, best, best_d2, scanned);
     d = *best_d2;
+    how = FPPS_BY_SEARCH;
     if (!slow || !(d <= max_d2)) {
       ci[0] = -1;
-      return 0;
+      return how;
     }
   }
   const float root = FPPS_SQRT(d) + FPPS_CACHE_GROWTH * step;
   float r2 = root * root;
   r2 = r2 > d ? r2 : d; /* never below the match already known */
   r2 = r2 < max_d2 ? r2 : max_d2;
-  fpps_cache_collect(s, g, reach, r2, cf, ci, best, best_d2);
-  return 0;
+  fpps_cache_collect(s, g, reach, r2, cf, ci, best, best_d2, scanned);
+  return how | FPPS_BY_COLLECT;
 }
 
 #endif /* FPPS_MATCH_CACHE_H */

@@ -46,7 +46,7 @@ __kernel FPPS_TASK_ATTR void grid_accumulate(__global const float4* restrict sou
     float d2;
     if (cache_f)
       fpps_cached_nearest(s, &g, reach, scales.w, hints[i], cache_f + FPPS_CACHE_FLOATS * i,
-                          cache_i + FPPS_CACHE_INTS * i, &best, &d2);
+                          cache_i + FPPS_CACHE_INTS * i, &best, &d2, 0);
     else
       fpps_grid_nearest(s, &g, reach, scales.w, hints[i], &best, &d2, 0);
     hints[i] = best;

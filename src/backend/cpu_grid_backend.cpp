@@ -89,8 +89,8 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
   nearest_.assign(std::size_t(n), FPPS_NO_INDEX);
   distances_.assign(std::size_t(n), 0.0f);
   FixedPointSums total{};
-  long answered = 0;
-#pragma omp parallel num_threads(threads_) reduction(+ : answered)
+  std::uint64_t answered = 0, searched = 0, collected = 0, scanned = 0;
+#pragma omp parallel num_threads(threads_) reduction(+ : answered, searched, collected, scanned)
   {
     FixedPointSums acc{};  // integer partial sums: any split gives the same total
 #pragma omp for schedule(dynamic, 64)
@@ -100,11 +100,16 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
       kernel::fpps_move(m.data(), source_.data() + 4 * i, s);
       int best;
       float d2;
+      std::uint32_t candidates = 0;
       // The point's cache answers when it can; else a search, from the
       // previous match (an upper bound: prunes, never changes results).
-      answered += kernel::fpps_cached_nearest(s, &view, g.reach, limit, hints_[std::size_t(q)],
-                                              cache_f_.data() + FPPS_CACHE_FLOATS * q,
-                                              cache_i_.data() + FPPS_CACHE_INTS * q, &best, &d2);
+      const int how = kernel::fpps_cached_nearest(s, &view, g.reach, limit, hints_[std::size_t(q)],
+                                                  cache_f_.data() + FPPS_CACHE_FLOATS * q,
+                                                  cache_i_.data() + FPPS_CACHE_INTS * q, &best, &d2, &candidates);
+      answered += how == FPPS_BY_CACHE;
+      searched += (how & FPPS_BY_SEARCH) != 0;
+      collected += (how & FPPS_BY_COLLECT) != 0;
+      scanned += candidates;
       hints_[std::size_t(q)] = best;
       kernel::fpps_record(acc.data(), std::uint32_t(i), s, best, best == FPPS_NO_INDEX ? best : g.original[best], d2,
                           g.x.data(), g.y.data(), g.z.data(), k.origin.data(), scales, limit, nearest_.data(),
@@ -113,7 +118,8 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
 #pragma omp critical
     for (int j = 0; j < kMomentSlots; ++j) total[j] += acc[j];
   }
-  cache_answers_ = answered;
+  cache_answers_ = long(answered);
+  counts_ += {std::uint64_t(n), answered, searched, collected, scanned};
   return total;
 }
 

@@ -26,6 +26,7 @@ class CpuGridBackend : public Backend {
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
   const TargetGrid* grid() const { return grid_.get(); }
   std::shared_ptr<const TargetGrid> searchGrid() const override;
+  SearchCounts searchCounts() const override { return counts_; }
 
  private:
   // Searches every source point; fills nearest_/distances_ (original indices).
@@ -43,7 +44,8 @@ class CpuGridBackend : public Backend {
   std::shared_ptr<TargetGrid> grid_;
   std::unique_ptr<FlannBackend> flann_;
   std::string fallback_reason_;
-  long cache_answers_ = -1;           // of the latest search (-1: none yet)
+  long cache_answers_ = -1;  // of the latest search (-1: none yet)
+  SearchCounts counts_;
   std::vector<std::uint32_t> order_;  // queries in spatial order
   // Per query, in spatial order: the last match (sorted index) and the
   // match cache (fpps_match_cache.h); reset when the source or grid changes.

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "bench_profile.h"
 #include "bench_stats.h"
 #include "cli_support.h"
 #include "commands.h"
@@ -30,7 +31,7 @@ namespace {
 
 struct BenchFlags {
   std::string dir, engines, frames, markdown, json, csv, sweep_prefix = "fpps-sweep";
-  bool sweep = false;
+  bool sweep = false, profile = false;
   int repeats = 1;
   bool full = false, constant_velocity = false;
   SequenceOptions sequence;
@@ -43,6 +44,8 @@ struct Run {
   int iterations;
   double rmse;
   Eigen::Matrix4f T;
+  double input_ms = NAN;  // fpps: setInputTarget/Source (finiteness survey), timed with the frame
+  AlignProfile profile;   // fpps only
 };
 
 // One engine: PCL's ICP, or fpps on one backend (and OpenCL search).
@@ -76,14 +79,21 @@ class Engine {
                                  flags_.transformation_epsilon, plane() ? flags_.normal_radius : 0.0);
       return {p.align_ms, p.prep_ms, p.iterations, p.rmse, p.transform};
     }
+    const auto t0 = std::chrono::steady_clock::now();
     icp_->setInputTarget(target);
     icp_->setInputSource(source);
     icp_->setTransformationMatrix(guess);
-    const auto t0 = std::chrono::steady_clock::now();
+    const double input_ms = millisecondsSince(t0);
     const Eigen::Matrix4f T = icp_->align();
     const double ms = millisecondsSince(t0);
-    return {ms, icp_->getLastPreparationMs(), icp_->getIterations(),
-            std::sqrt(icp_->getFitnessScore(flags_.max_distance * flags_.max_distance)), T};
+    const AlignProfile profile = icp_->getLastProfile();
+    return {ms,
+            input_ms + profile.preparationMs(),
+            icp_->getIterations(),
+            std::sqrt(icp_->getFitnessScore(flags_.max_distance * flags_.max_distance)),
+            T,
+            input_ms,
+            profile};
   }
 
  private:
@@ -95,6 +105,7 @@ class Engine {
 
 struct Series {  // one engine on one sequence
   std::vector<double> ms, prep, iterations, rmse, trans_err, rot_err;
+  ProfileSums profile;  // fpps engines: each pair's last run
 };
 
 std::vector<std::string> engineNames(const std::string& list) {
@@ -197,6 +208,7 @@ int run(BenchFlags& f) {
         s.iterations.push_back(final.iterations);
         s.rmse.push_back(final.rmse);
         previous[e.name()] = final.T;
+        if (!std::isnan(final.input_ms)) s.profile.add(final.ms, final.input_ms, final.profile);
         double te = NAN, re = NAN;
         if (seq.ground_truth) {
           const Pose err = seq.groundTruthMotion(i, i + 1).inverse() * final.T.cast<double>();
@@ -226,7 +238,14 @@ int run(BenchFlags& f) {
      << "| sequence | pairs | engine | median | p99 (from 100 pairs) | max | preparation | iterations | speed-up vs "
         "PCL |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
-  std::ostringstream accuracy;
+  std::ostringstream accuracy, profile;
+  profile << "\n## Where the time goes (ms per frame, mean of each pair's last run)\n\n"
+          << "input: setInputTarget/Source (finiteness survey); target, source, search prep, normals: align()'s "
+             "preparation; search: every iteration's transform, search and sums; solve: the estimates and "
+             "convergence tests; rest: what no phase accounts for. Queries answered by a match cache, by a grid "
+             "search, by a cache collection (a search may collect too), and the target points a search or "
+             "collection examined (cpu backend; others do not count).\n\n"
+          << ProfileSums::markdownHeader();
   accuracy << "\n## Accuracy\n\n| sequence | engine | RMSE (m) | RMSE - PCL's (m) | translation error (m) | "
               "rotation error (deg) |\n|---|---|---|---|---|---|\n";
   for (const auto& seq : sequences) {
@@ -265,10 +284,15 @@ int run(BenchFlags& f) {
         j["trans_err_mean_m"] = mean(s.trans_err);
         j["rot_err_mean_deg"] = mean(s.rot_err);
       }
+      if (f.profile && !s.profile.empty()) {
+        j["profile"] = s.profile.json();
+        profile << s.profile.markdownRow(seq, e.name());
+      }
       records.push_back(j);
     }
   }
   md << accuracy.str();
+  if (f.profile) md << profile.str();
   std::cout << md.str();
   if (!f.markdown.empty()) std::ofstream(f.markdown) << md.str();
   if (!f.json.empty()) std::ofstream(f.json) << records.dump(2) << "\n";
@@ -293,6 +317,7 @@ Verb addBench(CLI::App& app) {
   cmd->add_option("--markdown", f->markdown, "write the tables as Markdown");
   cmd->add_option("--json", f->json, "write one record per engine and sequence");
   cmd->add_option("--csv", f->csv, "write one row per pair and engine");
+  cmd->add_flag("--profile", f->profile, "also report where each engine's time goes, phase by phase");
   cmd->add_flag("--sweep", f->sweep, "time iterations and frames over source and target sizes instead");
   cmd->add_option("--sweep-out", f->sweep_prefix, "--sweep writes PREFIX.csv and PREFIX.svg");
   f->icp.add(*cmd);

@@ -28,24 +28,26 @@ struct Counting : Icp {
   int iterations() const { return this->nr_iterations_; }
 };
 
+double ms(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+}
+
 template <typename Point, typename Icp>
 void runAndReport(Icp& icp, const typename pcl::PointCloud<Point>::Ptr& src,
                   const typename pcl::PointCloud<Point>::Ptr& tgt, const Eigen::Matrix4f& guess, int max_iterations,
-                  double max_distance, double epsilon, PclRun& r) {
+                  double max_distance, double epsilon, std::chrono::steady_clock::time_point start, PclRun& r) {
   icp.setInputSource(src);
   icp.setInputTarget(tgt);
   icp.setMaximumIterations(max_iterations);
   icp.setMaxCorrespondenceDistance(max_distance);
   icp.setTransformationEpsilon(epsilon);
   pcl::PointCloud<Point> out;
-  icp.align(out, guess);  // builds its own tree, as every PCL user's align does
+  icp.align(out, guess);   // builds its own tree, as every PCL user's align does
+  r.align_ms = ms(start);  // the fitness score below is not part of the frame's latency
   r.iterations = icp.iterations();
   r.converged = icp.hasConverged();
   r.rmse = std::sqrt(icp.getFitnessScore(max_distance * max_distance));
   r.transform = icp.getFinalTransformation();
-}
-double ms(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 }  // namespace
 
@@ -64,8 +66,7 @@ PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen
   if (!(normal_radius > 0)) {
     Counting<pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>> icp;
     t0 = std::chrono::steady_clock::now();
-    runAndReport<pcl::PointXYZ>(icp, src, tgt, guess, max_iterations, max_distance, epsilon, r);
-    r.align_ms = ms(t0);
+    runAndReport<pcl::PointXYZ>(icp, src, tgt, guess, max_iterations, max_distance, epsilon, t0, r);
     return r;
   }
   t0 = std::chrono::steady_clock::now();
@@ -82,8 +83,7 @@ PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen
   pcl::copyPointCloud(*src, *sn);
   r.prep_ms = ms(t0);  // the normals: the preparation point-to-plane adds
   Counting<pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal>> icp;
-  runAndReport<pcl::PointNormal>(icp, sn, tn, guess, max_iterations, max_distance, epsilon, r);
-  r.align_ms = ms(t0);
+  runAndReport<pcl::PointNormal>(icp, sn, tn, guess, max_iterations, max_distance, epsilon, t0, r);
   return r;
 }
 #else

@@ -12,7 +12,16 @@ void FiniteCloud::set(PointCloud&& cloud, const char* what) {
 }
 
 void FiniteCloud::set(const PointCloud& cloud, const char* what) {
-  set(std::make_shared<const PointCloud>(cloud), what);
+  // A frame's copy into the last frame's memory: no fresh pages to fault in.
+  const long holders = given_ == copy_ ? 2 : 1;
+  if (!copy_ || copy_.use_count() != holders || &cloud == copy_.get()) {
+    set(std::make_shared<const PointCloud>(cloud), what);
+    copy_ = std::const_pointer_cast<PointCloud>(given_);
+    return;
+  }
+  given_.reset();
+  *copy_ = cloud;
+  set(copy_, what);
 }
 
 void FiniteCloud::set(std::shared_ptr<const PointCloud> cloud, const char* what) {

@@ -9,6 +9,7 @@
 #include "backend/kernel_math.h"
 #include "backend/thread_count.h"
 #include "fpps/estimation.h"
+#include "registration/phase_clock.h"
 
 namespace fpps {
 
@@ -113,7 +114,7 @@ void IterativeClosestPoint::setEuclideanFitnessEpsilon(double e) {
   euclidean_fitness_epsilon_ = e;
 }
 
-double IterativeClosestPoint::prepare() {
+void IterativeClosestPoint::prepare(AlignProfile& into) {
   if (!have_source_ || source_.finite().empty())
     throw std::invalid_argument(have_source_ ? "fpps: source cloud has no finite points (" +
                                                    std::to_string(source_.given().size()) + " given)"
@@ -123,11 +124,20 @@ double IterativeClosestPoint::prepare() {
                                                    std::to_string(target_.given().size()) + " given)"
                                              : "fpps: no target cloud set");
   hardwareInitialize();
-  const auto start = std::chrono::steady_clock::now();
-  if (target_dirty_) normals_dirty_ = true;  // the backend forgets its normals with its target
-  if (target_dirty_) backend_->setTarget(target_.finite());
-  if (source_dirty_) backend_->setSource(source_.finite());
-  if (target_dirty_ || source_dirty_) backend_->prepareSearch(max_distance_ * max_distance_);
+  PhaseClock clock;  // a phase with nothing to do takes no time
+  if (target_dirty_) {
+    normals_dirty_ = true;  // the backend forgets its normals with its target
+    backend_->setTarget(target_.finite());
+    into.target_ms = clock.lap();
+  }
+  if (source_dirty_) {
+    backend_->setSource(source_.finite());
+    into.source_ms = clock.lap();
+  }
+  if (target_dirty_ || source_dirty_) {
+    backend_->prepareSearch(max_distance_ * max_distance_);
+    into.search_prep_ms = clock.lap();
+  }
   if (method_ == Method::PointToPlane && normals_dirty_) {
     if (normal_field_) spare_field_ = std::move(normal_field_);
     normals_ = Normals();
@@ -151,14 +161,16 @@ double IterativeClosestPoint::prepare() {
     fused_plane_ = backend_->setPlaneNormals(user_normals_.empty() ? nullptr : &normals_, normal_options_);
     if (!fused_plane_ && user_normals_.empty()) startNormalField();
     normals_dirty_ = false;
+    into.normals_ms = clock.lap();
   }
   target_dirty_ = source_dirty_ = false;
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
 Eigen::Matrix4f IterativeClosestPoint::align() {
   checkRigid(guess_);
-  preparation_ms_ = prepare();
+  profile_ = AlignProfile();
+  prepare(profile_);
+  const SearchCounts counts_before = backend_->searchCounts();
   const double max_sq = max_distance_ * max_distance_;
   ConvergenceCheck convergence(ConvergenceCriteria::fromIcpParameters(max_iterations_, transformation_epsilon_,
                                                                       rotation_epsilon_, euclidean_fitness_epsilon_));
@@ -167,8 +179,9 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
   last_increment_.setIdentity();
   iterations_ = 0;
   reason_ = StopReason::NotConverged;
+  PhaseClock clock;
   while (reason_ == StopReason::NotConverged) {
-    const Step step = iterate(final_, max_sq);
+    const Step step = iterate(final_, max_sq, clock);
     if (step.correspondences < 3) {
       reason_ = StopReason::NotEnoughCorrespondences;
       break;
@@ -182,15 +195,19 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
     ++iterations_;
     // Converge on the increment and on the change of the (pre-update) MSE.
     reason_ = convergence.update(iterations_, step.increment, step.mse);
+    profile_.solve_ms += clock.lap();
   }
+  profile_.iterations = iterations_;
+  profile_.counts = backend_->searchCounts() - counts_before;
   return getFinalTransformation();
 }
 
-IterativeClosestPoint::Step IterativeClosestPoint::iterate(const Eigen::Matrix4d& T, double max_sq) {
+IterativeClosestPoint::Step IterativeClosestPoint::iterate(const Eigen::Matrix4d& T, double max_sq, PhaseClock& clock) {
   if (method_ == Method::PointToPlane) {
     // Transform and associate on the backend; the linearised point-to-plane
     // system A^T A x = A^T b (PCL's LLS) from the correspondences; solve.
     const PlaneSystem system = planeStep(T, max_sq);
+    profile_.search_ms += clock.lap();
     if (system.count < 3) return {system.count};
     const PlaneEstimate d = solvePointToPlane(system);
     return {system.count, d.transform, d.degenerate, system.meanSquaredDistance()};
@@ -198,6 +215,7 @@ IterativeClosestPoint::Step IterativeClosestPoint::iterate(const Eigen::Matrix4d
   // Transform, associate, accumulate: s = T p, t = NN(s), kept iff |t - s|^2 <= d_max^2;
   // then D = argmin sum |t - (R s + t0)|^2 (Umeyama).
   const Moments m = backend_->accumulate(T.cast<float>(), max_sq);
+  profile_.search_ms += clock.lap();
   if (m.count < 3) return {m.count};
   const RigidEstimate d = estimateRigidTransform(m);
   return {m.count, d.transform, d.degenerate, m.meanSquaredDistance()};
@@ -266,13 +284,15 @@ Eigen::Matrix4f IterativeClosestPoint::align(PointCloud& output, const Eigen::Ma
 }
 
 double IterativeClosestPoint::getFitnessScore(double max_range) {
-  prepare();
+  AlignProfile unused;
+  prepare(unused);
   const Moments m = backend_->accumulate(final_.cast<float>(), max_range);
   return m.count ? m.meanSquaredDistance() : DBL_MAX;
 }
 
 Correspondences IterativeClosestPoint::getCorrespondences() {
-  prepare();
+  AlignProfile unused;
+  prepare(unused);
   Correspondences c = backend_->correspondences(final_.cast<float>(), max_distance_ * max_distance_);
   for (auto& x : c) x.source_index = static_cast<std::uint32_t>(source_.givenIndex(x.source_index));
   return c;
