@@ -7,6 +7,7 @@
 #include "cli/bench_stats.h"
 #include "cli_helpers.h"
 #include "fpps/backend.h"
+#include "fpps/io.h"
 #include "test_data.h"
 
 namespace fpps {
@@ -102,6 +103,30 @@ TEST(Bench, ProfileSplitsEachFrameIntoPhasesAndCountsTheQueries) {
 
   ASSERT_EQ(test::runCli("bench --synthetic-frames 2 --engines cpu --json " + json).status, 0);
   EXPECT_FALSE(nlohmann::json::parse(test::slurp(json))[0].contains("profile"));
+}
+
+// --dense: three scans merged as target, a whole cropped scan as source;
+// every engine registers the same (saved) clouds to the same answer.
+TEST(Bench, DenseCaseMergesScansAndSavesThePairs) {
+  const std::string base = ::testing::TempDir() + "fpps_bench_dense_" + std::to_string(::getpid());
+  const std::string json = base + ".json", pairs = base + "_pairs";
+  const auto r =
+      test::runCli("bench --synthetic-frames 4 --engines cpu,flann --dense --json " + json + " --save-pairs " + pairs);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("dense case"), std::string::npos);
+  const auto records = nlohmann::json::parse(test::slurp(json));
+  ASSERT_EQ(records.size(), 2u);
+  EXPECT_EQ(records[0]["pairs"], 1) << "frames 2 -> 3 only: the first two lend their scans";
+  EXPECT_EQ(records[0]["iterations_mean"], records[1]["iterations_mean"]);
+  EXPECT_EQ(records[0]["rmse_mean"], records[1]["rmse_mean"]);
+  const std::string dir = pairs + "/" + records[0]["sequence"].get<std::string>() + "/";
+  const PointCloud target = readCloud(dir + "000002_target.bin"), source = readCloud(dir + "000002_source.bin");
+  EXPECT_GT(target.size(), 2 * source.size()) << "three scans against one";
+  for (const PointCloud* c : {&target, &source})
+    for (std::size_t i = 0; i < c->size(); ++i) {
+      const Eigen::Vector3f p = c->point(i);
+      ASSERT_TRUE(std::abs(p.x()) <= 20 && std::abs(p.y()) <= 30 && p.z() >= -3 && p.z() <= 9) << i;
+    }
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "backend/cpu_grid_backend.h"
 #include "backend/kernel_math.h"
 #include "backend/target_grid.h"
+#include "fpps/sampling.h"
 #include "fpps/synthetic.h"
 #include "test_data.h"
 
@@ -134,6 +135,39 @@ TEST(Grid, ANewTargetIsGriddedAtOnceAndRecoveredForOtherSearches) {
   cpu.setSource(source);
   cpu.accumulate(Eigen::Matrix4f::Identity(), 1.0);  // a radius known
   for (double max_sq : {1.0, 0.25, 1e300, 1.0}) expectSameAsFlann(cpu, second, source, max_sq, 250);
+}
+
+// A plane of points `spacing` apart over `side` metres (a surface, as scans are), a little noisy.
+PointCloud plane(float side, float spacing) {
+  PointCloud p;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> noise(-0.01f, 0.01f);
+  for (float x = 0; x < side; x += spacing)
+    for (float y = 0; y < side; y += spacing) p.push_back(x, y, 0.2f * x + noise(rng));
+  return p;
+}
+
+// Crowded cells get finer ones (once, up to kMaxReach), clouds that suit
+// their grid keep it, whatever reach they came with (no flip-flop), and the
+// answers stay FLANN's on a dense target gridded finer.
+TEST(Grid, DenseTargetsGetFinerCellsAndTheSameAnswers) {
+  const PointCloud dense = plane(4, 0.025f), scan_like = plane(12, 0.125f), sparse = plane(12, 0.3f);
+  const TargetGrid d = buildDensityGrid(dense, 1.0);
+  EXPECT_EQ(d.reach, kMaxReach) << "hundreds of points a reach-2 cell";
+  EXPECT_EQ(buildDensityGrid(sparse, 1.0).reach, kDefaultReach);
+  EXPECT_EQ(buildDensityGrid(sparse, 1.0, 4).reach, kDefaultReach) << "far too coarse for 4: back to 2";
+  for (int reach : {2, 3})  // 16 points a reach-2 cell: either suits it
+    EXPECT_EQ(buildDensityGrid(scan_like, 1.0, reach).reach, reach);
+  EXPECT_EQ(densityReach(d), d.reach);
+
+  CpuGridBackend cpu({});
+  cpu.setTarget(dense);
+  cpu.setSource(randomSample(dense, 3000, 1));
+  cpu.accumulate(Eigen::Matrix4f::Identity(), 1.0);
+  ASSERT_EQ(cpu.grid()->reach, kMaxReach);
+  expectSameAsFlann(cpu, dense, randomSample(dense, 3000, 2), 1.0, 2500);
+  expectSameAsFlann(cpu, sparse, randomSample(sparse, 1000, 2), 1.0, 800);
+  EXPECT_EQ(cpu.grid()->reach, kDefaultReach) << "the next, sparse, target";
 }
 
 TEST(Grid, ResultsDoNotDependOnThreadCount) {

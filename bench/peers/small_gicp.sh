@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # small_gicp (pip install small-gicp; point-to-point ICP on its KdTree, 1 and
-# 2 threads) beside `fpps bench` (PCL and fpps cpu) on the same pairs in one
-# run: frame i+1 sampled to 4096 points as fpps samples it (fpps's Python
-# module), or whole with --full, against the whole frame i; 1 m, at most 50
-# iterations, small_gicp's own stopping rule; per-frame latency with the tree
-# build, median over repeats and then over pairs, as the bench reports it.
-#   bench/peers/small_gicp.sh DIR [--full] [--repeats N]
-# Environment: PYTHON (with fpps (pip install .) and small_gicp), FPPS (default build/fpps).
+# 2 threads) beside `fpps bench` (PCL and fpps cpu) on the very clouds the
+# bench registers (it saves them: --save-pairs), in one run: frame i+1
+# sampled to 4096 points against the whole frame i, or whole with --full, or
+# the dense case with --dense; 1 m, at most 50 iterations, small_gicp's own
+# stopping rule; per-frame latency with the tree build, median over repeats
+# and then over pairs, as the bench reports it.
+#   bench/peers/small_gicp.sh DIR [--full | --dense] [--repeats N]
+# Environment: PYTHON (with numpy and small_gicp), FPPS (default build/fpps).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
 dir="$(cd "$1" && pwd)"
@@ -14,7 +15,7 @@ shift
 full="" repeats=3
 while [ $# -gt 0 ]; do
   case "$1" in
-    --full) full="--full" ;;
+    --full | --dense) full="$1" ;;
     --repeats) repeats="$2"; shift ;;
     *) echo "unknown option $1"; exit 2 ;;
   esac
@@ -22,32 +23,30 @@ while [ $# -gt 0 ]; do
 done
 fpps="${FPPS:-$root/build/fpps}"
 python="${PYTHON:-python3}"
-"$python" -c "import fpps, small_gicp" 2>/dev/null ||
-  { echo "needs fpps's Python module and small_gicp in $python: pip install . small-gicp (or set PYTHON)"; exit 1; }
+"$python" -c "import numpy, small_gicp" 2>/dev/null ||
+  { echo "needs numpy and small_gicp in $python: pip install small-gicp (or set PYTHON)"; exit 1; }
 work="$(mktemp -d /tmp/fpps-small-gicp.XXXXXX)"
 trap 'rm -rf "$work"' EXIT
 
 echo "== fpps bench $dir --engines pcl,cpu $full --repeats $repeats"
-"$fpps" bench "$dir" --engines pcl,cpu $full --repeats "$repeats" --json "$work/bench.json" | grep -E "^\|"
+"$fpps" bench "$dir" --engines pcl,cpu $full --repeats "$repeats" --json "$work/bench.json" \
+  --save-pairs "$work/pairs" | grep -E "^\|"
 echo "== small_gicp, the same pairs"
-"$python" - "$dir" "$work/bench.json" "$repeats" "$full" <<'PY'
-import json, statistics, sys, time
+"$python" - "$work/pairs" "$work/bench.json" "$repeats" <<'PY'
+import glob, json, os, statistics, sys, time
 import numpy as np
-import fpps, small_gicp
+import small_gicp
 
-root, bench, repeats, full = sys.argv[1], json.load(open(sys.argv[2])), int(sys.argv[3]), sys.argv[4] == "--full"
+pairs, bench, repeats = sys.argv[1], json.load(open(sys.argv[2])), int(sys.argv[3])
 ms_of = {(r["sequence"], r["engine"]): r["median_ms"] for r in bench}
+read = lambda path: np.fromfile(path, dtype=np.float32).reshape(-1, 4)[:, :3].astype(np.float64)
 print("| sequence | pairs | engine | median | iterations | fpps cpu faster by | PCL slower by |")
 print("|---|---|---|---|---|---|---|")
-for d in fpps.find_sequences(root):
-    seq = fpps.read_sequence(d, False)
+for seq in sorted(os.listdir(pairs)):
     per_pair = {1: [], 2: []}
     iterations = {1: [], 2: []}
-    for i in range(len(seq.scans) - 1):
-        target = fpps.read_cloud(seq.scans[i]).astype(np.float64)
-        nxt = fpps.read_cloud(seq.scans[i + 1])
-        nxt = nxt[np.isfinite(nxt).all(axis=1)]
-        source = (nxt if full else fpps.random_sample(nxt, 4096, i + 1)).astype(np.float64)
+    for target_file in sorted(glob.glob(os.path.join(pairs, seq, "*_target.bin"))):
+        target, source = read(target_file), read(target_file.replace("_target.bin", "_source.bin"))
         for threads in (1, 2):
             runs = []
             for _ in range(repeats):
@@ -61,8 +60,8 @@ for d in fpps.find_sequences(root):
             iterations[threads].append(result.iterations)
     for threads in (1, 2):
         ms = statistics.median(per_pair[threads])
-        cpu, pcl = ms_of.get((seq.name, "cpu")), ms_of.get((seq.name, "pcl"))
+        cpu, pcl = ms_of.get((seq, "cpu")), ms_of.get((seq, "pcl"))
         ratio = lambda a, b: f"{a / b:.2f}x" if a and b else "n/a"
-        print(f"| {seq.name} | {len(per_pair[threads])} | small_gicp ({threads} thread{'s' if threads > 1 else ''}) "
+        print(f"| {seq} | {len(per_pair[threads])} | small_gicp ({threads} thread{'s' if threads > 1 else ''}) "
               f"| {ms:.2f} | {statistics.mean(iterations[threads]):.1f} | {ratio(ms, cpu)} | {ratio(pcl, ms)} |")
 PY

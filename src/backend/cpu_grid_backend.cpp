@@ -33,7 +33,7 @@ void CpuGridBackend::setTarget(const PointCloud& target) {
   if (grid_ && grid_->radius > 0) try {
       const double radius = grid_->radius;
       const int reach = grid_->reach;
-      auto built = std::make_shared<TargetGrid>(buildTargetGrid(target, radius, reach, recycle(grid_)));
+      auto built = std::make_shared<TargetGrid>(buildDensityGrid(target, radius, reach, recycle(grid_)));
       bounds_.setTargetBox(built->lo, built->hi);  // the grid's pass measured the box
       grid_ = std::move(built);
       resetMatches();

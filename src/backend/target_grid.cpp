@@ -303,6 +303,27 @@ TargetGrid recycle(std::shared_ptr<TargetGrid>& grid) {
   return memory;
 }
 
+int densityReach(const TargetGrid& grid) {
+  if (grid.occupied_cells == 0) return grid.reach;
+  // Points a cell would hold at reach r, from what the grid's cells hold.
+  const double crowd = double(grid.original.size()) / double(grid.occupied_cells);
+  const auto at = [&](int r) { return crowd * double(grid.reach * grid.reach) / double(r * r); };
+  const auto least = [&](double most) {
+    int r = kDefaultReach;
+    while (r < kMaxReach && at(r) > most) ++r;
+    return r;
+  };
+  if (at(grid.reach) > kCrowdedCell) return std::max(grid.reach, least(kCrowdedCell));  // crowded: finer cells
+  // Coarser only where a cell would still hold at most half as many (no flip-flop between targets alike).
+  return grid.reach > kDefaultReach && at(grid.reach - 1) <= kCrowdedCell / 2 ? least(kCrowdedCell / 2) : grid.reach;
+}
+
+TargetGrid buildDensityGrid(const PointCloud& target, double radius, int reach, TargetGrid recycled) {
+  TargetGrid g = buildTargetGrid(target, radius, reach, std::move(recycled));
+  const int suits = densityReach(g);
+  return suits == g.reach ? g : buildTargetGrid(target, radius, suits, std::move(g));
+}
+
 float gridCell(double radius, int reach, double extent) {
   const double r = radius / reach;
   return float(std::max(r + std::max(1e-4 * r, 1e-6 * extent), 2e-6 * extent));
@@ -353,7 +374,8 @@ GridState ensureGrid(std::shared_ptr<TargetGrid>& grid, const PointCloud& target
   const double r = std::sqrt(max_squared_distance);
   if (grid && grid->radius == r) return GridState::Reused;
   try {
-    grid = std::make_shared<TargetGrid>(buildTargetGrid(target, r, kDefaultReach, recycle(grid)));
+    const int reach = grid ? grid->reach : kDefaultReach;  // the last target's density, a first guess
+    grid = std::make_shared<TargetGrid>(buildDensityGrid(target, r, reach, recycle(grid)));
     return GridState::Rebuilt;
   } catch (const std::length_error& e) {
     why = e.what();

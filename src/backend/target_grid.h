@@ -61,6 +61,23 @@ constexpr int kDefaultReach = 2;
 TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = kDefaultReach,
                            TargetGrid recycled = {});
 
+// A grid whose cells suit the target's density: built at `reach` (the
+// last target's, or kDefaultReach), then rebuilt once at the reach
+// densityReach names when that differs. densityReach: finer cells (the
+// least reach up to kMaxReach at which they would hold at most
+// kCrowdedCell points) when the occupied cells hold more than that; coarser
+// ones (the least reach with at most half that) only when one step coarser
+// would still hold at most half that; else the grid's own. A surface's
+// points per cell go with the square of the cell's edge. Then a query in a
+// dense cloud scans a few points per cell, not hundreds. Measured: 64 points
+// a reach-2 cell in three merged KITTI scans (reach 4: 1.5x faster), 16 in
+// one scan (reach 2 as fast as 3 or 4), about 5 in a local map.
+constexpr int kMaxReach = 4;
+constexpr double kCrowdedCell = 24;
+int densityReach(const TargetGrid& grid);
+TargetGrid buildDensityGrid(const PointCloud& target, double radius, int reach = kDefaultReach,
+                            TargetGrid recycled = {});
+
 // The cell edge of a grid for (radius, reach) over points within `extent`
 // of the origin: r / reach and a little more, by more than float round-off
 // of cell coordinates, never under 2e-6 of the extent. The same for (r, k)

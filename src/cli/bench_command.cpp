@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "bench_pairs.h"
 #include "bench_profile.h"
 #include "bench_stats.h"
 #include "cli_support.h"
@@ -30,10 +31,10 @@ namespace fpps::cli {
 namespace {
 
 struct BenchFlags {
-  std::string dir, engines, frames, markdown, json, csv, sweep_prefix = "fpps-sweep";
+  std::string dir, engines, frames, markdown, json, csv, sweep_prefix = "fpps-sweep", save_pairs;
   bool sweep = false, profile = false;
   int repeats = 1;
-  bool full = false, constant_velocity = false;
+  bool full = false, constant_velocity = false, dense = false;
   SequenceOptions sequence;
   std::size_t sample = 4096, synthetic_frames = 10;
   IcpFlags icp;
@@ -184,9 +185,10 @@ int run(BenchFlags& f) {
     sequences.push_back(seq.name);
     const std::size_t end = lastFrameOf(first, last, seq, "bench");
     std::map<std::string, Eigen::Matrix4f> previous;  // per engine, for the constant-velocity guess
-    for (std::size_t i = first; i < end; ++i) {
-      const PointCloud target = readCloud(seq.scans[i]), next = finitePoints(readCloud(seq.scans[i + 1]));
-      const PointCloud source = f.full ? next : randomSample(next, f.sample, i + 1);
+    for (std::size_t i = f.dense ? std::max(first, kDenseScans - 1) : first; i < end; ++i) {
+      const BenchPair pair = benchPair(seq, i, {f.full, f.sample, f.dense});
+      const PointCloud &target = pair.target, &source = pair.source;
+      if (!f.save_pairs.empty()) savePair(f.save_pairs, seq.name, i, pair);
       std::map<std::string, std::vector<Run>> runs;
       for (int r = 0; r < f.repeats; ++r)  // interleaved: A B C, A B C, ...
         for (auto& e : engines) {
@@ -229,9 +231,14 @@ int run(BenchFlags& f) {
   nlohmann::json records = nlohmann::json::array();
   md << "# fpps bench\n\nmachine: " << machine() << "\n\nengines:\n";
   for (const auto& e : engines) md << "- `" << e.name() << "`: " << e.description() << "\n";
-  md << "\nprotocol: target = full frame i, source = "
-     << (f.full ? "all points" : std::to_string(f.sample) + " sampled points") << " of frame i+1, "
-     << (f.constant_velocity ? "constant-velocity" : "identity") << " initial guess, " << f.icp.max_iterations
+  md << "\nprotocol: "
+     << (f.dense ? "dense case: target = frames i-" + std::to_string(kDenseScans - 1) +
+                       "..i merged by the ground truth, source = all of frame i+1, both cropped to 40 x 60 x 12 m "
+                       "about the sensor"
+                 : "target = full frame i, source = " +
+                       (f.full ? std::string("all points") : std::to_string(f.sample) + " sampled points") +
+                       " of frame i+1")
+     << ", " << (f.constant_velocity ? "constant-velocity" : "identity") << " initial guess, " << f.icp.max_iterations
      << " iterations at most, " << f.icp.max_distance << " m, epsilon " << f.icp.transformation_epsilon << ", "
      << f.repeats << " repeat(s) per pair (median)\n\nenergy: " << energyNote()
      << "\n\n## Latency per frame (ms; target preparation included)\n\n"
@@ -310,6 +317,10 @@ Verb addBench(CLI::App& app) {
   cmd->add_option("--repeats", f->repeats, "runs per pair and engine (median)")->check(Positive);
   cmd->add_option("--sample", f->sample, "source points per frame")->check(Positive);
   cmd->add_flag("--full", f->full, "use every source point instead of a sample");
+  cmd->add_flag("--dense", f->dense,
+                "dense case: 3 scans merged by the ground truth as target, a whole scan as source, both cropped "
+                "to 40 x 60 x 12 m");
+  cmd->add_option("--save-pairs", f->save_pairs, "write each pair's clouds as DIR/SEQ/NNNNNN_{target,source}.bin");
   cmd->add_flag("--velodyne-poses", f->sequence.velodyne_poses, "poses/NN.txt are Velodyne-frame poses (ignore Tr)");
   cmd->add_flag("--constant-velocity", f->constant_velocity, "initial guess: the engine's previous motion");
   cmd->add_option("--synthetic-frames", f->synthetic_frames, "frames of the synthetic default sequence")
