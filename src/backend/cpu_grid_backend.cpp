@@ -66,8 +66,10 @@ void CpuGridBackend::setSource(const PointCloud& source) {
 void CpuGridBackend::resetMatches() {
   cache_answers_ = -1;
   hints_.assign(source_.size(), FPPS_NO_INDEX);
-  cache_i_.assign(source_.size() * FPPS_CACHE_INTS, -2);  // -2: cache_f_ is not read until written
+  cache_i_.resize(source_.size() * FPPS_CACHE_INTS);
   cache_f_.resize(source_.size() * FPPS_CACHE_FLOATS);
+  // -2: no cache and no last position, so nothing else is read before it is written.
+  for (std::size_t q = 0; q < source_.size(); ++q) cache_i_[FPPS_CACHE_INTS * q] = -2;
 }
 
 Backend& CpuGridBackend::fallback() {

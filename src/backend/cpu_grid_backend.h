@@ -2,6 +2,7 @@
 #include <memory>
 
 #include "backend/flann_backend.h"
+#include "backend/scratch_array.h"
 #include "backend/target_grid.h"
 #include "fpps/backend.h"
 #include "fpps/fixed_point_moments.h"
@@ -50,8 +51,8 @@ class CpuGridBackend : public Backend {
   // Per query, in spatial order: the last match (sorted index) and the
   // match cache (fpps_match_cache.h); reset when the source or grid changes.
   std::vector<int> hints_;
-  std::vector<float> cache_f_;
-  std::vector<int> cache_i_;
+  ScratchArray<float> cache_f_;
+  ScratchArray<int> cache_i_;
   std::vector<int> nearest_;
   std::vector<float> distances_;
 };

@@ -351,11 +351,14 @@ std::vector<std::uint32_t> spatialOrder(const PointCloud& points) {
   };
   std::vector<std::uint64_t>& keyed = scratch().items;  // 30-bit code << 32 | index
   keyed.resize(n);
+  float scale[3];  // (any order gives the same results: this one is for the caches)
+  for (int a = 0; a < 3; ++a) scale[a] = hi[a] > lo[a] ? 1023.0f / (hi[a] - lo[a]) : 0.0f;
+#pragma omp parallel for schedule(static) if (n > 16384)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint64_t code = 0;
     for (int a = 0; a < 3; ++a) {
-      const float t = hi[a] > lo[a] ? (points.data()[4 * i + a] - lo[a]) / (hi[a] - lo[a]) : 0.0f;
-      code |= spread(std::uint64_t(t * 1023.0f)) << a;
+      const float t = std::min((points.data()[4 * i + a] - lo[a]) * scale[a], 1023.0f);
+      code |= spread(std::uint64_t(t)) << a;
     }
     keyed[i] = code << 32 | i;
   }
