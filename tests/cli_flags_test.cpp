@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 #include <regex>
+#include <sstream>
 
 #include "cli_helpers.h"
 #include "fpps/backend.h"
@@ -143,6 +144,15 @@ TEST(CliFlags, BenchFullCsvAndSweep) {
   const std::string rows = test::slurp(base + "_sweep.csv");
   EXPECT_EQ(std::count(rows.begin(), rows.end(), '\n'), 9) << rows;  // header, 4 source sizes, 4 target sizes
   EXPECT_EQ(rows.find("flann"), std::string::npos) << "--engines chose cpu only";
+  std::istringstream lines(rows);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_NE(line.find(",candidates_per_search,answered_by_cache"), std::string::npos) << line;
+  while (std::getline(lines, line)) {  // cpu counts: a number in both columns
+    const std::size_t last = line.rfind(','), before = line.rfind(',', last - 1);
+    EXPECT_GT(std::stod(line.substr(before + 1, last - before - 1)), 0.0) << line;
+    EXPECT_GE(std::stod(line.substr(last + 1)), 0.0) << line;
+  }
   EXPECT_NE(test::slurp(base + "_sweep.svg").find("<svg"), std::string::npos);
   EXPECT_EQ(runCli("bench --sweep --engines pcl").status, 1);
 }

@@ -1,6 +1,7 @@
 // fpps bench --sweep: how one iteration and one frame grow with the source
 // (1k-64k points, target ~122k) and with the target (10k-500k, source 4096),
-// per engine (--engines; default every fpps engine), on synthetic street scenes. Writes CSV and an SVG chart.
+// per engine (--engines; default every fpps engine), on synthetic street scenes (denser as the
+// target grows), with the candidates a search examined (cpu). Writes CSV and an SVG chart.
 #include <chrono>
 #include <fstream>
 #include <iostream>
@@ -20,7 +21,8 @@ int runSweep(const IcpFlags& flags, const std::vector<std::string>& engines, con
   for (const auto& name : engines)
     if (name == "pcl") throw std::invalid_argument("fpps: bench --sweep times fpps's engines only, not 'pcl'");
   std::ofstream csv(csv_path);
-  csv << "engine,axis,source_points,target_points,iteration_ms,frame_ms,iterations\n";
+  csv << "engine,axis,source_points,target_points,iteration_ms,frame_ms,iterations,candidates_per_search,"
+         "answered_by_cache\n";
   std::map<std::string, SeriesPoints> by_source, by_target;
   const Eigen::Matrix4f motion = rigidMotion(0.01, 0, 0, {0.3, 0.05, 0});
   for (const auto& name : engines) {
@@ -46,15 +48,20 @@ int runSweep(const IcpFlags& flags, const std::vector<std::string>& engines, con
         icp.align();
         const double iteration_ms = millisecondsSince(t0);
         double frame_ms = -1;
+        SearchCounts counts;
         icp.setMaximumIterations(flags.max_iterations);
         if (frame) {
           icp.setInputTarget(target);
           t0 = std::chrono::steady_clock::now();
           icp.align();
           frame_ms = millisecondsSince(t0);
+          counts = icp.getLastProfile().counts;
         }
+        const std::uint64_t searches = counts.searched + counts.collected;
         csv << name << "," << (axis == 0 ? "source" : "target") << "," << ns << "," << nt << "," << iteration_ms << ","
-            << frame_ms << "," << (frame ? icp.getIterations() : -1) << "\n";
+            << frame_ms << "," << (frame ? icp.getIterations() : -1) << ","
+            << (searches ? std::to_string(double(counts.candidates) / double(searches)) : "") << ","
+            << (counts.queries ? std::to_string(double(counts.by_cache) / double(counts.queries)) : "") << "\n";
         (axis == 0 ? by_source : by_target)[name].push_back({double(axis == 0 ? ns : nt), iteration_ms});
         std::cerr << "sweep: " << name << " " << ns << " x " << nt << ": " << iteration_ms << " ms/iteration\n";
       }
