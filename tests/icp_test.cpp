@@ -242,6 +242,38 @@ TEST_P(Icp, AlignsThePclBunnyPair) {
   EXPECT_LT(icp.getFitnessScore(), 1e-4);
 }
 
+// Anderson acceleration (off by default: PCL's iterations) reaches the same
+// motion as plain ICP on a KITTI pair where plain ICP crawls (seq 00, ~30
+// iterations), in under 60 % of the iterations, with every backend; the
+// history is checked.
+TEST_P(Icp, AndersonAccelerationReachesTheSameMotionInFewerIterations) {
+  FPPS_REQUIRE_FILE(test::kittiScan("00", 1));
+  const PointCloud target = readCloud(test::kittiScan("00", 0));
+  const PointCloud source = randomSample(readCloud(test::kittiScan("00", 1)), 4096, 1);
+  Eigen::Matrix4f T[2];
+  int iterations[2];
+  double fitness[2];
+  for (int k = 0; k < 2; ++k) {
+    IterativeClosestPoint icp = make();
+    paperSettings(icp);
+    EXPECT_EQ(icp.getAndersonAcceleration(), 0);
+    icp.setAndersonAcceleration(k ? 5 : 0);
+    icp.setInputSource(source);
+    icp.setInputTarget(target);
+    T[k] = icp.align();
+    EXPECT_TRUE(icp.hasConverged()) << k;
+    iterations[k] = icp.getIterations();
+    fitness[k] = icp.getFitnessScore(1.0);
+  }
+  EXPECT_LT(5 * iterations[1], 3 * iterations[0]) << iterations[1] << " accelerated, " << iterations[0] << " plain";
+  EXPECT_LT(translationError(T[1], T[0]), 0.01);
+  EXPECT_LT(rotationErrorDeg(T[1], T[0]), 0.05);
+  EXPECT_LT(fitness[1], 1.01 * fitness[0]);
+  IterativeClosestPoint icp = make();
+  EXPECT_THROW(icp.setAndersonAcceleration(-1), std::invalid_argument);
+  EXPECT_THROW(icp.setAndersonAcceleration(17), std::invalid_argument);
+}
+
 // The profile adds up: its phases are the preparation getLastPreparationMs
 // reports, its iterations the align's, and the cpu backend counts each
 // query once (by its cache, or by a search and/or a collection); an align

@@ -92,6 +92,13 @@ class IterativeClosestPoint {
   // rows beyond it weigh delta / |residual| (iteratively reweighted least
   // squares, against outliers such as moving objects). 0 (default): PCL's
   // plain least squares.
+  // Anderson acceleration of the iteration over the last `history` steps
+  // (0, the default: off, PCL's plain ICP and its iteration counts). On,
+  // it usually converges in fewer iterations to the same or a closer fit;
+  // an extrapolated pose that fits worse than the pose before it is dropped
+  // for the plain step (that search counts as an iteration).
+  void setAndersonAcceleration(int history);
+  int getAndersonAcceleration() const { return anderson_; }
   void setHuberThreshold(double delta);
   double getHuberThreshold() const { return huber_; }
   void setTargetNormals(const std::vector<Eigen::Vector3f>& normals);
@@ -162,6 +169,7 @@ class IterativeClosestPoint {
   bool normals_dirty_ = true;
   bool fused_plane_ = false;  // the backend accumulates the point-to-plane system itself
   double huber_ = 0;
+  int anderson_ = 0;
   bool source_dirty_ = false, target_dirty_ = false, have_source_ = false, have_target_ = false;
 
   Eigen::Matrix4f guess_ = Eigen::Matrix4f::Identity();

@@ -26,7 +26,8 @@ except Exception:  # not installed as a distribution (a build tree)
 _METHODS = ("point-to-point", "point-to-plane")
 
 
-def _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method, normal_radius, huber):
+def _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method, normal_radius, huber,
+              anderson=0):
     if method not in _METHODS:
         raise ValueError(f"fpps: method must be one of {_METHODS}, got {method!r}")
     s = _fpps.Settings()
@@ -36,6 +37,7 @@ def _settings(max_correspondence_distance, max_iterations, transformation_epsilo
     s.method = method
     s.normal_radius = float(normal_radius)
     s.huber = float(huber)
+    s.anderson = int(anderson)
     return s
 
 
@@ -61,18 +63,19 @@ class IterativeClosestPoint:
 
     backend: "cpu" (default, or $FPPS_BACKEND), "flann", "opencl", "xrt".
     Settings default to the paper's: 1.0 m, 50 iterations, epsilon 1e-5,
-    point-to-point. device/search/threads/kernel_dir choose the OpenCL device,
+    point-to-point. anderson=M (0: off) accelerates the iteration over the last M
+    steps (fewer iterations, not PCL's counts). device/search/threads/kernel_dir choose the OpenCL device,
     the opencl search ("grid" or "brute"), CPU threads and a folder of kernel
     sources to build instead of the embedded ones.
     """
 
     def __init__(self, backend: Optional[str] = None, *, max_correspondence_distance: float = 1.0,
                  max_iterations: int = 50, transformation_epsilon: float = 1e-5, method: str = "point-to-point",
-                 normal_radius: float = 0.5, huber: float = 0.0, device: Optional[str] = None,
+                 normal_radius: float = 0.5, huber: float = 0.0, anderson: int = 0, device: Optional[str] = None,
                  search: Optional[str] = None, threads: Optional[int] = None, kernel_dir: Optional[str] = None):
         self._icp = _fpps.IterativeClosestPoint(
             backend, _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method,
-                               normal_radius, huber), _backend_options(device, search, threads, kernel_dir))
+                               normal_radius, huber, anderson), _backend_options(device, search, threads, kernel_dir))
 
     @property
     def backend(self) -> str:
@@ -95,8 +98,8 @@ class IterativeClosestPoint:
 
 def align(source, target, *, max_correspondence_distance: float = 1.0, max_iterations: int = 50,
           transformation_epsilon: float = 1e-5, method: str = "point-to-point", backend: Optional[str] = None,
-          init=None, normal_radius: float = 0.5, huber: float = 0.0, device: Optional[str] = None,
-          search: Optional[str] = None, threads: Optional[int] = None) -> Result:
+          init=None, normal_radius: float = 0.5, huber: float = 0.0, anderson: int = 0,
+          device: Optional[str] = None, search: Optional[str] = None, threads: Optional[int] = None) -> Result:
     """Registers `source` onto `target` and returns a Result.
 
     Result: transformation (4 x 4 float64), converged (PCL's meaning), iterations,
@@ -109,8 +112,8 @@ def align(source, target, *, max_correspondence_distance: float = 1.0, max_itera
     """
     icp = IterativeClosestPoint(backend, max_correspondence_distance=max_correspondence_distance,
                                 max_iterations=max_iterations, transformation_epsilon=transformation_epsilon,
-                                method=method, normal_radius=normal_radius, huber=huber, device=device,
-                                search=search, threads=threads)
+                                method=method, normal_radius=normal_radius, huber=huber, anderson=anderson,
+                                device=device, search=search, threads=threads)
     icp.set_target(target)
     return icp.align(source, init)
 

@@ -13,6 +13,7 @@ class Settings:
     method: str
     normal_radius: float
     huber: float
+    anderson: int
     def __init__(self) -> None: ...
 
 class BackendOptions:

@@ -119,6 +119,7 @@ struct Settings {
   double transformation_epsilon = 1e-5;
   std::string method = "point-to-point";
   double normal_radius = 0.5, huber = 0;
+  int anderson = 0;
 };
 
 void apply(const Settings& s, IterativeClosestPoint& icp) {
@@ -133,6 +134,7 @@ void apply(const Settings& s, IterativeClosestPoint& icp) {
   if (!(n.radius > 0)) throw std::invalid_argument("fpps: normal_radius must be > 0");
   icp.setNormalOptions(n);
   icp.setHuberThreshold(s.huber);
+  icp.setAndersonAcceleration(s.anderson);
 }
 
 class Icp;
@@ -250,7 +252,8 @@ PYBIND11_MODULE(_fpps, m) {
       .def_readwrite("transformation_epsilon", &Settings::transformation_epsilon)
       .def_readwrite("method", &Settings::method)
       .def_readwrite("normal_radius", &Settings::normal_radius)
-      .def_readwrite("huber", &Settings::huber);
+      .def_readwrite("huber", &Settings::huber)
+      .def_readwrite("anderson", &Settings::anderson);
   py::class_<BackendOptions>(m, "BackendOptions")
       .def(py::init<>())
       .def_readwrite("device", &BackendOptions::device)

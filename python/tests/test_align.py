@@ -103,6 +103,16 @@ def test_bad_clouds_raise_value_error(bad, match):
         fpps.align(street(), bad)
 
 
+def test_anderson_acceleration_needs_fewer_iterations_for_the_same_motion():
+    """Seq 00's pair (26 plain iterations): accelerated, under 60 % as many, to within a centimetre."""
+    source = fpps.random_sample(fpps.read_cloud(kitti_scan("00", 1)), 4096, 1)
+    target = fpps.read_cloud(kitti_scan("00", 0))
+    plain, fast = fpps.align(source, target), fpps.align(source, target, anderson=5)
+    assert fast.converged and 5 * fast.iterations < 3 * plain.iterations
+    assert np.abs(fast.transformation[:3, 3] - plain.transformation[:3, 3]).max() < 0.01
+    assert fast.rmse < plain.rmse * 1.01
+
+
 @pytest.mark.parametrize("kwargs,match", [
     (dict(max_correspondence_distance=-1), "max correspondence distance"),
     (dict(max_iterations=0), "iteration"),
@@ -110,6 +120,7 @@ def test_bad_clouds_raise_value_error(bad, match):
     (dict(method="point-to-line"), "method"),
     (dict(backend="nope"), "unknown or unavailable backend"),
     (dict(search="kd"), "search"),
+    (dict(anderson=-1), "Anderson"),
     (dict(init=np.eye(3)), "4 x 4"),
     (dict(init=np.diag([2.0, 1, 1, 1])), "rigid"),
 ])

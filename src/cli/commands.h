@@ -25,6 +25,7 @@ struct IcpFlags {
   std::string method = "point-to-point";
   double normal_radius = 0.5;
   double huber = 0;
+  int anderson = 0;
   BackendOptions options;
   void add(CLI::App& app);
   void apply(IterativeClosestPoint& icp) const;

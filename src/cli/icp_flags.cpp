@@ -21,6 +21,9 @@ void IcpFlags::add(CLI::App& app) {
       ->check(Positive);
   app.add_option("--huber", huber, "point-to-plane: Huber robust threshold on residuals (m; 0: none)")
       ->check(NonNegative);
+  app.add_option("--anderson", anderson,
+                 "Anderson acceleration over this many steps (0: off, PCL's iterations; fewer iterations when on)")
+      ->check(CLI::Range(0, 16));
   app.add_option("--max-iterations", max_iterations, "maximum ICP iterations")->check(Positive);
   app.add_option("--max-correspondence-distance", max_distance, "reject correspondences farther than this (m)")
       ->check(Positive);
@@ -37,6 +40,7 @@ void IcpFlags::apply(IterativeClosestPoint& icp) const {
   n.radius = normal_radius;
   icp.setNormalOptions(n);
   icp.setHuberThreshold(huber);
+  icp.setAndersonAcceleration(anderson);
 }
 
 double millisecondsSince(std::chrono::steady_clock::time_point start) {

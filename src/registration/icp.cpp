@@ -1,6 +1,7 @@
 #include "fpps/icp.h"
 
 #include <Eigen/LU>
+#include <cfloat>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
@@ -9,6 +10,7 @@
 #include "backend/kernel_math.h"
 #include "backend/thread_count.h"
 #include "fpps/estimation.h"
+#include "registration/anderson.h"
 #include "registration/phase_clock.h"
 
 namespace fpps {
@@ -103,6 +105,13 @@ void IterativeClosestPoint::setTransformationRotationEpsilon(double c) {
   rotation_epsilon_ = c;
 }
 
+void IterativeClosestPoint::setAndersonAcceleration(int history) {
+  if (history < 0 || history > 16)
+    throw std::invalid_argument("fpps: Anderson acceleration history must be 0 (off) to 16 (got " +
+                                std::to_string(history) + ")");
+  anderson_ = history;
+}
+
 void IterativeClosestPoint::setHuberThreshold(double delta) {
   if (!(delta >= 0) || !std::isfinite(delta))
     throw std::invalid_argument("fpps: Huber threshold must be finite and >= 0 (0: none)");
@@ -180,6 +189,10 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
   iterations_ = 0;
   reason_ = StopReason::NotConverged;
   PhaseClock clock;
+  AndersonAcceleration anderson(anderson_);
+  Eigen::Matrix4d plain = final_;  // the plain step an extrapolated pose replaced
+  double mse_before = DBL_MAX;     // at the pose the last accepted step started from
+  bool extrapolated = false;
   while (reason_ == StopReason::NotConverged) {
     const Step step = iterate(final_, max_sq, clock);
     if (step.correspondences < 3) {
@@ -190,11 +203,26 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
       reason_ = StopReason::Degenerate;
       break;
     }
-    final_ = step.increment * final_;  // T <- D T
+    if (extrapolated && !(step.mse <= mse_before)) {  // the extrapolation fits worse: back to the plain step
+      final_ = plain;
+      anderson.reset();
+      extrapolated = false;
+      if (++iterations_ >= max_iterations_) reason_ = StopReason::MaxIterations;
+      profile_.solve_ms += clock.lap();
+      continue;
+    }
+    const Eigen::Matrix4d at = final_;
+    final_ = step.increment * at;  // T <- D T
     last_increment_ = step.increment;
+    mse_before = step.mse;
     ++iterations_;
     // Converge on the increment and on the change of the (pre-update) MSE.
     reason_ = convergence.update(iterations_, step.increment, step.mse);
+    if (reason_ == StopReason::NotConverged && anderson.enabled()) {
+      plain = final_;
+      final_ = anderson.next(at, plain);
+      extrapolated = true;
+    }
     profile_.solve_ms += clock.lap();
   }
   profile_.iterations = iterations_;
