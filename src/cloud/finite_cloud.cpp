@@ -2,10 +2,27 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
 namespace fpps {
+namespace {
+
+std::uint32_t bits(float v) {
+  std::uint32_t u;
+  std::memcpy(&u, &v, sizeof u);
+  return u;
+}
+
+float floatOf(std::uint32_t u) {
+  float v;
+  std::memcpy(&v, &u, sizeof v);
+  return v;
+}
+
+}  // namespace
 
 void FiniteCloud::set(PointCloud&& cloud, const char* what) {
   set(std::make_shared<const PointCloud>(std::move(cloud)), what);
@@ -35,21 +52,21 @@ void FiniteCloud::survey(const char* what) {
   kept_.clear();
   const std::size_t n = given_->size();
   const float* p = given_->data();
-  float max_abs = 0, max_sq = 0;
-  std::size_t non_finite = 0;
+  // Non-negative floats order as their bits: integer maxima, so the pass vectorises.
+  std::uint32_t max_abs = 0, max_sq = 0, any_non_finite = 0;
   for (std::size_t i = 0; i < n; ++i, p += 4) {
     const float probe = p[0] * 0.0f + p[1] * 0.0f + p[2] * 0.0f;  // NaN where a coordinate is NaN or inf
-    const bool ok = probe == 0.0f;
-    non_finite += ok ? 0 : 1;
-    const float a = std::max({std::fabs(p[0]), std::fabs(p[1]), std::fabs(p[2])});
-    const float sq = p[0] * p[0] + p[1] * p[1] + p[2] * p[2];
-    max_abs = ok && a > max_abs ? a : max_abs;
-    max_sq = ok && sq > max_sq ? sq : max_sq;
+    const std::uint32_t ok = probe == 0.0f;
+    const std::uint32_t a = std::max({bits(p[0]) & 0x7fffffffu, bits(p[1]) & 0x7fffffffu, bits(p[2]) & 0x7fffffffu});
+    const std::uint32_t sq = bits(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    any_non_finite |= 1 - ok;
+    max_abs = std::max(max_abs, ok * a);
+    max_sq = std::max(max_sq, ok * sq);
   }
-  all_finite_ = non_finite == 0;
+  all_finite_ = any_non_finite == 0;
   if (!all_finite_) finite_ = finitePoints(*given_, &kept_);
-  max_norm_ = std::sqrt(max_sq);  // == the largest point.norm(): sqrt is monotone and correctly rounded
-  if (max_abs <= 1e6f) return;
+  max_norm_ = std::sqrt(floatOf(max_sq));  // == the largest point.norm(): sqrt is monotone and correctly rounded
+  if (floatOf(max_abs) <= 1e6f) return;
   // Float coordinates this far from zero cannot resolve a centimetre.
   const PointCloud& f = finite();
   for (std::size_t i = 0; i < f.size(); ++i)
