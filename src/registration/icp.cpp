@@ -195,21 +195,18 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
   bool extrapolated = false;
   while (reason_ == StopReason::NotConverged) {
     const Step step = iterate(final_, max_sq, clock);
-    if (step.correspondences < 3) {
-      reason_ = StopReason::NotEnoughCorrespondences;
-      break;
-    }
-    if (step.degenerate) {
-      reason_ = StopReason::Degenerate;
-      break;
-    }
-    if (extrapolated && !(step.mse <= mse_before)) {  // the extrapolation fits worse: back to the plain step
+    const bool failed = step.correspondences < 3 || step.degenerate;
+    if (extrapolated && (failed || !(step.mse <= mse_before))) {  // the extrapolation fits worse: the plain step
       final_ = plain;
       anderson.reset();
       extrapolated = false;
       if (++iterations_ >= max_iterations_) reason_ = StopReason::MaxIterations;
       profile_.solve_ms += clock.lap();
       continue;
+    }
+    if (failed) {
+      reason_ = step.correspondences < 3 ? StopReason::NotEnoughCorrespondences : StopReason::Degenerate;
+      break;
     }
     const Eigen::Matrix4d at = final_;
     final_ = step.increment * at;  // T <- D T
