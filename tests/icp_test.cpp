@@ -305,7 +305,9 @@ TEST_P(Icp, TheProfileAccountsForEveryIterationAndQuery) {
   }
   icp.align();  // nothing changed: nothing to prepare, and the counts are this align's alone
   EXPECT_EQ(icp.getLastProfile().target_ms + icp.getLastProfile().source_ms, 0.0);
-  if (GetParam() == "cpu") EXPECT_EQ(icp.getLastProfile().counts.queries, std::uint64_t(p.iterations) * source.size());
+  if (GetParam() == "cpu") {
+    EXPECT_EQ(icp.getLastProfile().counts.queries, std::uint64_t(p.iterations) * source.size());
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(AllBackends, Icp, ::testing::ValuesIn(test::runnableBackends()),

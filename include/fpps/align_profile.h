@@ -40,6 +40,17 @@ struct AlignProfile {
   SearchCounts counts;  // this align's searches
 
   double preparationMs() const { return target_ms + source_ms + search_prep_ms + normals_ms; }
+  AlignProfile& operator+=(const AlignProfile& o) {  // sums over aligns
+    target_ms += o.target_ms;
+    source_ms += o.source_ms;
+    search_prep_ms += o.search_prep_ms;
+    normals_ms += o.normals_ms;
+    search_ms += o.search_ms;
+    solve_ms += o.solve_ms;
+    iterations += o.iterations;
+    counts += o.counts;
+    return *this;
+  }
 };
 
 }  // namespace fpps

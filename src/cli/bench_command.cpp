@@ -143,14 +143,6 @@ std::string energyNote() {
               : "not available: this machine exposes no RAPL powercap counters";
 }
 
-std::string fixed(double v, int digits) {
-  std::ostringstream s;
-  s.setf(std::ios::fixed);
-  s.precision(digits);
-  s << v;
-  return s.str();
-}
-
 // "n/a" where there is no value (NaN).
 std::string fixedOrNa(double v, int digits) {
   return std::isnan(v) ? "n/a" : fixed(v, digits);

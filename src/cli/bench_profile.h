@@ -21,8 +21,8 @@ class ProfileSums {
   double perFrame(double sum) const { return sum / double(frames_); }
   double restMs() const;  // the frame's time no phase accounts for
   int frames_ = 0;
-  double frame_ms_ = 0, input_ms_ = 0, iterations_ = 0;
-  AlignProfile sum_;  // phases and counts summed over frames
+  double frame_ms_ = 0, input_ms_ = 0;
+  AlignProfile sum_;  // phases, iterations and counts summed over frames
 };
 
 }  // namespace fpps::cli

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace fpps::cli {
@@ -20,6 +22,15 @@ inline double quantile(std::vector<double> v, double q) {
 
 // Fewer samples than this have no 99th percentile worth the name (it would be the maximum).
 constexpr std::size_t kP99Samples = 100;
+
+// v with `digits` decimals, for the tables.
+inline std::string fixed(double v, int digits) {
+  std::ostringstream s;
+  s.setf(std::ios::fixed);
+  s.precision(digits);
+  s << v;
+  return s.str();
+}
 
 inline double mean(const std::vector<double>& v) {
   if (v.empty()) throw std::invalid_argument("fpps: mean of no values");

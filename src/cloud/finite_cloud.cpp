@@ -3,23 +3,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <stdexcept>
 #include <string>
+
+#include "backend/kernel_math.h"
 
 namespace fpps {
 namespace {
 
 std::uint32_t bits(float v) {
-  std::uint32_t u;
-  std::memcpy(&u, &v, sizeof u);
-  return u;
-}
-
-float floatOf(std::uint32_t u) {
-  float v;
-  std::memcpy(&v, &u, sizeof v);
-  return v;
+  return kernel::fpps_bit_cast<std::uint32_t>(v);
 }
 
 }  // namespace
@@ -65,8 +58,9 @@ void FiniteCloud::survey(const char* what) {
   }
   all_finite_ = any_non_finite == 0;
   if (!all_finite_) finite_ = finitePoints(*given_, &kept_);
-  max_norm_ = std::sqrt(floatOf(max_sq));  // == the largest point.norm(): sqrt is monotone and correctly rounded
-  if (floatOf(max_abs) <= 1e6f) return;
+  max_norm_ = std::sqrt(
+      kernel::fpps_bit_cast<float>(max_sq));  // == the largest point.norm(): sqrt is monotone and correctly rounded
+  if (kernel::fpps_bit_cast<float>(max_abs) <= 1e6f) return;
   // Float coordinates this far from zero cannot resolve a centimetre.
   const PointCloud& f = finite();
   for (std::size_t i = 0; i < f.size(); ++i)
