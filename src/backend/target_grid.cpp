@@ -75,12 +75,12 @@ Scratch& scratch() {
   return s;
 }
 
-// Stable LSD radix sort of items by their high 32 bits (below 2^bits), in
-// passes of at most 12 bits (4096 counters stay in L1; every pass is a trip
-// through memory, the cost here). Large inputs split across threads: each
-// counts and scatters its own contiguous part, in part order, so the result
-// is the same.
-void radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w) {
+// Stable LSD radix sort of items by bits [skip, skip + bits) of their high
+// 32 bits, in passes of at most 12 bits (4096 counters stay in L1; every
+// pass is a trip through memory, the cost here). Large inputs split across
+// threads: each counts and scatters its own contiguous part, in part order,
+// so the result is the same.
+void radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w, int skip = 0) {
   const int passes = (bits + 11) / 12, width = passes ? (bits + passes - 1) / passes : 0;
   const std::size_t buckets = std::size_t(1) << width, n = items.size();
   const int parts = n > 50000 ? 2 : 1;
@@ -96,7 +96,7 @@ void radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w) {
 #endif
     const std::size_t lo = n * std::size_t(part) / std::size_t(team),
                       hi = n * std::size_t(part + 1) / std::size_t(team);
-    const int shift = 32 + p * width;
+    const int shift = 32 + skip + p * width;
     std::uint32_t* c = w.count.data() + std::size_t(part) * buckets;
     std::fill(c, c + buckets, 0u);
     for (std::size_t i = lo; i < hi; ++i) ++c[(from[i] >> shift) & (buckets - 1)];
@@ -131,7 +131,7 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   const std::size_t n = target.size();
   if (n >= std::size_t(FPPS_NO_INDEX)) throw std::length_error("fpps: a grid holds under 2^31 points");
   TargetGrid g = std::move(recycled);  // its arrays' memory, nothing else
-  for (auto* v : {&g.seg_table, &g.span_start}) v->clear();
+  g.seg_table.clear();
   g.seg_keys.clear();
   g.occupied_cells = g.segments = 0;
   g.radius = radius;
@@ -211,64 +211,81 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
       items[i] = (std::uint64_t(seen_seg[slot]) << (32 + FPPS_SEGMENT_BITS)) | within(c[0]) | std::uint64_t(i);
     }
   }
-  // Stable: points of one cell stay in index order.
+  // Stable: points of one cell stay in index order. The sort orders the
+  // segments; each segment's cells are then ordered by a counting sort of
+  // its own, fused with the gathering of its points and its span starts.
   const std::size_t segment_count = dense ? table : seg_key.size();
-  radixSortByHigh(items, bitsFor(std::uint64_t(segment_count) << FPPS_SEGMENT_BITS), w);
+  radixSortByHigh(items, bitsFor(segment_count), w, FPPS_SEGMENT_BITS);
+  const auto segment_of = [](std::uint64_t item) { return std::uint32_t(item >> (32 + FPPS_SEGMENT_BITS)); };
+
+  // Where each occupied segment's points start (a branch-free pass).
+  std::vector<std::uint32_t>& begins = w.starts;
+  begins.resize(n + 1);
+  std::size_t occupied = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    begins[occupied] = std::uint32_t(j);
+    occupied += j == 0 || segment_of(items[j]) != segment_of(items[j - 1]) ? 1 : 0;
+  }
+  begins[occupied] = std::uint32_t(n);
+
+  // Per occupied segment: its id, and its two words (run: the first of its
+  // span starts; its first cell's x, and cells to its last plus one, << 24).
+  std::vector<std::uint32_t>&segment_id = w.segment_id, &entry = w.entry;
+  segment_id.resize(occupied);
+  entry.resize(2 * occupied);
+  const long segments = long(occupied);
+  const auto within_x = [](std::uint64_t item) { return int(item >> 32) & (FPPS_SEGMENT - 1); };
+#pragma omp parallel for schedule(static) if (n > 50000)
+  for (long q = 0; q < segments; ++q) {
+    int first = FPPS_SEGMENT, last = -1;
+    for (std::uint32_t j = begins[std::size_t(q)]; j < begins[std::size_t(q) + 1]; ++j) {
+      first = std::min(first, within_x(items[j]));
+      last = std::max(last, within_x(items[j]));
+    }
+    const std::uint32_t segment = segment_of(items[begins[std::size_t(q)]]);
+    const std::uint32_t x_base = std::uint32_t(dense ? segment % blocks : seg_key[segment] & 0x1fffffu)
+                                 << FPPS_SEGMENT_BITS;
+    segment_id[std::size_t(q)] = segment;
+    entry[2 * std::size_t(q)] = std::uint32_t(last - first + 1);  // for now: its cells, to be turned into a run
+    entry[2 * std::size_t(q) + 1] = (x_base + std::uint32_t(first)) | std::uint32_t(last - first + 1) << 24;
+  }
+  std::uint32_t runs = 0;  // a segment's span starts: one per cell, and its end
+  for (std::size_t q = 0; q < occupied; ++q) runs += std::exchange(entry[2 * q], runs) + 1;
+  g.span_start.resize(runs);
 
   // The sorted points (coordinates padded for the normals' lanes:
   // fpps_point_normal reads up to FPPS_LANES - 1 past a span, and adds zeros
-  // for them), then the occupied segments with their per-cell starts (empty
-  // cells point at the next occupied one).
-  for (auto* v : {&g.x, &g.y, &g.z}) v->assign(n + FPPS_LANES, 0.0f);
+  // for them) and every cell's start (empty cells point at the next
+  // occupied one), segment by segment.
+  for (auto* v : {&g.x, &g.y, &g.z}) {  // (resized, not refilled: every point is written below)
+    v->resize(n + FPPS_LANES);
+    std::fill(v->begin() + std::ptrdiff_t(n), v->end(), 0.0f);
+  }
   g.original.resize(n);
-#pragma omp parallel for schedule(static) if (n > 50000)
-  for (long j = 0; j < points; ++j) {
-    const std::size_t i = std::size_t(items[std::size_t(j)] & 0xffffffffu);
-    g.x[std::size_t(j)] = p[4 * i];
-    g.y[std::size_t(j)] = p[4 * i + 1];
-    g.z[std::size_t(j)] = p[4 * i + 2];
-    g.original[std::size_t(j)] = int(i);
-  }
-  std::vector<std::uint32_t>&segment_id = w.segment_id, &entry = w.entry;  // occupied segment -> id, its two words
-  segment_id.clear();
-  entry.clear();
-  // Where each cell's points start: a branch-free pass over the points, so
-  // the loop below runs once per cell.
-  std::vector<std::uint32_t>& starts = w.starts;
-  starts.resize(n + 1);
   std::size_t cells = 0;
-  for (std::size_t j = 0; j < n; ++j) {
-    starts[cells] = std::uint32_t(j);
-    cells += j == 0 || (items[j] >> 32) != (items[j - 1] >> 32) ? 1 : 0;
-  }
-  std::uint64_t previous = 0;
-  std::uint32_t last_x = 0, x_base = 0;  // x_base: the first cell x of the current segment's block
-  for (std::size_t q = 0; q < cells; ++q) {
-    const std::uint32_t j = starts[q];
-    const std::uint64_t cell = items[j] >> 32;
-    const std::uint32_t segment = std::uint32_t(cell >> FPPS_SEGMENT_BITS);
-    const bool new_segment = q == 0 || segment != std::uint32_t(previous >> FPPS_SEGMENT_BITS);
-    if (new_segment)  // a division once per segment, not per cell
-      x_base = std::uint32_t(dense ? segment % blocks : seg_key[segment] & 0x1fffffu) << FPPS_SEGMENT_BITS;
-    const std::uint32_t cx = x_base | std::uint32_t(cell & (FPPS_SEGMENT - 1));
-    if (new_segment) {
-      if (q > 0) g.span_start.push_back(j);  // the previous segment's end
-      segment_id.push_back(segment);
-      entry.push_back(std::uint32_t(g.span_start.size()));
-      entry.push_back(cx);  // x0, length 0 << 24 so far
-      g.span_start.push_back(j);
-    } else {
-      for (std::uint32_t x = last_x + 1; x <= cx; ++x) g.span_start.push_back(j);
-      const std::uint32_t x0 = entry.back() & 0xffffffu;
-      entry.back() = x0 | (cx - x0) << 24;
+#pragma omp parallel for schedule(static) reduction(+ : cells) if (n > 50000)
+  for (long q = 0; q < segments; ++q) {
+    const std::uint32_t a = begins[std::size_t(q)], b = begins[std::size_t(q) + 1];
+    const std::uint32_t run = entry[2 * std::size_t(q)], packed = entry[2 * std::size_t(q) + 1];
+    const int first = int(packed & (FPPS_SEGMENT - 1)), len = int(packed >> 24);
+    std::uint32_t at[FPPS_SEGMENT] = {};  // per cell: its count, then where its next point goes
+    for (std::uint32_t j = a; j < b; ++j) ++at[within_x(items[j])];
+    std::uint32_t next = a;
+    for (int x = first; x < first + len; ++x) {
+      cells += at[x] != 0;
+      g.span_start[run + std::uint32_t(x - first)] = next;
+      next += std::exchange(at[x], next);
     }
-    previous = cell;
-    last_x = cx;
+    g.span_start[run + std::uint32_t(len)] = b;
+    for (std::uint32_t j = a; j < b; ++j) {
+      const std::size_t i = std::size_t(items[j] & 0xffffffffu), to = at[within_x(items[j])]++;
+      g.x[to] = p[4 * i];
+      g.y[to] = p[4 * i + 1];
+      g.z[to] = p[4 * i + 2];
+      g.original[to] = int(i);
+    }
   }
   g.occupied_cells = cells;
-  g.span_start.push_back(std::uint32_t(n));
-  // The stored length counts cells to the last one, plus one.
-  for (std::size_t q = 0; q < segment_id.size(); ++q) entry[2 * q + 1] += 1u << 24;
   g.segments = segment_id.size();
   const auto place = [&](std::size_t slot, std::size_t q) {
     g.seg_table[2 * slot] = entry[2 * q];
@@ -349,7 +366,8 @@ std::vector<std::uint32_t> spatialOrder(const PointCloud& points) {
     v = (v | v << 4) & 0x30c30c3ULL;
     return (v | v << 2) & 0x9249249ULL;
   };
-  std::vector<std::uint64_t>& keyed = scratch().items;  // 30-bit code << 32 | index
+  thread_local Scratch own;                       // not the grid's: each keeps its size from frame to frame
+  std::vector<std::uint64_t>& keyed = own.items;  // 30-bit code << 32 | index
   keyed.resize(n);
   float scale[3];  // (any order gives the same results: this one is for the caches)
   for (int a = 0; a < 3; ++a) scale[a] = hi[a] > lo[a] ? 1023.0f / (hi[a] - lo[a]) : 0.0f;
@@ -362,7 +380,7 @@ std::vector<std::uint32_t> spatialOrder(const PointCloud& points) {
     }
     keyed[i] = code << 32 | i;
   }
-  radixSortByHigh(keyed, 30, scratch());
+  radixSortByHigh(keyed, 30, own);
   std::vector<std::uint32_t> order(n);
   for (std::size_t i = 0; i < n; ++i) order[i] = std::uint32_t(keyed[i]);
   return order;
