@@ -85,19 +85,25 @@ TEST(FiniteCloud, NamesAPointTooFarForFloats) {
   }
 }
 
-TEST(FiniteCloud, IcpGivesTheSameResultForASharedTarget) {
-  const PointCloud target = sampleStreetScene(20000, 3, 1), source = sampleStreetScene(2000, 3, 2);
+TEST(FiniteCloud, IcpGivesTheSameResultForSharedClouds) {
+  const PointCloud target = sampleStreetScene(20000, 3, 1);
+  PointCloud source = sampleStreetScene(2000, 3, 2);
+  source.data()[4 * 7] = std::numeric_limits<float>::quiet_NaN();  // a shared cloud's finite points are used
   IterativeClosestPoint copied("cpu"), shared("cpu");
   for (IterativeClosestPoint* icp : {&copied, &shared}) {
     icp->setMethod(Method::PointToPlane);
     icp->setMaxCorrespondenceDistance(1.0);
-    icp->setInputSource(source);
     icp->setTransformationMatrix(rigidMotion(0.02, 0, 0.01, {0.3, 0.1, 0}));
   }
   copied.setInputTarget(target);
+  copied.setInputSource(source);
   shared.setInputTarget(std::make_shared<const PointCloud>(target));
+  shared.setInputSource(std::make_shared<const PointCloud>(source));
   EXPECT_EQ(copied.align(), shared.align());
   EXPECT_EQ(copied.getIterations(), shared.getIterations());
+  EXPECT_EQ(copied.getFitnessScore(), shared.getFitnessScore());
+  EXPECT_THROW(shared.setInputSource(std::shared_ptr<const PointCloud>()), std::invalid_argument);
+  EXPECT_THROW(shared.setInputTarget(std::shared_ptr<const PointCloud>()), std::invalid_argument);
 }
 
 }  // namespace

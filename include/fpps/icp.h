@@ -55,7 +55,8 @@ class IterativeClosestPoint {
   void setTransformationMatrix(const Eigen::Matrix4f& guess) { guess_ = guess; }
 
   void setInputSource(const PointCloud& cloud);
-  void setInputSource(PointCloud&& cloud);  // takes the cloud over: one copy less
+  void setInputSource(PointCloud&& cloud);                       // takes the cloud over: one copy less
+  void setInputSource(std::shared_ptr<const PointCloud> cloud);  // shared, as setInputTarget's below
   void setInputSource(const std::vector<Eigen::Vector3f>& points) { setInputSource(PointCloud(points)); }
   void setInputSource(const float* xyz, std::size_t n, std::size_t stride = 3) {
     setInputSource(PointCloud::fromBuffer(xyz, n, stride));

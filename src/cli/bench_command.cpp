@@ -10,6 +10,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -74,9 +75,12 @@ class Engine {
                    : "PCL 1.13 IterativeClosestPoint";
   }
 
-  Run run(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess) {
+  // Both libraries get the clouds as a PCL user hands them over: shared,
+  // not copied (PCL's ConstPtr; its clouds are converted before its timer).
+  Run run(const std::shared_ptr<const PointCloud>& source, const std::shared_ptr<const PointCloud>& target,
+          const Eigen::Matrix4f& guess) {
     if (!icp_) {
-      const PclRun p = runPclIcp(source, target, guess, flags_.max_iterations, flags_.max_distance,
+      const PclRun p = runPclIcp(*source, *target, guess, flags_.max_iterations, flags_.max_distance,
                                  flags_.transformation_epsilon, plane() ? flags_.normal_radius : 0.0);
       return {p.align_ms, p.prep_ms, p.iterations, p.rmse, p.transform};
     }
@@ -178,9 +182,10 @@ int run(BenchFlags& f) {
     const std::size_t end = lastFrameOf(first, last, seq, "bench");
     std::map<std::string, Eigen::Matrix4f> previous;  // per engine, for the constant-velocity guess
     for (std::size_t i = f.dense ? std::max(first, kDenseScans - 1) : first; i < end; ++i) {
-      const BenchPair pair = benchPair(seq, i, {f.full, f.sample, f.dense});
-      const PointCloud &target = pair.target, &source = pair.source;
+      BenchPair pair = benchPair(seq, i, {f.full, f.sample, f.dense});
       if (!f.save_pairs.empty()) savePair(f.save_pairs, seq.name, i, pair);
+      const auto target = std::make_shared<const PointCloud>(std::move(pair.target)),
+                 source = std::make_shared<const PointCloud>(std::move(pair.source));
       std::map<std::string, std::vector<Run>> runs;
       for (int r = 0; r < f.repeats; ++r)  // interleaved: A B C, A B C, ...
         for (auto& e : engines) {

@@ -73,6 +73,11 @@ void IterativeClosestPoint::setInputTarget(PointCloud&& cloud) {
   normals_dirty_ = have_target_ = target_dirty_ = true;
 }
 
+void IterativeClosestPoint::setInputSource(std::shared_ptr<const PointCloud> cloud) {
+  source_.set(std::move(cloud), "source");
+  have_source_ = source_dirty_ = true;
+}
+
 void IterativeClosestPoint::setInputTarget(std::shared_ptr<const PointCloud> cloud) {
   target_.set(std::move(cloud), "target");
   normals_dirty_ = have_target_ = target_dirty_ = true;
