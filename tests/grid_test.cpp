@@ -57,11 +57,14 @@ void expectCellsPartitionInStableOrder(const PointCloud& t) {
   EXPECT_EQ(g.span_start.back(), t.size());
   EXPECT_GT(g.cell, 0.5f);
   EXPECT_LT(g.cell, 0.5001f);
+  EXPECT_EQ(g.split_x, FPPS_X_SPLIT) << "finer cells along x";
+  EXPECT_EQ(g.cell_x * float(g.split_x), g.cell);
   const kernel::fpps_grid view = g.view();
   std::vector<int> seen(t.size(), 0);
   for (std::size_t i = 0; i < t.size(); ++i) {  // each point lies in the span of its own cell, once
     int c[3];
-    for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(t.data()[4 * i + a], g.origin[a], g.inv_cell);
+    for (int a = 0; a < 3; ++a)
+      c[a] = kernel::fpps_cell_coord(t.data()[4 * i + a], g.origin[a], a ? g.inv_cell : g.inv_cell_x);
     std::uint32_t begin, end;
     kernel::fpps_segment_span(&view, c[1], c[2], c[0] >> FPPS_SEGMENT_BITS, c[0], c[0], &begin, &end);
     for (std::uint32_t j = begin; j < end; ++j) {
@@ -106,6 +109,7 @@ TEST(Grid, TinyRadiiOverHugeBoxesStayBoundedInMemory) {
   PointCloud target = randomCloud(2000, 5000, 7);
   const TargetGrid g = buildTargetGrid(target, 0.001);
   EXPECT_NE(g.seg_mask, 0u);
+  EXPECT_EQ(g.split_x, 1) << "x's cells no finer than floats resolve";
   EXPECT_LT(g.bytes(), 200u * target.size());
   CpuGridBackend cpu({});
   // Within a few float steps (~0.5 mm at 5 km) of targets, barely moved.

@@ -23,9 +23,17 @@
 constexpr fpps_u64 FPPS_GRID_EMPTY_KEY_VALUE = FPPS_GRID_EMPTY_KEY;
 #endif
 
+/* Cells are split_x times finer along x than across (a power of two, so
+ * the x scales are exact multiples of the others; FPPS_X_SPLIT unless float
+ * coordinates cannot resolve cells that fine): a row's scan is clipped to
+ * the ball in x that much more closely, at the same number of rows. */
+#define FPPS_X_SPLIT 4
+
 /* Everything the grid search reads, as one argument. */
 typedef struct {
-  float origin[3], cell, inv_cell;
+  float origin[3], cell, inv_cell; /* cell: along y and z */
+  float cell_x, inv_cell_x;        /* along x: cell / split_x */
+  int split_x;
   float slack; /* how far float round-off can put a point outside its cell: bounds subtract it */
   int dims[3];
   fpps_u32 seg_mask;                     /* 0: dense segment table, else hash slots - 1 */
@@ -38,19 +46,19 @@ typedef struct {
 
 #ifdef __OPENCL_C_VERSION__
 /* The grid as kernel arguments (grid_origin: xyz and cell size; grid_scale:
- * 1 / cell and the slack; grid_dims: cells per axis and the segment hash
- * mask), and the
+ * 1 / cell, the slack, and x's cell and 1 / cell; grid_dims: cells per axis
+ * and the segment hash mask), and the
  * fpps_grid they make. One list for every kernel that searches the grid. */
 #define FPPS_GRID_PARAMS                                                                                       \
-  float4 grid_origin, float2 grid_scale, int4 grid_dims, int reach, __global const uint *restrict seg_table,   \
+  float4 grid_origin, float4 grid_scale, int4 grid_dims, int reach, __global const uint *restrict seg_table,   \
       __global const ulong *restrict seg_keys, __global const uint *restrict span_start,                       \
       __global const float *restrict tx, __global const float *restrict ty, __global const float *restrict tz, \
       __global const int *restrict original
-#define FPPS_GRID_FROM_PARAMS                                                                                    \
-  {                                                                                                              \
-    {grid_origin.x, grid_origin.y, grid_origin.z}, grid_origin.w, grid_scale.x, grid_scale.y,                    \
-        {grid_dims.x, grid_dims.y, grid_dims.z}, (uint)grid_dims.w, seg_table, seg_keys, span_start, tx, ty, tz, \
-        original                                                                                                 \
+#define FPPS_GRID_FROM_PARAMS                                                                               \
+  {                                                                                                         \
+    {grid_origin.x, grid_origin.y, grid_origin.z}, grid_origin.w, grid_scale.x, grid_scale.z, grid_scale.w, \
+        (int)(grid_scale.w * grid_origin.w + 0.5f), grid_scale.y, {grid_dims.x, grid_dims.y, grid_dims.z},  \
+        (uint)grid_dims.w, seg_table, seg_keys, span_start, tx, ty, tz, original                            \
   }
 #endif
 
@@ -177,8 +185,9 @@ FPPS_FN int fpps_row_reach(const float* s, const fpps_grid* g, const int* c, con
   const float w2 = limit - (gy > 0 ? gy * gy : 0.0f) - (gz > 0 ? gz * gz : 0.0f);
   if (w2 < 0) return 0; /* the row's slab is beyond the ball */
   const float w = FPPS_SQRT(w2) + slack;
-  *x0 = fpps_clamp(fpps_cell_coord(s[0] - w, g->origin[0], g->inv_cell), c[0] - reach, c[0]);
-  *x1 = fpps_clamp(fpps_cell_coord(s[0] + w, g->origin[0], g->inv_cell), c[0], c[0] + reach);
+  const int reach_x = reach * g->split_x;
+  *x0 = fpps_clamp(fpps_cell_coord(s[0] - w, g->origin[0], g->inv_cell_x), c[0] - reach_x, c[0]);
+  *x1 = fpps_clamp(fpps_cell_coord(s[0] + w, g->origin[0], g->inv_cell_x), c[0], c[0] + reach_x);
   if (*x0 < 0) *x0 = 0;
   return *x1 >= 0 && *x0 < g->dims[0];
 }
@@ -186,9 +195,10 @@ FPPS_FN int fpps_row_reach(const float* s, const fpps_grid* g, const int* c, con
 /* s's cell c, and its distances lo and hi to the cell's lower and upper faces. */
 FPPS_FN void fpps_locate(const float* s, const fpps_grid* g, int* c, float* lo, float* hi) {
   for (int a = 0; a < 3; ++a) {
-    c[a] = fpps_cell_coord(s[a], g->origin[a], g->inv_cell);
-    lo[a] = s[a] - (g->origin[a] + (float)c[a] * g->cell);
-    hi[a] = (g->origin[a] + (float)(c[a] + 1) * g->cell) - s[a];
+    const float cell = a ? g->cell : g->cell_x;
+    c[a] = fpps_cell_coord(s[a], g->origin[a], a ? g->inv_cell : g->inv_cell_x);
+    lo[a] = s[a] - (g->origin[a] + (float)c[a] * cell);
+    hi[a] = (g->origin[a] + (float)(c[a] + 1) * cell) - s[a];
   }
 }
 

@@ -27,9 +27,10 @@ std::size_t TargetGrid::bytes() const {
 
 std::string TargetGrid::describe() const {
   return "grid " + std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]) +
-         " cells of " + std::to_string(cell) + " m (reach " + std::to_string(reach) + "), " +
-         std::to_string(occupied_cells) + " occupied in " + std::to_string(segments) + " row segments, " +
-         (seg_mask ? "hashed" : "dense") + " table, " + std::to_string(bytes() >> 10) + " KiB";
+         " cells of " + std::to_string(cell_x) + " x " + std::to_string(cell) + " x " + std::to_string(cell) +
+         " m (reach " + std::to_string(reach) + "), " + std::to_string(occupied_cells) + " occupied in " +
+         std::to_string(segments) + " row segments, " + (seg_mask ? "hashed" : "dense") + " table, " +
+         std::to_string(bytes() >> 10) + " KiB";
 }
 
 kernel::fpps_grid TargetGrid::view() const {
@@ -40,6 +41,9 @@ kernel::fpps_grid TargetGrid::view() const {
   }
   g.cell = cell;
   g.inv_cell = inv_cell;
+  g.cell_x = cell_x;
+  g.inv_cell_x = inv_cell_x;
+  g.split_x = split_x;
   g.slack = slack;
   g.seg_mask = seg_mask;
   g.seg_table = seg_table.data();
@@ -151,18 +155,28 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   const double extent = g.extent();
   g.cell = gridCell(radius, reach, extent);
   g.inv_cell = 1.0f / g.cell;
+  // Finer along x while floats resolve it and an axis keeps under 2^21 cells.
+  g.split_x = FPPS_X_SPLIT;
+  while (g.split_x > 1 && (g.cell / g.split_x < 2e-6 * extent ||
+                           (double(hi[0]) - (lo[0] - g.cell)) / (g.cell / g.split_x) + 2 > double(1 << 21)))
+    g.split_x /= 2;
+  g.cell_x = g.cell / float(g.split_x);  // exact: a power of two
+  g.inv_cell_x = g.inv_cell * float(g.split_x);
+  double span = 0;
   for (int a = 0; a < 3; ++a) {
     g.origin[a] = lo[a] - g.cell;  // one empty cell of margin below
-    const double cells = std::floor((double(hi[a]) - g.origin[a]) / g.cell) + 2;
+    const double cell = a ? g.cell : g.cell_x;
+    const double cells = std::floor((double(hi[a]) - g.origin[a]) / cell) + 2;
     if (cells > double(1 << 21))
       throw std::length_error("fpps: grid would need " + std::to_string(cells) + " cells along an axis (over 2^21)");
     g.dims[a] = int(cells);
+    span = std::max(span, cells * cell);
   }
   // A cell coordinate (x - origin) / cell and a face origin + c * cell are
   // each a few roundings of magnitudes up to the extent or the grid's span:
   // relative error ~2^-24 each, so a point can seem up to ~2e-7 x (extent +
   // span) outside its cell. Bounds subtract ten times that.
-  g.slack = float(2e-6 * (extent + double(std::max({g.dims[0], g.dims[1], g.dims[2]})) * g.cell) + 1e-6 * g.cell);
+  g.slack = float(2e-6 * (extent + span) + 1e-6 * g.cell_x);
   const std::size_t blocks = std::size_t(g.dims[0] + FPPS_SEGMENT - 1) >> FPPS_SEGMENT_BITS;
   const std::size_t table = std::size_t(g.dims[1]) * std::size_t(g.dims[2]) * blocks;
   const bool dense = table <= kDenseSegmentLimit;
@@ -190,7 +204,8 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
 #pragma omp parallel for schedule(static) if (n > 50000)
     for (long i = 0; i < points; ++i) {
       int c[3];
-      for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], g.inv_cell);
+      for (int a = 0; a < 3; ++a)
+        c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], a ? g.inv_cell : g.inv_cell_x);
       const std::uint64_t segment = (std::uint64_t(c[2]) * std::uint64_t(g.dims[1]) + std::uint64_t(c[1])) * blocks +
                                     std::uint64_t(c[0] >> FPPS_SEGMENT_BITS);
       items[std::size_t(i)] = (segment << (32 + FPPS_SEGMENT_BITS)) | within(c[0]) | std::uint64_t(i);
@@ -198,7 +213,8 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   } else {
     for (std::size_t i = 0; i < n; ++i) {
       int c[3];
-      for (int a = 0; a < 3; ++a) c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], g.inv_cell);
+      for (int a = 0; a < 3; ++a)
+        c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], a ? g.inv_cell : g.inv_cell_x);
       const std::uint64_t key = kernel::fpps_segment_key(c[1], c[2], c[0] >> FPPS_SEGMENT_BITS);
       std::uint32_t slot = kernel::fpps_hash(key) & std::uint32_t(slots - 1);
       while (seen_key[slot] != key && seen_key[slot] != kernel::FPPS_GRID_EMPTY_KEY_VALUE)
@@ -271,8 +287,10 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
     std::uint32_t at[FPPS_SEGMENT] = {};  // per cell: its count, then where its next point goes
     for (std::uint32_t j = a; j < b; ++j) ++at[within_x(items[j])];
     std::uint32_t next = a;
-    for (int x = first; x < first + len; ++x) {
-      cells += at[x] != 0;
+    for (int x = first, counted = -1; x < first + len; ++x) {
+      // Occupied cells are counted whole (split_x of x's cells each): the density they tell is of cubes.
+      cells += at[x] != 0 && x / g.split_x != counted;
+      counted = at[x] != 0 ? x / g.split_x : counted;
       g.span_start[run + std::uint32_t(x - first)] = next;
       next += std::exchange(at[x], next);
     }

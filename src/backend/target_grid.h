@@ -19,7 +19,9 @@ namespace fpps {
 
 struct TargetGrid {
   float origin[3] = {0, 0, 0};
-  float cell = 0, inv_cell = 0;
+  float cell = 0, inv_cell = 0;      // along y and z
+  float cell_x = 0, inv_cell_x = 0;  // along x: split_x times finer
+  int split_x = 1;
   float slack = 0;  // float round-off of cell coordinates and faces, bounded (m)
   int reach = 1;    // cells searched on each side: cell = r / reach (a little more)
   int dims[3] = {0, 0, 0};
@@ -34,8 +36,8 @@ struct TargetGrid {
   float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the target's bounding box
   double build_ms = 0;
 
-  std::size_t occupied_cells = 0;
-  double extent() const;  // the largest |coordinate| of the target (m), from its box
+  std::size_t occupied_cells = 0;  // cubes of cell^3 (split_x cells along x each) with points
+  double extent() const;           // the largest |coordinate| of the target (m), from its box
   std::size_t bytes() const;
   std::string describe() const;
   kernel::fpps_grid view() const;  // what the shared search reads

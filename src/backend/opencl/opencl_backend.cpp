@@ -229,7 +229,7 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
     if (grid) {
       const TargetGrid& g = *grid_;
       kn.setArg(a++, cl_float4{{g.origin[0], g.origin[1], g.origin[2], g.cell}});
-      kn.setArg(a++, cl_float2{{g.inv_cell, g.slack}});
+      kn.setArg(a++, cl_float4{{g.inv_cell, g.slack, g.cell_x, g.inv_cell_x}});
       kn.setArg(a++, cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.seg_mask)}});
       kn.setArg(a++, cl_int(g.reach));
       for (cl::Buffer* b :
@@ -333,7 +333,7 @@ void OpenClBackend::estimatePlaneNormals() {
     int a = 0;
     kn.setArg(a++, cl_uint(n));
     kn.setArg(a++, cl_float4{{g.origin[0], g.origin[1], g.origin[2], g.cell}});
-    kn.setArg(a++, cl_float2{{g.inv_cell, g.slack}});
+    kn.setArg(a++, cl_float4{{g.inv_cell, g.slack, g.cell_x, g.inv_cell_x}});
     kn.setArg(a++, cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.seg_mask)}});
     kn.setArg(a++, cl_int(kNormalGridReach));
     for (const cl::Buffer* b : {&seg_table, &seg_keys, &span_start, &x, &y, &z, &original}) kn.setArg(a++, *b);
