@@ -79,7 +79,7 @@ void expectCellsPartitionInStableOrder(const PointCloud& t) {
   for (std::size_t slot = 0; 2 * slot < g.seg_table.size(); ++slot) {
     if (g.seg_table[2 * slot] == FPPS_NO_SEGMENT) continue;
     ++segments;
-    const std::uint32_t length = g.seg_table[2 * slot + 1] >> 24;
+    const std::uint32_t length = (g.seg_table[2 * slot + 1] >> 24) + 1;
     EXPECT_GE(length, 1u);
     EXPECT_LE(length, std::uint32_t(FPPS_SEGMENT));
     entries += length + 1;

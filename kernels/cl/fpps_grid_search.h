@@ -7,7 +7,7 @@
  * row (fixed y and z) and their points are contiguous. A row is cut into
  * segments of FPPS_SEGMENT cells along x. An occupied segment has an entry
  * of two words: the first index of its run in span_start, and its first
- * cell's x plus (number of cells to its last) << 24; span_start[run + x - x0]
+ * cell's x plus (number of cells to its last, less one) << 24; span_start[run + x - x0]
  * is where the points of its cells from x on start (the entry at the length
  * ends it), so any run of cells in a row is one range found by two reads. The
  * entry of segment (iy, iz, ix / FPPS_SEGMENT) sits in a dense table (at
@@ -15,8 +15,8 @@
  * that would be too large, in an open-addressing hash of packed keys (at the
  * probe slot whose seg_keys entry matches). */
 #define FPPS_NO_SEGMENT 0xffffffffu
-#define FPPS_LANES 8 /* the grid pads its coordinate arrays by this many (fpps_normals.h reads past spans) */
-#define FPPS_SEGMENT_BITS 6
+#define FPPS_LANES 8        /* the grid pads its coordinate arrays by this many (fpps_normals.h reads past spans) */
+#define FPPS_SEGMENT_BITS 8 /* 256 cells along x (128 cubes) */
 #define FPPS_SEGMENT (1 << FPPS_SEGMENT_BITS)
 #define FPPS_GRID_EMPTY_KEY 0xffffffffffffffffUL
 #ifndef __OPENCL_C_VERSION__
@@ -27,7 +27,7 @@ constexpr fpps_u64 FPPS_GRID_EMPTY_KEY_VALUE = FPPS_GRID_EMPTY_KEY;
  * the x scales are exact multiples of the others; FPPS_X_SPLIT unless float
  * coordinates cannot resolve cells that fine): a row's scan is clipped to
  * the ball in x that much more closely, at the same number of rows. */
-#define FPPS_X_SPLIT 4
+#define FPPS_X_SPLIT 2
 
 /* Everything the grid search reads, as one argument. */
 typedef struct {
@@ -109,7 +109,7 @@ FPPS_FN void fpps_segment_span(const fpps_grid* g, int iy, int iz, int block, in
   *begin = *end = 0;
   if (slot < 0) return;
   const fpps_u32 run = g->seg_table[2 * slot], packed = g->seg_table[2 * slot + 1];
-  const int x0 = (int)(packed & 0xffffffu), len = (int)(packed >> 24);
+  const int x0 = (int)(packed & 0xffffffu), len = (int)(packed >> 24) + 1;
   const int i0 = x_lo - x0 < 0 ? 0 : (x_lo - x0 > len ? len : x_lo - x0);
   const int i1 = x_hi + 1 - x0 < 0 ? 0 : (x_hi + 1 - x0 > len ? len : x_hi + 1 - x0);
   *begin = g->span_start[run + (fpps_u32)i0];

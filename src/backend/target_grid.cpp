@@ -231,6 +231,8 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   // segments; each segment's cells are then ordered by a counting sort of
   // its own, fused with the gathering of its points and its span starts.
   const std::size_t segment_count = dense ? table : seg_key.size();
+  if (segment_count >= std::size_t(1) << (32 - FPPS_SEGMENT_BITS))  // a sort key's high word: segment, then x
+    throw std::length_error("fpps: grid would need " + std::to_string(segment_count) + " row segments");
   radixSortByHigh(items, bitsFor(segment_count), w, FPPS_SEGMENT_BITS);
   const auto segment_of = [](std::uint64_t item) { return std::uint32_t(item >> (32 + FPPS_SEGMENT_BITS)); };
 
@@ -245,7 +247,7 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   begins[occupied] = std::uint32_t(n);
 
   // Per occupied segment: its id, and its two words (run: the first of its
-  // span starts; its first cell's x, and cells to its last plus one, << 24).
+  // span starts; its first cell's x, and cells to its last, << 24).
   std::vector<std::uint32_t>&segment_id = w.segment_id, &entry = w.entry;
   segment_id.resize(occupied);
   entry.resize(2 * occupied);
@@ -263,7 +265,7 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
                                  << FPPS_SEGMENT_BITS;
     segment_id[std::size_t(q)] = segment;
     entry[2 * std::size_t(q)] = std::uint32_t(last - first + 1);  // for now: its cells, to be turned into a run
-    entry[2 * std::size_t(q) + 1] = (x_base + std::uint32_t(first)) | std::uint32_t(last - first + 1) << 24;
+    entry[2 * std::size_t(q) + 1] = (x_base + std::uint32_t(first)) | std::uint32_t(last - first) << 24;
   }
   std::uint32_t runs = 0;  // a segment's span starts: one per cell, and its end
   for (std::size_t q = 0; q < occupied; ++q) runs += std::exchange(entry[2 * q], runs) + 1;
@@ -283,8 +285,9 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   for (long q = 0; q < segments; ++q) {
     const std::uint32_t a = begins[std::size_t(q)], b = begins[std::size_t(q) + 1];
     const std::uint32_t run = entry[2 * std::size_t(q)], packed = entry[2 * std::size_t(q) + 1];
-    const int first = int(packed & (FPPS_SEGMENT - 1)), len = int(packed >> 24);
-    std::uint32_t at[FPPS_SEGMENT] = {};  // per cell: its count, then where its next point goes
+    const int first = int(packed & (FPPS_SEGMENT - 1)), len = int(packed >> 24) + 1;
+    std::uint32_t at[FPPS_SEGMENT];  // per cell: its count, then where its next point goes
+    std::fill(at + first, at + first + len, 0u);
     for (std::uint32_t j = a; j < b; ++j) ++at[within_x(items[j])];
     std::uint32_t next = a;
     for (int x = first, counted = -1; x < first + len; ++x) {
