@@ -95,7 +95,9 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
 #pragma omp parallel num_threads(threads_) reduction(+ : answered, searched, collected, scanned)
   {
     FixedPointSums acc{};  // integer partial sums: any split gives the same total
-#pragma omp for schedule(dynamic, 64)
+                           // Runs of 256 queries, in spatial order, share cells in cache; runs of
+                           // 64 measured ~5 % slower (seq 00 sampled, whole seq 07 scans).
+#pragma omp for schedule(dynamic, 256)
     for (long q = 0; q < n; ++q) {
       const long i = long(order_[std::size_t(q)]);
       float s[3];
