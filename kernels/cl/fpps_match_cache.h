@@ -90,24 +90,38 @@ FPPS_FN void fpps_keep_nearest(fpps_keeper* k) {
   k->count = FPPS_CACHE;
 }
 
-/* Gathers the targets of [begin, end) within the bound (branch-free: every
- * candidate is written, only those within it are counted; the count and
- * bound in locals, as k's arrays may alias the grid's). */
+/* Gathers the targets of [begin, end) within the bound, FPPS_GATHER at a
+ * time: their distances first (a loop that vectorises), then, only where
+ * one is within the bound, those that are; the count and bound in locals,
+ * as k's arrays may alias the grid's. */
+#define FPPS_GATHER 16
 FPPS_FN void fpps_keep_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, fpps_keeper* k) {
   const float sx = s[0], sy = s[1], sz = s[2];
   int count = k->count;
   fpps_u32 bound = k->bound;
-  for (fpps_u32 j = begin; j < end; ++j) {
-    const float dx = sx - g->tx[j], dy = sy - g->ty[j], dz = sz - g->tz[j];
-    const float d = dx * dx + dy * dy + dz * dz; /* as fpps_distance2 */
-    k->key[count] = ((fpps_u64)FPPS_FLOAT_BITS(d) << 32) | (fpps_u32)g->original[j];
-    k->at[count] = (int)j;
-    count += FPPS_FLOAT_BITS(d) <= bound ? 1 : 0;
-    if (count == 2 * FPPS_CACHE) {
-      k->count = count;
-      fpps_keep_nearest(k);
-      count = k->count;
-      bound = k->bound;
+  for (fpps_u32 base = begin; base < end; base += FPPS_GATHER) {
+    const int n = end - base < FPPS_GATHER ? (int)(end - base) : FPPS_GATHER;
+    FPPS_GLOBAL const float* rx = g->tx + base;
+    FPPS_GLOBAL const float* ry = g->ty + base;
+    FPPS_GLOBAL const float* rz = g->tz + base;
+    fpps_u32 bits[FPPS_GATHER];
+    int within = 0;
+    for (int j = 0; j < n; ++j) {
+      const float dx = sx - rx[j], dy = sy - ry[j], dz = sz - rz[j];
+      bits[j] = FPPS_FLOAT_BITS(dx * dx + dy * dy + dz * dz); /* as fpps_distance2 */
+      within += bits[j] <= bound;
+    }
+    if (!within) continue;
+    for (int j = 0; j < n; ++j) {
+      k->key[count] = ((fpps_u64)bits[j] << 32) | (fpps_u32)g->original[base + j];
+      k->at[count] = (int)(base + j);
+      count += bits[j] <= bound ? 1 : 0;
+      if (count == 2 * FPPS_CACHE) {
+        k->count = count;
+        fpps_keep_nearest(k);
+        count = k->count;
+        bound = k->bound;
+      }
     }
   }
   k->count = count;
@@ -131,9 +145,8 @@ FPPS_FN void fpps_cache_collect(const float* s, const fpps_grid* g, int reach, f
     const int iy = row < 0 ? c[1] : box[0] + row % (box[1] - box[0] + 1);
     const int iz = row < 0 ? c[2] : box[2] + row / (box[1] - box[0] + 1);
     if (row >= 0 && iy == c[1] && iz == c[2]) continue;
-    if (k.count > FPPS_CACHE) fpps_keep_nearest(&k);
     int x0, x1;
-    const float limit = FPPS_BITS_FLOAT(k.bound); /* shrinks once the keeper is full */
+    const float limit = FPPS_BITS_FLOAT(k.bound); /* shrinks each time the keeper fills */
     if (!fpps_row_reach(s, g, c, lo, hi, iy - c[1], iz - c[2], limit, reach, &x0, &x1)) continue;
     for (int block = x0 >> FPPS_SEGMENT_BITS; block <= x1 >> FPPS_SEGMENT_BITS; ++block) {
       fpps_u32 begin, end;
