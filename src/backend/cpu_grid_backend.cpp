@@ -1,5 +1,6 @@
 #include "backend/cpu_grid_backend.h"
 
+#include <algorithm>
 #include <cmath>
 #ifdef _OPENMP
 #include <omp.h>
@@ -60,6 +61,9 @@ void CpuGridBackend::setSource(const PointCloud& source) {
   source_ = source;
   resetMatches();
   order_ = spatialOrder(source);
+  ordered_source_.resize(4 * source.size());
+  for (std::size_t q = 0; q < source.size(); ++q)
+    std::copy_n(source.data() + 4 * std::size_t(order_[q]), 4, ordered_source_.data() + 4 * q);
   if (flann_) flann_->setSource(source);
 }
 
@@ -88,8 +92,8 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
   const kernel::RowMajorTransform m = kernel::toRowMajor(T);
   const float limit = floatThreshold(max_squared_distance), scales[3] = {k.linear, k.product, k.squared};
   const long n = long(source_.size());
-  nearest_.assign(std::size_t(n), FPPS_NO_INDEX);
-  distances_.assign(std::size_t(n), 0.0f);
+  nearest_.resize(std::size_t(n));  // every query's entries are written below
+  distances_.resize(std::size_t(n));
   FixedPointSums total{};
   std::uint64_t answered = 0, searched = 0, collected = 0, scanned = 0;
 #pragma omp parallel num_threads(threads_) reduction(+ : answered, searched, collected, scanned)
@@ -99,9 +103,8 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
                            // 64 measured ~5 % slower (seq 00 sampled, whole seq 07 scans).
 #pragma omp for schedule(dynamic, 256)
     for (long q = 0; q < n; ++q) {
-      const long i = long(order_[std::size_t(q)]);
       float s[3];
-      kernel::fpps_move(m.data(), source_.data() + 4 * i, s);
+      kernel::fpps_move(m.data(), ordered_source_.data() + 4 * q, s);
       int best;
       float d2;
       std::uint32_t candidates = 0;
@@ -115,7 +118,7 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
       collected += (how & FPPS_BY_COLLECT) != 0;
       scanned += candidates;
       hints_[std::size_t(q)] = best;
-      kernel::fpps_record(acc.data(), std::uint32_t(i), s, best, best == FPPS_NO_INDEX ? best : g.original[best], d2,
+      kernel::fpps_record(acc.data(), std::uint32_t(q), s, best, best == FPPS_NO_INDEX ? best : g.original[best], d2,
                           g.x.data(), g.y.data(), g.z.data(), k.origin.data(), scales, limit, nearest_.data(),
                           distances_.data(), nullptr);
     }
@@ -154,9 +157,13 @@ Correspondences CpuGridBackend::correspondences(const Eigen::Matrix4f& T, double
   search(T, max_squared_distance, k);
   const float limit = floatThreshold(max_squared_distance);
   Correspondences out;
-  for (std::size_t i = 0; i < nearest_.size(); ++i)
-    if (nearest_[i] != FPPS_NO_INDEX && distances_[i] <= limit)
-      out.push_back({std::uint32_t(i), std::uint32_t(nearest_[i]), distances_[i]});
+  std::vector<std::uint32_t> query_of(order_.size());  // back to the caller's order
+  for (std::size_t q = 0; q < order_.size(); ++q) query_of[order_[q]] = std::uint32_t(q);
+  for (std::size_t i = 0; i < query_of.size(); ++i) {
+    const std::uint32_t q = query_of[i];
+    if (nearest_[q] != FPPS_NO_INDEX && distances_[q] <= limit)
+      out.push_back({std::uint32_t(i), std::uint32_t(nearest_[q]), distances_[q]});
+  }
   return out;
 }
 

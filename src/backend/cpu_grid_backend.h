@@ -47,14 +47,17 @@ class CpuGridBackend : public Backend {
   std::string fallback_reason_;
   long cache_answers_ = -1;  // of the latest search (-1: none yet)
   SearchCounts counts_;
-  std::vector<std::uint32_t> order_;  // queries in spatial order
-  // Per query, in spatial order: the last match (sorted index) and the
-  // match cache (fpps_match_cache.h); reset when the source or grid changes.
+  std::vector<std::uint32_t> order_;  // queries in spatial order: order_[q] is the source index of query q
+  // Per query, in spatial order: the source point (xyzw), its last match
+  // (sorted index) and match cache (fpps_match_cache.h; reset when the
+  // source or grid changes), and the latest search's match (original index)
+  // and squared distance. Read and written in sequence: no gathers.
+  std::vector<float> ordered_source_;
   std::vector<int> hints_;
   ScratchArray<float> cache_f_;
   ScratchArray<int> cache_i_;
-  std::vector<int> nearest_;
-  std::vector<float> distances_;
+  ScratchArray<int> nearest_;
+  ScratchArray<float> distances_;
 };
 
 }  // namespace fpps
