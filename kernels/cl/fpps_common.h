@@ -57,6 +57,9 @@ inline fpps_i64 fpps_round_even(float v) {
 #endif
 }
 #endif
+#ifndef FPPS_SPAN_FN
+#define FPPS_SPAN_FN FPPS_FN /* the candidate scans: the host may compile them per instruction set */
+#endif
 
 #ifdef __OPENCL_C_VERSION__
 /* Kernel structure: v++ (__xilinx__, or FPPS_FPGA, which fpps's xclbin build

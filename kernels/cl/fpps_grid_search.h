@@ -122,8 +122,8 @@ FPPS_FN void fpps_segment_span(const fpps_grid* g, int iy, int iz, int block, in
  * that vectorise: the least distance's bits (non-negative floats order as
  * their bits), then, only when that can beat the best so far, the lowest
  * original index at that distance and where its point lies. */
-FPPS_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, int* best, float* best_d2,
-                            int* best_original) {
+FPPS_SPAN_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, int* best,
+                                 float* best_d2, int* best_original) {
   FPPS_GLOBAL const float* rx = g->tx + begin;
   FPPS_GLOBAL const float* ry = g->ty + begin;
   FPPS_GLOBAL const float* rz = g->tz + begin;

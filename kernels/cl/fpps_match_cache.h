@@ -95,7 +95,7 @@ FPPS_FN void fpps_keep_nearest(fpps_keeper* k) {
  * one is within the bound, those that are; the count and bound in locals,
  * as k's arrays may alias the grid's. */
 #define FPPS_GATHER 16
-FPPS_FN void fpps_keep_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, fpps_keeper* k) {
+FPPS_SPAN_FN void fpps_keep_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, fpps_keeper* k) {
   const float sx = s[0], sy = s[1], sz = s[2];
   int count = k->count;
   fpps_u32 bound = k->bound;
