@@ -81,10 +81,11 @@ FPPS_FN void fpps_keeper_sort(fpps_keeper* k, int by_original) {
   }
 }
 
-/* Keeps the FPPS_CACHE nearest gathered targets (by key). */
+/* Keeps the FPPS_CACHE nearest gathered targets (by key; all, unsorted, if
+ * there are no more than that). */
 FPPS_FN void fpps_keep_nearest(fpps_keeper* k) {
-  fpps_keeper_sort(k, 0);
   if (k->count <= FPPS_CACHE) return;
+  fpps_keeper_sort(k, 0);
   const fpps_u32 bits = (fpps_u32)(k->key[FPPS_CACHE] >> 32);
   k->bound = bits < k->bound ? bits : k->bound;
   k->count = FPPS_CACHE;
@@ -156,9 +157,11 @@ FPPS_FN void fpps_cache_collect(const float* s, const fpps_grid* g, int reach, f
     }
   }
   fpps_keep_nearest(&k);
-  *best = k.count ? k.at[0] : FPPS_NO_INDEX;
-  *best_d2 = k.count ? FPPS_BITS_FLOAT((fpps_u32)(k.key[0] >> 32)) : INFINITY;
   fpps_keeper_sort(&k, 1); /* kept in ascending original order: ties go to the first */
+  int nearest = 0;         /* the least key */
+  for (int j = 1; j < k.count; ++j) nearest = k.key[j] < k.key[nearest] ? j : nearest;
+  *best = k.count ? k.at[nearest] : FPPS_NO_INDEX;
+  *best_d2 = k.count ? FPPS_BITS_FLOAT((fpps_u32)(k.key[nearest] >> 32)) : INFINITY;
   for (int a = 0; a < 3; ++a) cf[a] = s[a];
   cf[3] = FPPS_SQRT(FPPS_BITS_FLOAT(k.bound)) * (1.0f - FPPS_CACHE_MARGIN);
   ci[0] = k.count;
