@@ -17,7 +17,7 @@ std::string CpuGridBackend::description() const {
   std::string d = "cpu (exact grid search, " + std::to_string(threads_) + (threads_ == 1 ? " thread" : " threads");
   if (grid_) d += "; " + grid_->describe();
   if (cache_answers_ >= 0)
-    d += "; match caches answered " + std::to_string(cache_answers_) + " of " + std::to_string(source_.size()) +
+    d += "; match caches answered " + std::to_string(cache_answers_) + " of " + std::to_string(order_.size()) +
          " queries of the latest call";
   if (!fallback_reason_.empty()) d += "; " + fallback_reason_;
   return d + ")";
@@ -58,29 +58,33 @@ const PointCloud& CpuGridBackend::target() {
 
 void CpuGridBackend::setSource(const PointCloud& source) {
   bounds_.setSource(source);
-  source_ = source;
-  resetMatches();
   order_ = spatialOrder(source);
-  ordered_source_.resize(4 * source.size());
-  for (std::size_t q = 0; q < source.size(); ++q)
-    std::copy_n(source.data() + 4 * std::size_t(order_[q]), 4, ordered_source_.data() + 4 * q);
+  const long n = long(source.size());
+  ordered_source_.resize(4 * source.size());  // the only copy kept
+#pragma omp parallel for schedule(static) num_threads(threads_) if (n > 50000)
+  for (long q = 0; q < n; ++q)
+    std::copy_n(source.data() + 4 * std::size_t(order_[std::size_t(q)]), 4, ordered_source_.data() + 4 * q);
+  resetMatches();
   if (flann_) flann_->setSource(source);
 }
 
 void CpuGridBackend::resetMatches() {
   cache_answers_ = -1;
-  hints_.assign(source_.size(), FPPS_NO_INDEX);
-  cache_i_.resize(source_.size() * FPPS_CACHE_INTS);
-  cache_f_.resize(source_.size() * FPPS_CACHE_FLOATS);
+  hints_.assign(order_.size(), FPPS_NO_INDEX);
+  cache_i_.resize(order_.size() * FPPS_CACHE_INTS);
+  cache_f_.resize(order_.size() * FPPS_CACHE_FLOATS);
   // -2: no cache and no last position, so nothing else is read before it is written.
-  for (std::size_t q = 0; q < source_.size(); ++q) cache_i_[FPPS_CACHE_INTS * q] = -2;
+  for (std::size_t q = 0; q < order_.size(); ++q) cache_i_[FPPS_CACHE_INTS * q] = -2;
 }
 
 Backend& CpuGridBackend::fallback() {
   if (!flann_) {
     flann_ = std::make_unique<FlannBackend>(BackendOptions{});
     flann_->setTarget(target());
-    flann_->setSource(source_);
+    std::vector<float> xyzw(ordered_source_.size());  // the caller's order, for FLANN's indices
+    for (std::size_t q = 0; q < order_.size(); ++q)
+      std::copy_n(ordered_source_.data() + 4 * q, 4, xyzw.data() + 4 * std::size_t(order_[q]));
+    flann_->setSource(PointCloud::fromBuffer(xyzw.data(), order_.size(), 4));
   }
   return *flann_;
 }
@@ -91,7 +95,7 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
   const kernel::fpps_grid view = g.view();
   const kernel::RowMajorTransform m = kernel::toRowMajor(T);
   const float limit = floatThreshold(max_squared_distance), scales[3] = {k.linear, k.product, k.squared};
-  const long n = long(source_.size());
+  const long n = long(order_.size());
   nearest_.resize(std::size_t(n));  // every query's entries are written below
   distances_.resize(std::size_t(n));
   FixedPointSums total{};

@@ -40,7 +40,7 @@ class CpuGridBackend : public Backend {
   const PointCloud& target();  // the target as given (from the grid when no copy is kept)
 
   int threads_;
-  PointCloud target_, source_;  // target_: empty while the grid holds the target
+  PointCloud target_;  // empty while the grid holds the target
   MomentBounds bounds_;
   std::shared_ptr<TargetGrid> grid_;
   std::unique_ptr<FlannBackend> flann_;

@@ -373,19 +373,20 @@ bool sameGrid(const TargetGrid& g, double radius, int reach) {
 
 std::vector<std::uint32_t> spatialOrder(const PointCloud& points) {
   const std::size_t n = points.size();
-  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  for (std::size_t i = 0; i < n; ++i)
-    for (int a = 0; a < 3; ++a) {
-      const float v = points.data()[4 * i + a];
-      lo[a] = i ? std::min(lo[a], v) : v;
-      hi[a] = i ? std::max(hi[a], v) : v;
+  const float* p = points.data();
+  float lo[4] = {0, 0, 0, 0}, hi[4] = {0, 0, 0, 0};  // (w too: four lanes, one vector)
+  if (n) std::copy_n(p, 4, lo), std::copy_n(p, 4, hi);
+  for (std::size_t i = 1; i < n; ++i)
+    for (int a = 0; a < 4; ++a) {
+      lo[a] = p[4 * i + a] < lo[a] ? p[4 * i + a] : lo[a];
+      hi[a] = p[4 * i + a] > hi[a] ? p[4 * i + a] : hi[a];
     }
-  auto spread = [](std::uint64_t v) {  // 10 bits -> every third bit
-    v &= 0x3ff;
-    v = (v | v << 16) & 0x30000ffULL;
-    v = (v | v << 8) & 0x300f00fULL;
-    v = (v | v << 4) & 0x30c30c3ULL;
-    return (v | v << 2) & 0x9249249ULL;
+  auto spread = [](std::uint32_t v) {  // 10 bits -> every third bit
+    v &= 0x3ffu;
+    v = (v | v << 16) & 0x30000ffu;
+    v = (v | v << 8) & 0x300f00fu;
+    v = (v | v << 4) & 0x30c30c3u;
+    return (v | v << 2) & 0x9249249u;
   };
   thread_local Scratch own;                       // not the grid's: each keeps its size from frame to frame
   std::vector<std::uint64_t>& keyed = own.items;  // 30-bit code << 32 | index
@@ -394,12 +395,12 @@ std::vector<std::uint32_t> spatialOrder(const PointCloud& points) {
   for (int a = 0; a < 3; ++a) scale[a] = hi[a] > lo[a] ? 1023.0f / (hi[a] - lo[a]) : 0.0f;
 #pragma omp parallel for schedule(static) if (n > 16384)
   for (std::size_t i = 0; i < n; ++i) {
-    std::uint64_t code = 0;
+    std::uint32_t code = 0;
     for (int a = 0; a < 3; ++a) {
-      const float t = std::min((points.data()[4 * i + a] - lo[a]) * scale[a], 1023.0f);
-      code |= spread(std::uint64_t(t)) << a;
+      const float t = (p[4 * i + a] - lo[a]) * scale[a];
+      code |= spread(std::uint32_t(int(t > 0 ? (t < 1023.0f ? t : 1023.0f) : 0.0f))) << a;  // NaN: 0
     }
-    keyed[i] = code << 32 | i;
+    keyed[i] = std::uint64_t(code) << 32 | i;
   }
   radixSortByHigh(keyed, 30, own);
   std::vector<std::uint32_t> order(n);
