@@ -6,10 +6,23 @@
 #include <omp.h>
 #endif
 
+#include "backend/inliers.h"
 #include "backend/kernel_math.h"
 #include "backend/thread_count.h"
 
 namespace fpps {
+namespace {
+
+// Values kept per query (`stride` each, in spatial order) in the caller's order.
+template <typename T>
+std::vector<T> callerOrder(const std::vector<std::uint32_t>& order, const T* by_query, std::size_t stride) {
+  std::vector<T> out(order.size() * stride);
+  for (std::size_t q = 0; q < order.size(); ++q)
+    std::copy_n(by_query + stride * q, stride, out.data() + stride * std::size_t(order[q]));
+  return out;
+}
+
+}  // namespace
 
 CpuGridBackend::CpuGridBackend(const BackendOptions& options) : threads_(threadCount(options.threads)) {}
 
@@ -81,9 +94,7 @@ Backend& CpuGridBackend::fallback() {
   if (!flann_) {
     flann_ = std::make_unique<FlannBackend>(BackendOptions{});
     flann_->setTarget(target());
-    std::vector<float> xyzw(ordered_source_.size());  // the caller's order, for FLANN's indices
-    for (std::size_t q = 0; q < order_.size(); ++q)
-      std::copy_n(ordered_source_.data() + 4 * q, 4, xyzw.data() + 4 * std::size_t(order_[q]));
+    const std::vector<float> xyzw = callerOrder(order_, ordered_source_.data(), 4);  // FLANN's indices are the caller's
     flann_->setSource(PointCloud::fromBuffer(xyzw.data(), order_.size(), 4));
   }
   return *flann_;
@@ -100,11 +111,11 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
   distances_.resize(std::size_t(n));
   FixedPointSums total{};
   std::uint64_t answered = 0, searched = 0, collected = 0, scanned = 0;
+  // Runs of 256 queries, in spatial order, share cells in cache (runs of 64
+  // measured ~5 % slower on seq 00 sampled and whole seq 07 scans).
 #pragma omp parallel num_threads(threads_) reduction(+ : answered, searched, collected, scanned)
   {
     FixedPointSums acc{};  // integer partial sums: any split gives the same total
-                           // Runs of 256 queries, in spatial order, share cells in cache; runs of
-                           // 64 measured ~5 % slower (seq 00 sampled, whole seq 07 scans).
 #pragma omp for schedule(dynamic, 256)
     for (long q = 0; q < n; ++q) {
       float s[3];
@@ -159,16 +170,8 @@ Correspondences CpuGridBackend::correspondences(const Eigen::Matrix4f& T, double
   if (!gridUsable(max_squared_distance)) return fallback().correspondences(T, max_squared_distance);
   const FixedPointScales k = bounds_.scales(T, max_squared_distance);
   search(T, max_squared_distance, k);
-  const float limit = floatThreshold(max_squared_distance);
-  Correspondences out;
-  std::vector<std::uint32_t> query_of(order_.size());  // back to the caller's order
-  for (std::size_t q = 0; q < order_.size(); ++q) query_of[order_[q]] = std::uint32_t(q);
-  for (std::size_t i = 0; i < query_of.size(); ++i) {
-    const std::uint32_t q = query_of[i];
-    if (nearest_[q] != FPPS_NO_INDEX && distances_[q] <= limit)
-      out.push_back({std::uint32_t(i), std::uint32_t(nearest_[q]), distances_[q]});
-  }
-  return out;
+  return inlierCorrespondences(callerOrder(order_, nearest_.data(), 1), callerOrder(order_, distances_.data(), 1),
+                               grid_->original.size(), floatThreshold(max_squared_distance));
 }
 
 }  // namespace fpps
