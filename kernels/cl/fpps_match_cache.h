@@ -29,21 +29,27 @@
  * point's nearest target within max_d2 (then in *best, a sorted index, and
  * *best_d2), 0 when a search is needed. Kept targets are in ascending
  * original order, so the first of equally near ones is the lowest index. */
-FPPS_FN int fpps_cache_nearest(const float* s, FPPS_GLOBAL const float* cf, FPPS_GLOBAL const int* ci, float max_d2,
-                               int* best, float* best_d2) {
+FPPS_SPAN_FN int fpps_cache_nearest(const float* s, FPPS_GLOBAL const float* cf, FPPS_GLOBAL const int* ci,
+                                    float max_d2, int* best, float* best_d2) {
   const int count = ci[0];
   FPPS_GLOBAL const float* kx = cf + 8;
   FPPS_GLOBAL const float* ky = kx + FPPS_CACHE;
   FPPS_GLOBAL const float* kz = ky + FPPS_CACHE;
   const float sx = s[0], sy = s[1], sz = s[2];
-  float d2 = INFINITY;
-  int at = 0;
-  for (int j = 0; j < count; ++j) {
+  /* Every slot's distance bits (non-negative floats order as their bits;
+   * the empty slots' infinite), then the least and its first slot: three
+   * fixed-length loops that vectorise, no chain of compares slot to slot. */
+  fpps_u32 bits[FPPS_CACHE];
+  for (int j = 0; j < FPPS_CACHE; ++j) {
     const float dx = sx - kx[j], dy = sy - ky[j], dz = sz - kz[j];
-    const float d = dx * dx + dy * dy + dz * dz; /* as fpps_distance2 */
-    at = d < d2 ? j : at;
-    d2 = d < d2 ? d : d2;
+    const fpps_u32 v = FPPS_FLOAT_BITS(dx * dx + dy * dy + dz * dz); /* as fpps_distance2 */
+    bits[j] = j < count ? v : 0x7f800000u;
   }
+  fpps_u32 least = 0x7f800000u;
+  for (int j = 0; j < FPPS_CACHE; ++j) least = bits[j] < least ? bits[j] : least;
+  int at = 0;
+  for (int j = FPPS_CACHE - 1; j >= 0; --j) at = bits[j] == least ? j : at;
+  const float d2 = FPPS_BITS_FLOAT(least);
   const float reach2 = d2 < max_d2 ? d2 : max_d2;
   const float m = FPPS_SQRT(fpps_distance2(s, cf[0], cf[1], cf[2]));
   /* (the absolute term keeps the bound clear of underflow near zero) */
@@ -165,11 +171,12 @@ FPPS_FN void fpps_cache_collect(const float* s, const fpps_grid* g, int reach, f
   for (int a = 0; a < 3; ++a) cf[a] = s[a];
   cf[3] = FPPS_SQRT(FPPS_BITS_FLOAT(k.bound)) * (1.0f - FPPS_CACHE_MARGIN);
   ci[0] = k.count;
-  for (int j = 0; j < k.count; ++j) {
-    cf[8 + j] = g->tx[k.at[j]];
-    cf[8 + FPPS_CACHE + j] = g->ty[k.at[j]];
-    cf[8 + 2 * FPPS_CACHE + j] = g->tz[k.at[j]];
-    ci[1 + j] = k.at[j];
+  for (int j = 0; j < FPPS_CACHE; ++j) { /* empty slots too: fpps_cache_nearest reads every one */
+    const int at = j < k.count ? k.at[j] : 0;
+    cf[8 + j] = g->tx[at];
+    cf[8 + FPPS_CACHE + j] = g->ty[at];
+    cf[8 + 2 * FPPS_CACHE + j] = g->tz[at];
+    ci[1 + j] = at;
   }
 }
 

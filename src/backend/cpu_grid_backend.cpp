@@ -118,6 +118,7 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
     FixedPointSums acc{};  // integer partial sums: any split gives the same total
 #pragma omp for schedule(dynamic, 256)
     for (long q = 0; q < n; ++q) {
+      prefetchMatchCache(std::size_t(q + kPrefetchAhead < n ? q + kPrefetchAhead : q));
       float s[3];
       kernel::fpps_move(m.data(), ordered_source_.data() + 4 * q, s);
       int best;

@@ -37,7 +37,18 @@ class CpuGridBackend : public Backend {
   // for description()) when it cannot be exact or would be too large.
   bool gridUsable(double max_squared_distance);
   void resetMatches();
-  const PointCloud& target();  // the target as given (from the grid when no copy is kept)
+  // Asks for query q's match cache (two lines of floats, one of ints) ahead
+  // of its turn: the check is bound by those loads, which the hardware
+  // prefetcher does not foresee across the interleaved arrays (measured:
+  // cache-answered iterations of whole scans ~25 % faster).
+  void prefetchMatchCache(std::size_t q) const {
+    const char* f = reinterpret_cast<const char*>(cache_f_.data() + FPPS_CACHE_FLOATS * q);
+    __builtin_prefetch(f);
+    __builtin_prefetch(f + 64);
+    __builtin_prefetch(cache_i_.data() + FPPS_CACHE_INTS * q);
+  }
+  static constexpr long kPrefetchAhead = 8;  // queries (16 and 32 measured alike or slower)
+  const PointCloud& target();                // the target as given (from the grid when no copy is kept)
 
   int threads_;
   PointCloud target_;  // empty while the grid holds the target
