@@ -45,6 +45,8 @@ class MomentBounds {
   // The same from the target's bounding box (finite), where it is known.
   void setTargetBox(const float lo[3], const float hi[3]);
   void setSource(const PointCloud& source);
+  // The same from the source's bounding box (finite) and size.
+  void setSourceBox(const float lo[3], const float hi[3], std::size_t n);
   FixedPointScales scales(const Eigen::Matrix4f& T, double max_squared_distance) const;
 
  private:

@@ -70,8 +70,13 @@ const PointCloud& CpuGridBackend::target() {
 }
 
 void CpuGridBackend::setSource(const PointCloud& source) {
-  bounds_.setSource(source);
-  order_ = spatialOrder(source);
+  const PointBox box = pointBox(source);  // one pass for both
+  if (box.probe == 0) {
+    bounds_.setSourceBox(box.lo, box.hi, source.size());
+  } else {
+    bounds_.setSource(source);  // throws, naming the problem
+  }
+  order_ = spatialOrder(source, box);
   const long n = long(source.size());
   ordered_source_.resize(4 * source.size());  // the only copy kept
 #pragma omp parallel for schedule(static) num_threads(threads_) if (n > 50000)

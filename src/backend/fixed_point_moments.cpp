@@ -8,6 +8,7 @@
 #include <tuple>
 
 #include "backend/kernel_math.h"
+#include "cloud/point_box.h"
 
 namespace fpps {
 float fixedPointScale(double bound, std::size_t n) {
@@ -48,19 +49,10 @@ std::pair<Eigen::Vector3f, double> boxCentreAndRadius(const float* lo, const flo
   return {centre, radius};
 }
 
-// The same from the points, in one vectorisable pass.
+// The same from the points.
 std::pair<Eigen::Vector3f, double> centreAndRadius(const PointCloud& c, const char* what) {
-  const std::size_t n = c.size();
-  const float* p = c.data();
-  float lo[4] = {0, 0, 0, 0}, hi[4] = {0, 0, 0, 0}, probe[4] = {0, 0, 0, 0};  // probe: NaN or inf shows
-  if (n) std::copy(p, p + 4, lo), std::copy(p, p + 4, hi);
-  for (std::size_t i = 0; i < n; ++i)
-    for (int a = 0; a < 4; ++a) {
-      lo[a] = p[4 * i + a] < lo[a] ? p[4 * i + a] : lo[a];
-      hi[a] = p[4 * i + a] > hi[a] ? p[4 * i + a] : hi[a];
-      probe[a] += p[4 * i + a] * 0.0f;
-    }
-  return boxCentreAndRadius(lo, hi, double(probe[0] + probe[1] + probe[2]), what);
+  const PointBox b = pointBox(c);
+  return boxCentreAndRadius(b.lo, b.hi, double(b.probe), what);
 }
 }  // namespace
 
@@ -75,6 +67,11 @@ void MomentBounds::setTargetBox(const float lo[3], const float hi[3]) {
 void MomentBounds::setSource(const PointCloud& source) {
   std::tie(source_centre_, source_radius_) = centreAndRadius(source, "source");
   source_size_ = source.size();
+}
+
+void MomentBounds::setSourceBox(const float lo[3], const float hi[3], std::size_t n) {
+  std::tie(source_centre_, source_radius_) = boxCentreAndRadius(lo, hi, 0.0, "source");
+  source_size_ = n;
 }
 
 FixedPointScales MomentBounds::scales(const Eigen::Matrix4f& T, double max_squared_distance) const {

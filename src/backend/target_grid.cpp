@@ -141,17 +141,9 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   g.radius = radius;
   g.reach = reach;
   const float* p = target.data();
-  float *lo = g.lo, *hi = g.hi;
-  for (int a = 0; a < 3; ++a) {  // one vectorisable pass per axis
-    float l = p[a], h = p[a];
-#pragma omp simd reduction(min : l) reduction(max : h)
-    for (std::size_t i = 0; i < n; ++i) {
-      l = p[4 * i + a] < l ? p[4 * i + a] : l;
-      h = p[4 * i + a] > h ? p[4 * i + a] : h;
-    }
-    lo[a] = l;
-    hi[a] = h;
-  }
+  const PointBox box = pointBox(target);
+  std::copy_n(box.lo, 3, g.lo), std::copy_n(box.hi, 3, g.hi);
+  const float *lo = g.lo, *hi = g.hi;
   const double extent = g.extent();
   g.cell = gridCell(radius, reach, extent);
   g.inv_cell = 1.0f / g.cell;
@@ -372,15 +364,13 @@ bool sameGrid(const TargetGrid& g, double radius, int reach) {
 }
 
 std::vector<std::uint32_t> spatialOrder(const PointCloud& points) {
+  return spatialOrder(points, pointBox(points));
+}
+
+std::vector<std::uint32_t> spatialOrder(const PointCloud& points, const PointBox& box) {
   const std::size_t n = points.size();
   const float* p = points.data();
-  float lo[4] = {0, 0, 0, 0}, hi[4] = {0, 0, 0, 0};  // (w too: four lanes, one vector)
-  if (n) std::copy_n(p, 4, lo), std::copy_n(p, 4, hi);
-  for (std::size_t i = 1; i < n; ++i)
-    for (int a = 0; a < 4; ++a) {
-      lo[a] = p[4 * i + a] < lo[a] ? p[4 * i + a] : lo[a];
-      hi[a] = p[4 * i + a] > hi[a] ? p[4 * i + a] : hi[a];
-    }
+  const float *lo = box.lo, *hi = box.hi;
   auto spread = [](std::uint32_t v) {  // 10 bits -> every third bit
     v &= 0x3ffu;
     v = (v | v << 16) & 0x30000ffu;

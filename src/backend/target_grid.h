@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "backend/kernel_math.h"
+#include "cloud/point_box.h"
 #include "fpps/point_cloud.h"
 
 namespace fpps {
@@ -93,6 +94,7 @@ bool sameGrid(const TargetGrid& grid, double radius, int reach);
 // order touch neighbouring cells one after another, so the grid stays in
 // cache. The order changes nothing in the results (sums are integers).
 std::vector<std::uint32_t> spatialOrder(const PointCloud& points);
+std::vector<std::uint32_t> spatialOrder(const PointCloud& points, const PointBox& box);  // its box known
 
 // Keeps `grid` fit for an exact search within sqrt(max_squared_distance) of
 // `target` (a grid with radius 0 is stale: callers mark it so on a new

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "backend/kernel_math.h"
+#include "cloud/stream_prefetch.h"
 
 namespace fpps {
 namespace {
@@ -47,15 +48,16 @@ void FiniteCloud::survey(const char* what) {
   const float* p = given_->data();
   // Non-negative floats order as their bits: integer maxima, so the pass vectorises.
   std::uint32_t max_abs = 0, max_sq = 0, any_non_finite = 0;
-  for (std::size_t i = 0; i < n; ++i, p += 4) {
-    const float probe = p[0] * 0.0f + p[1] * 0.0f + p[2] * 0.0f;  // NaN where a coordinate is NaN or inf
+  forEachPointStreamed(p, n, [&](std::size_t i) {
+    const float* q = p + 4 * i;
+    const float probe = q[0] * 0.0f + q[1] * 0.0f + q[2] * 0.0f;  // NaN where a coordinate is NaN or inf
     const std::uint32_t ok = probe == 0.0f;
-    const std::uint32_t a = std::max({bits(p[0]) & 0x7fffffffu, bits(p[1]) & 0x7fffffffu, bits(p[2]) & 0x7fffffffu});
-    const std::uint32_t sq = bits(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
+    const std::uint32_t a = std::max({bits(q[0]) & 0x7fffffffu, bits(q[1]) & 0x7fffffffu, bits(q[2]) & 0x7fffffffu});
+    const std::uint32_t sq = bits(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
     any_non_finite |= 1 - ok;
     max_abs = std::max(max_abs, ok * a);
     max_sq = std::max(max_sq, ok * sq);
-  }
+  });
   all_finite_ = any_non_finite == 0;
   if (!all_finite_) finite_ = finitePoints(*given_, &kept_);
   max_norm_ = std::sqrt(
