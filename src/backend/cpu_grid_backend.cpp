@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -88,11 +89,10 @@ void CpuGridBackend::setSource(const PointCloud& source) {
 
 void CpuGridBackend::resetMatches() {
   cache_answers_ = -1;
-  hints_.assign(order_.size(), FPPS_NO_INDEX);
+  hints_.resize(order_.size());  // (written as the next search meets each query: fresh_)
   cache_i_.resize(order_.size() * FPPS_CACHE_INTS);
   cache_f_.resize(order_.size() * FPPS_CACHE_FLOATS);
-  // -2: no cache and no last position, so nothing else is read before it is written.
-  for (std::size_t q = 0; q < order_.size(); ++q) cache_i_[FPPS_CACHE_INTS * q] = -2;
+  fresh_ = true;
 }
 
 Backend& CpuGridBackend::fallback() {
@@ -115,6 +115,10 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
   nearest_.resize(std::size_t(n));  // every query's entries are written below
   distances_.resize(std::size_t(n));
   FixedPointSums total{};
+  // After a reset, each query's state is cleared where the search meets it
+  // anyway (a separate pass over megabytes of match caches cost ~1 ms for
+  // whole scans): -2, no cache and no last position, and no hint.
+  const bool fresh = std::exchange(fresh_, false);
   std::uint64_t answered = 0, searched = 0, collected = 0, scanned = 0;
   // Runs of 256 queries, in spatial order, share cells in cache (runs of 64
   // measured ~5 % slower on seq 00 sampled and whole seq 07 scans).
@@ -129,6 +133,10 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
       int best;
       float d2;
       std::uint32_t candidates = 0;
+      if (fresh) {
+        cache_i_[FPPS_CACHE_INTS * std::size_t(q)] = -2;
+        hints_[std::size_t(q)] = FPPS_NO_INDEX;
+      }
       // The point's cache answers when it can; else a search, from the
       // previous match (an upper bound: prunes, never changes results).
       const int how = kernel::fpps_cached_nearest(s, &view, g.reach, limit, hints_[std::size_t(q)],

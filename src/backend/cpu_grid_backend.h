@@ -64,7 +64,8 @@ class CpuGridBackend : public Backend {
   // source or grid changes), and the latest search's match (original index)
   // and squared distance. Read and written in sequence: no gathers.
   std::vector<float> ordered_source_;
-  std::vector<int> hints_;
+  ScratchArray<int> hints_;
+  bool fresh_ = true;  // hints and caches not yet cleared since the last reset (search() does it)
   ScratchArray<float> cache_f_;
   ScratchArray<int> cache_i_;
   ScratchArray<int> nearest_;
