@@ -125,6 +125,21 @@ TEST(Grid, NoFiniteMaxDistanceFallsBack) {
   EXPECT_EQ(cpu.description().find("fallback"), std::string::npos) << cpu.description();
 }
 
+// A source handed to the backend directly (not through the ICP, which keeps
+// only finite points) with a NaN in it is refused by name, not searched.
+TEST(Grid, NonFiniteSourceIsRefusedByName) {
+  CpuGridBackend cpu({});
+  cpu.setTarget(randomCloud(500, 5, 11));
+  PointCloud source = randomCloud(50, 5, 12);
+  source.data()[4 * 7 + 1] = std::numeric_limits<float>::quiet_NaN();
+  try {
+    cpu.setSource(source);
+    FAIL() << "a NaN source was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("source cloud"), std::string::npos) << e.what();
+  }
+}
+
 // The cpu backend grids a new target at once when it knows the radius, and
 // keeps no copy: other radii and the FLANN fallback get the target back
 // from the grid, bit for bit.

@@ -363,10 +363,6 @@ bool sameGrid(const TargetGrid& g, double radius, int reach) {
   return g.radius > 0 && g.cell == gridCell(radius, reach, g.extent());
 }
 
-std::vector<std::uint32_t> spatialOrder(const PointCloud& points) {
-  return spatialOrder(points, pointBox(points));
-}
-
 std::vector<std::uint32_t> spatialOrder(const PointCloud& points, const PointBox& box) {
   const std::size_t n = points.size();
   const float* p = points.data();

@@ -93,8 +93,7 @@ bool sameGrid(const TargetGrid& grid, double radius, int reach);
 // The points' indices in Morton (Z-curve) order: queries visited in this
 // order touch neighbouring cells one after another, so the grid stays in
 // cache. The order changes nothing in the results (sums are integers).
-std::vector<std::uint32_t> spatialOrder(const PointCloud& points);
-std::vector<std::uint32_t> spatialOrder(const PointCloud& points, const PointBox& box);  // its box known
+std::vector<std::uint32_t> spatialOrder(const PointCloud& points, const PointBox& box);  // box: pointBox(points)
 
 // Keeps `grid` fit for an exact search within sqrt(max_squared_distance) of
 // `target` (a grid with radius 0 is stale: callers mark it so on a new

@@ -1,5 +1,5 @@
 #pragma once
-// Passes over whole clouds (surveys, bounding boxes, cell keys) ask for the
+// Passes over whole clouds (the finiteness survey, the bounding box) ask for the
 // next block's cache lines while they read this one: on our VMs the
 // hardware prefetcher does not keep up with a cold stream (a 122k-point
 // cloud streams in at ~2.6 GB/s, 0.74 ms, against 0.16 ms warm; asked for
