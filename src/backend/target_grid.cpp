@@ -82,11 +82,12 @@ Scratch& scratch() {
 // Stable LSD radix sort of items by bits [skip, skip + bits) of their high
 // 32 bits, in passes of at most 12 bits (4096 counters stay in L1; every
 // pass is a trip through memory, the cost here), or one pass of up to
-// `one_pass` bits. Large inputs split across threads: each counts and
-// scatters its own contiguous part, in part order, so the result is the same.
+// `one_pass` bits where there are at least as many items as its counters.
+// Large inputs split across threads: each counts and scatters its own
+// contiguous part, in part order, so the result is the same.
 void radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w, int skip = 0, int one_pass = 12) {
-  const int passes = bits <= one_pass ? (bits > 0 ? 1 : 0) : (bits + 11) / 12,
-            width = passes ? (bits + passes - 1) / passes : 0;
+  const bool once = bits <= one_pass && (std::size_t(1) << bits) <= items.size();
+  const int passes = once ? (bits > 0 ? 1 : 0) : (bits + 11) / 12, width = passes ? (bits + passes - 1) / passes : 0;
   const std::size_t buckets = std::size_t(1) << width, n = items.size();
   const int parts = n > 50000 ? 2 : 1;
   w.count.assign(buckets * std::size_t(parts), 0);
