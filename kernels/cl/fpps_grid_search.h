@@ -69,7 +69,7 @@ FPPS_FN int fpps_cell_coord(float x, float origin, float inv_cell) {
   v = v >= -2.0f ? v : -2.0f; /* selects, not branches: NaN too gives -2 */
   v = v < 4194304.0f ? v : 4194304.0f;
   const int i = (int)v; /* toward zero; floor is one less for negative non-integers */
-  return (float)i > v ? i - 1 : i;
+  return i - ((float)i > v ? 1 : 0); /* (not a select of i - 1 or i: GCC vectorises this one with AVX2) */
 }
 
 FPPS_FN fpps_u64 fpps_segment_key(int iy, int iz, int block) {

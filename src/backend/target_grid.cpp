@@ -121,6 +121,28 @@ void radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w, in
   if (from != items.data()) items.swap(w.sorted);
 }
 
+// What a dense grid's sort keys need: the cell arithmetic's origin and
+// scales, rows along y, segments a row.
+struct DenseKeys {
+  float origin[3], inv_cell_x, inv_cell;
+  std::uint32_t rows, blocks;
+};
+// Points [from, to)'s sort keys in a dense grid: segment (z, y, x block)
+// then x within it in the high word (at most 2^22 segments: it fits), the
+// index in the low. Cloned for AVX2: the loop vectorises, 8 points a step.
+FPPS_SPAN_FN void denseKeys(const DenseKeys& k, const float* p, long from, long to, std::uint64_t* items) {
+  const float ox = k.origin[0], oy = k.origin[1], oz = k.origin[2], ix = k.inv_cell_x, iyz = k.inv_cell;
+  const std::uint32_t rows = k.rows, blocks = k.blocks;
+  for (long i = from; i < to; ++i) {
+    const std::uint32_t cx = std::uint32_t(kernel::fpps_cell_coord(p[4 * i], ox, ix));
+    const std::uint32_t cy = std::uint32_t(kernel::fpps_cell_coord(p[4 * i + 1], oy, iyz));
+    const std::uint32_t cz = std::uint32_t(kernel::fpps_cell_coord(p[4 * i + 2], oz, iyz));
+    const std::uint32_t segment = (cz * rows + cy) * blocks + (cx >> FPPS_SEGMENT_BITS);
+    const std::uint32_t high = segment << FPPS_SEGMENT_BITS | (cx & (FPPS_SEGMENT - 1));
+    items[i] = std::uint64_t(high) << 32 | std::uint64_t(std::uint32_t(i));
+  }
+}
+
 int bitsFor(std::uint64_t v) {
   int b = 0;
   while (b < 64 && (v >> b) != 0) ++b;
@@ -195,14 +217,19 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   const long points = long(n);
   const auto within = [](int cx) { return std::uint64_t(cx & (FPPS_SEGMENT - 1)) << 32; };
   if (dense) {
-#pragma omp parallel for schedule(static) if (n > 50000)
-    for (long i = 0; i < points; ++i) {
-      int c[3];
-      for (int a = 0; a < 3; ++a)
-        c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], a ? g.inv_cell : g.inv_cell_x);
-      const std::uint64_t segment = (std::uint64_t(c[2]) * std::uint64_t(g.dims[1]) + std::uint64_t(c[1])) * blocks +
-                                    std::uint64_t(c[0] >> FPPS_SEGMENT_BITS);
-      items[std::size_t(i)] = (segment << (32 + FPPS_SEGMENT_BITS)) | within(c[0]) | std::uint64_t(i);
+    const DenseKeys keys{{g.origin[0], g.origin[1], g.origin[2]},
+                         g.inv_cell_x,
+                         g.inv_cell,
+                         std::uint32_t(g.dims[1]),
+                         std::uint32_t(blocks)};
+#pragma omp parallel if (n > 50000)
+    {
+#ifdef _OPENMP
+      const long part = omp_get_thread_num(), team = omp_get_num_threads();
+#else
+      const long part = 0, team = 1;
+#endif
+      denseKeys(keys, p, points * part / team, points * (part + 1) / team, items.data());
     }
   } else {
     for (std::size_t i = 0; i < n; ++i) {
@@ -355,7 +382,8 @@ int densityReach(const TargetGrid& grid) {
 TargetGrid buildDensityGrid(const PointCloud& target, double radius, int reach, TargetGrid recycled) {
   TargetGrid g = buildTargetGrid(target, radius, reach, std::move(recycled));
   const int suits = densityReach(g);
-  return suits == g.reach ? g : buildTargetGrid(target, radius, suits, std::move(g));
+  if (suits == g.reach) return g;  // (not a conditional expression: that would copy g)
+  return buildTargetGrid(target, radius, suits, std::move(g));
 }
 
 float gridCell(double radius, int reach, double extent) {
