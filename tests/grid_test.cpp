@@ -9,6 +9,7 @@
 #include "backend/cpu_grid_backend.h"
 #include "backend/kernel_math.h"
 #include "backend/target_grid.h"
+#include "cloud/point_box.h"
 #include "fpps/sampling.h"
 #include "fpps/synthetic.h"
 #include "test_data.h"
@@ -206,6 +207,29 @@ TEST(Grid, ResultsDoNotDependOnThreadCount) {
     EXPECT_EQ(m[k].sum_target_source, m[0].sum_target_source);
     EXPECT_EQ(m[k].sum_squared_distance, m[0].sum_squared_distance);
   }
+}
+
+// The box of a cloud large enough to be split across threads: each part's
+// extremes count (here the least and greatest points lie in different
+// parts, away from the ends), and a NaN anywhere shows in the probe.
+TEST(PointBox, LargeCloudsSplitAcrossThreadsGiveTheWholeBoxAndTheirNaN) {
+  PointCloud cloud = randomCloud(120000, 10.0f, 5);
+  std::vector<float> xyzw(cloud.data(), cloud.data() + 4 * cloud.size());
+  const float low[3] = {-11, -12, -13}, high[3] = {14, 15, 16};
+  for (int a = 0; a < 3; ++a) {
+    xyzw[4 * (90000 + a) + std::size_t(a)] = low[a];   // second half
+    xyzw[4 * (20000 + a) + std::size_t(a)] = high[a];  // first half
+  }
+  const PointBox box = pointBox(PointCloud::fromBuffer(xyzw.data(), cloud.size(), 4));
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_EQ(box.lo[a], low[a]) << a;
+    EXPECT_EQ(box.hi[a], high[a]) << a;
+  }
+  EXPECT_EQ(box.probe, 0.0f);
+  xyzw[4 * 100000 + 1] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(pointBox(PointCloud::fromBuffer(xyzw.data(), cloud.size(), 4)).probe));
+  xyzw[4 * 100000 + 1] = 0, xyzw[4 * 30000 + 2] = std::numeric_limits<float>::infinity();
+  EXPECT_FALSE(pointBox(PointCloud::fromBuffer(xyzw.data(), cloud.size(), 4)).probe == 0.0f);
 }
 
 // The host's libm-free rounding and cell coordinates against libm, where

@@ -73,6 +73,7 @@ namespace {
 struct Scratch {
   std::vector<std::uint32_t> seen_seg, segment_id, entry, count, starts;
   std::vector<std::uint64_t> items, sorted, seg_key, seen_key;
+  std::vector<std::uint32_t> bucket_start;
 };
 Scratch& scratch() {
   thread_local Scratch s;
@@ -85,7 +86,9 @@ Scratch& scratch() {
 // `one_pass` bits where there are at least as many items as its counters.
 // Large inputs split across threads: each counts and scatters its own
 // contiguous part, in part order, so the result is the same.
-void radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w, int skip = 0, int one_pass = 12) {
+// Returns whether it sorted in one pass; then w.bucket_start holds where
+// each value of the sorted bits starts, and the item count.
+bool radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w, int skip = 0, int one_pass = 12) {
   const bool once = bits <= one_pass && (std::size_t(1) << bits) <= items.size();
   const int passes = once ? (bits > 0 ? 1 : 0) : (bits + 11) / 12, width = passes ? (bits + passes - 1) / passes : 0;
   const std::size_t buckets = std::size_t(1) << width, n = items.size();
@@ -110,8 +113,12 @@ void radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w, in
 #pragma omp single
     {
       std::uint32_t sum = 0;
-      for (std::size_t b = 0; b < buckets; ++b)
+      if (passes == 1) w.bucket_start.resize(buckets + 1);
+      for (std::size_t b = 0; b < buckets; ++b) {
+        if (passes == 1) w.bucket_start[b] = sum;
         for (int q = 0; q < team; ++q) sum += std::exchange(w.count[std::size_t(q) * buckets + b], sum);
+      }
+      if (passes == 1) w.bucket_start[buckets] = sum;
     }
     for (std::size_t i = lo; i < hi; ++i) to[c[(from[i] >> shift) & (buckets - 1)]++] = from[i];
 #pragma omp barrier
@@ -119,6 +126,7 @@ void radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w, in
     std::swap(from, to);
   }
   if (from != items.data()) items.swap(w.sorted);
+  return passes == 1;
 }
 
 // What a dense grid's sort keys need: the cell arithmetic's origin and
@@ -256,16 +264,26 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
     throw std::length_error("fpps: grid would need " + std::to_string(segment_count) + " row segments");
   // One pass for up to 2^16 segments (a KITTI scan has ~2^15, of which
   // ~1200 occupied: few write streams), not two: 2.3 -> 2.1 ms a seq 00 scan's build.
-  radixSortByHigh(items, bitsFor(segment_count), w, FPPS_SEGMENT_BITS, 16);
+  const bool counted = radixSortByHigh(items, bitsFor(segment_count), w, FPPS_SEGMENT_BITS, 16);
   const auto segment_of = [](std::uint64_t item) { return std::uint32_t(item >> (32 + FPPS_SEGMENT_BITS)); };
 
-  // Where each occupied segment's points start (a branch-free pass).
+  // Where each occupied segment's points start: from the sort's counts
+  // when it sorted by whole segment numbers (fewer segments than points),
+  // else by a branch-free pass over the points.
   std::vector<std::uint32_t>& begins = w.starts;
   begins.resize(n + 1);
   std::size_t occupied = 0;
-  for (std::size_t j = 0; j < n; ++j) {
-    begins[occupied] = std::uint32_t(j);
-    occupied += j == 0 || segment_of(items[j]) != segment_of(items[j - 1]) ? 1 : 0;
+  if (counted) {
+    const std::vector<std::uint32_t>& start = w.bucket_start;
+    for (std::size_t b = 0; b + 1 < start.size(); ++b) {
+      begins[occupied] = start[b];
+      occupied += start[b + 1] != start[b] ? 1 : 0;
+    }
+  } else {
+    for (std::size_t j = 0; j < n; ++j) {
+      begins[occupied] = std::uint32_t(j);
+      occupied += j == 0 || segment_of(items[j]) != segment_of(items[j - 1]) ? 1 : 0;
+    }
   }
   begins[occupied] = std::uint32_t(n);
 
