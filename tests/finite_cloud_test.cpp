@@ -85,6 +85,27 @@ TEST(FiniteCloud, NamesAPointTooFarForFloats) {
   }
 }
 
+// A whole scan's survey runs in parts on two threads: what any part finds
+// counts (the largest norm, a non-finite point, a point too far), wherever
+// in the cloud it lies.
+TEST(FiniteCloud, SurveysLargeCloudsWholeInParts) {
+  const PointCloud base = test::randomCloud(120000, 5, 3);
+  for (std::size_t at : {std::size_t(1000), std::size_t(60001), std::size_t(119999)}) {
+    PointCloud cloud = base;
+    cloud.data()[4 * at + 1] = 40.0f;  // the largest norm, >= 40
+    FiniteCloud c;
+    c.set(cloud, "target");
+    EXPECT_EQ(c.maxNorm(), double(cloud.point(at).norm())) << at;
+    EXPECT_EQ(c.skipped(), 0u);
+    cloud.data()[4 * at] = std::numeric_limits<float>::quiet_NaN();
+    c.set(cloud, "target");
+    EXPECT_EQ(c.skipped(), 1u) << at;
+    EXPECT_EQ(c.finite().size(), cloud.size() - 1);
+    cloud.data()[4 * at] = 3e6f;
+    EXPECT_THROW(c.set(cloud, "target"), std::invalid_argument) << at;
+  }
+}
+
 TEST(FiniteCloud, IcpGivesTheSameResultForSharedClouds) {
   const PointCloud target = sampleStreetScene(20000, 3, 1);
   PointCloud source = sampleStreetScene(2000, 3, 2);

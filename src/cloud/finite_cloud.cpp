@@ -46,18 +46,30 @@ void FiniteCloud::survey(const char* what) {
   kept_.clear();
   const std::size_t n = given_->size();
   const float* p = given_->data();
-  // Non-negative floats order as their bits: integer maxima, so the pass vectorises.
-  std::uint32_t max_abs = 0, max_sq = 0, any_non_finite = 0;
-  forEachPointStreamed(p, n, [&](std::size_t i) {
-    const float* q = p + 4 * i;
-    const float probe = q[0] * 0.0f + q[1] * 0.0f + q[2] * 0.0f;  // NaN where a coordinate is NaN or inf
-    const std::uint32_t ok = probe == 0.0f;
-    const std::uint32_t a = std::max({bits(q[0]) & 0x7fffffffu, bits(q[1]) & 0x7fffffffu, bits(q[2]) & 0x7fffffffu});
-    const std::uint32_t sq = bits(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
-    any_non_finite |= 1 - ok;
-    max_abs = std::max(max_abs, ok * a);
-    max_sq = std::max(max_sq, ok * sq);
+  // Non-negative floats order as their bits: integer maxima, so the pass
+  // vectorises; maxima and flags are the same in any split into parts.
+  std::uint32_t part_abs[kMostParts], part_sq[kMostParts], part_bad[kMostParts];
+  const int parts = forEachPart(n, [&](std::size_t from, std::size_t to, int part) {
+    const float* r = p + 4 * from;
+    std::uint32_t max_abs = 0, max_sq = 0, any_non_finite = 0;
+    forEachPointStreamed(r, to - from, [&](std::size_t i) {
+      const float* q = r + 4 * i;
+      const float probe = q[0] * 0.0f + q[1] * 0.0f + q[2] * 0.0f;  // NaN where a coordinate is NaN or inf
+      const std::uint32_t ok = probe == 0.0f;
+      const std::uint32_t a = std::max({bits(q[0]) & 0x7fffffffu, bits(q[1]) & 0x7fffffffu, bits(q[2]) & 0x7fffffffu});
+      const std::uint32_t sq = bits(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]);
+      any_non_finite |= 1 - ok;
+      max_abs = std::max(max_abs, ok * a);
+      max_sq = std::max(max_sq, ok * sq);
+    });
+    part_abs[part] = max_abs, part_sq[part] = max_sq, part_bad[part] = any_non_finite;
   });
+  std::uint32_t max_abs = 0, max_sq = 0, any_non_finite = 0;
+  for (int q = 0; q < parts; ++q) {
+    max_abs = std::max(max_abs, part_abs[q]);
+    max_sq = std::max(max_sq, part_sq[q]);
+    any_non_finite |= part_bad[q];
+  }
   all_finite_ = any_non_finite == 0;
   if (!all_finite_) finite_ = finitePoints(*given_, &kept_);
   max_norm_ = std::sqrt(

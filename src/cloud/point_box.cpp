@@ -4,9 +4,6 @@
 #if defined(__x86_64__)
 #include <xmmintrin.h>
 #endif
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 #include "cloud/stream_prefetch.h"
 
@@ -48,22 +45,10 @@ PointBox pointBox(const PointCloud& cloud) {
   const std::size_t n = cloud.size();
   const float* p = cloud.data();
   if (!n) return b;
-  // Two halves on two threads for large clouds: min, max and the probe's
-  // zeros (or NaN) come out the same in any split.
-  constexpr int kMostParts = 2;
+  // Min, max and the probe's zeros (or NaN) come out the same in any split.
   float lo[kMostParts][4], hi[kMostParts][4], probe[kMostParts][4];
-  int parts = 1;
-#pragma omp parallel num_threads(kMostParts) if (n > 50000)
-  {
-#ifdef _OPENMP
-    const int part = omp_get_thread_num(), team = omp_get_num_threads();
-#else
-    const int part = 0, team = 1;
-#endif
-    boxOf(p, n * std::size_t(part) / std::size_t(team), n * std::size_t(part + 1) / std::size_t(team), lo[part],
-          hi[part], probe[part]);
-    if (part == 0) parts = team;
-  }
+  const int parts = forEachPart(
+      n, [&](std::size_t from, std::size_t to, int part) { boxOf(p, from, to, lo[part], hi[part], probe[part]); });
   std::copy_n(lo[0], 4, b.lo), std::copy_n(hi[0], 4, b.hi);
   float sums[4] = {probe[0][0], probe[0][1], probe[0][2], probe[0][3]};
   for (int q = 1; q < parts; ++q)
