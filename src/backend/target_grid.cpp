@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "backend/kernel_math.h"
+#include "cloud/stream_prefetch.h"
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -71,9 +72,8 @@ namespace {
 // Working arrays of a build, kept per thread so that building a grid per
 // scan (odometry) does not fault in fresh pages each time.
 struct Scratch {
-  std::vector<std::uint32_t> seen_seg, segment_id, entry, count, starts;
+  std::vector<std::uint32_t> seen_seg, segment_id, entry, count, starts, bucket_start;
   std::vector<std::uint64_t> items, sorted, seg_key, seen_key;
-  std::vector<std::uint32_t> bucket_start;
 };
 Scratch& scratch() {
   thread_local Scratch s;
@@ -129,19 +129,15 @@ bool radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w, in
   return passes == 1;
 }
 
-// What a dense grid's sort keys need: the cell arithmetic's origin and
-// scales, rows along y, segments a row.
-struct DenseKeys {
-  float origin[3], inv_cell_x, inv_cell;
-  std::uint32_t rows, blocks;
-};
-// Points [from, to)'s sort keys in a dense grid: segment (z, y, x block)
-// then x within it in the high word (at most 2^22 segments: it fits), the
-// index in the low. Cloned for AVX2: the loop vectorises, 8 points a step.
-FPPS_SPAN_FN void denseKeys(const DenseKeys& k, const float* p, long from, long to, std::uint64_t* items) {
-  const float ox = k.origin[0], oy = k.origin[1], oz = k.origin[2], ix = k.inv_cell_x, iyz = k.inv_cell;
-  const std::uint32_t rows = k.rows, blocks = k.blocks;
-  for (long i = from; i < to; ++i) {
+// Points [from, to)'s sort keys in the dense grid g (`blocks` segments a
+// row): segment (z, y, x block) then x within it in the high word (at most
+// 2^22 segments: it fits), the index in the low. Cloned for AVX2: the loop
+// vectorises, 8 points a step.
+FPPS_SPAN_FN void denseKeys(const TargetGrid& g, std::uint32_t blocks, const float* p, std::size_t from, std::size_t to,
+                            std::uint64_t* items) {
+  const float ox = g.origin[0], oy = g.origin[1], oz = g.origin[2], ix = g.inv_cell_x, iyz = g.inv_cell;
+  const std::uint32_t rows = std::uint32_t(g.dims[1]);
+  for (std::size_t i = from; i < to; ++i) {
     const std::uint32_t cx = std::uint32_t(kernel::fpps_cell_coord(p[4 * i], ox, ix));
     const std::uint32_t cy = std::uint32_t(kernel::fpps_cell_coord(p[4 * i + 1], oy, iyz));
     const std::uint32_t cz = std::uint32_t(kernel::fpps_cell_coord(p[4 * i + 2], oz, iyz));
@@ -222,23 +218,11 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   while (!dense && slots < 2 * n) slots <<= 1;
   seen_key.assign(dense ? 0 : slots, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
   seen_seg.resize(dense ? 0 : slots);
-  const long points = long(n);
   const auto within = [](int cx) { return std::uint64_t(cx & (FPPS_SEGMENT - 1)) << 32; };
   if (dense) {
-    const DenseKeys keys{{g.origin[0], g.origin[1], g.origin[2]},
-                         g.inv_cell_x,
-                         g.inv_cell,
-                         std::uint32_t(g.dims[1]),
-                         std::uint32_t(blocks)};
-#pragma omp parallel if (n > 50000)
-    {
-#ifdef _OPENMP
-      const long part = omp_get_thread_num(), team = omp_get_num_threads();
-#else
-      const long part = 0, team = 1;
-#endif
-      denseKeys(keys, p, points * part / team, points * (part + 1) / team, items.data());
-    }
+    forEachPart(n, [&](std::size_t from, std::size_t to, int) {
+      denseKeys(g, std::uint32_t(blocks), p, from, to, items.data());
+    });
   } else {
     for (std::size_t i = 0; i < n; ++i) {
       int c[3];
