@@ -8,7 +8,7 @@
 #include <utility>
 
 #include "backend/kernel_math.h"
-#include "cloud/stream_prefetch.h"
+#include "cloud/for_each_part.h"
 #ifdef _OPENMP
 #include <omp.h>
 #endif

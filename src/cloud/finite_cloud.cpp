@@ -7,6 +7,7 @@
 #include <string>
 
 #include "backend/kernel_math.h"
+#include "cloud/for_each_part.h"
 #include "cloud/stream_prefetch.h"
 
 namespace fpps {

@@ -5,6 +5,7 @@
 #include <xmmintrin.h>
 #endif
 
+#include "cloud/for_each_part.h"
 #include "cloud/stream_prefetch.h"
 
 namespace fpps {
