@@ -2,8 +2,10 @@
 // every input must parse or throw IoError - never crash, hang or overrun.
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <string>
 
+#include "fpps/frame_stream.h"
 #include "fpps/io.h"
 #include "fpps/sequence.h"
 
@@ -27,6 +29,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     fpps::parseTimes(bytes, "times.txt");
 #elif FPPS_FUZZ_READER == 6
     fpps::parseMatrix(bytes, "init.txt");
+#elif FPPS_FUZZ_READER == 7
+    std::FILE* in = fmemopen(const_cast<std::uint8_t*>(data), size, "rb");
+    if (!in) return 0;
+    try {
+      const fpps::Sequence s = fpps::readFrameStream(in, "fuzz stream");
+      for (std::size_t i = 0; i < s.scans.size(); ++i) s.readScan(i);
+    } catch (const fpps::IoError&) {
+    }
+    std::fclose(in);
 #endif
   } catch (const fpps::IoError&) {
   }

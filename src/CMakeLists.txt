@@ -1,7 +1,7 @@
 # The library, laid out as the pipeline: io -> cloud -> backend -> estimation
 # -> convergence -> registration.
 add_library(fpps
-  io/file_bytes.cpp io/text_lines.cpp io/kitti_bin.cpp io/pcd.cpp io/lzf.cpp io/ply.cpp io/cloud_io.cpp io/sequence_io.cpp
+  io/file_bytes.cpp io/text_lines.cpp io/kitti_bin.cpp io/pcd.cpp io/lzf.cpp io/ply.cpp io/cloud_io.cpp io/sequence_io.cpp io/frame_stream.cpp
   cloud/point_cloud.cpp cloud/point_box.cpp cloud/finite_cloud.cpp cloud/sampling.cpp cloud/synthetic.cpp cloud/synthetic_lidar.cpp cloud/normals.cpp
   backend/moments.cpp backend/fixed_point_moments.cpp backend/registry.cpp backend/flann_backend.cpp backend/target_grid.cpp backend/cpu_grid_backend.cpp
   estimation/umeyama.cpp estimation/point_to_plane.cpp
@@ -30,7 +30,7 @@ if(FPPS_WITH_XRT)
   target_compile_definitions(fpps PUBLIC FPPS_HAVE_XRT)
 endif()
 
-if(FPPS_BUILD_CLI)  # the fpps tool (the Python wheel needs only the library)
+if(FPPS_BUILD_CLI)  # the fpps tool (in the Python wheel too, behind its fpps command)
   add_executable(fpps_cli cli/main.cpp cli/icp_flags.cpp cli/align_command.cpp cli/devices_command.cpp
     cli/synth_command.cpp cli/odometry_command.cpp cli/eval_command.cpp
     cli/bench_command.cpp cli/bench_pairs.cpp cli/bench_profile.cpp cli/bench_sweep.cpp cli/pcl_baseline.cpp cli/fpga_model_command.cpp cli/cli_support.cpp)
@@ -40,6 +40,9 @@ if(FPPS_BUILD_CLI)  # the fpps tool (the Python wheel needs only the library)
     target_compile_definitions(fpps_cli PRIVATE FPPS_WITH_PCL_BASELINE)
     target_include_directories(fpps_cli SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
     target_link_libraries(fpps_cli PRIVATE ${PCL_LIBRARIES})
+  endif()
+  if(SKBUILD)  # the wheel: the package's fpps command runs it
+    install(TARGETS fpps_cli RUNTIME DESTINATION fpps/bin)
   endif()
 endif()
 

@@ -12,7 +12,7 @@ function(fpps_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-fpps_test(io_test io_test.cpp)
+fpps_test(io_test io_test.cpp frame_stream_test.cpp)
 fpps_test(estimation_test estimation_test.cpp convergence_test.cpp)
 fpps_test(icp_test icp_test.cpp)
 fpps_test(grid_test grid_test.cpp)

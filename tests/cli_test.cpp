@@ -163,6 +163,26 @@ TEST(Cli, ErrorsAreOneClearLineAndNonZero) {
   EXPECT_NE(backend.err.find("available"), std::string::npos) << backend.err;
 }
 
+TEST(Cli, OdometryReadsAFrameStreamAndSendsRecordingsToThePythonCommand) {
+  const std::string bag = ::testing::TempDir() + "fpps_drive.bag";
+  std::ofstream(bag) << "#ROSBAG V2.0\n";
+  const auto recording = runCli("odometry " + bag);
+  EXPECT_EQ(recording.status, 1);
+  EXPECT_NE(recording.err.find("pip install"), std::string::npos) << recording.err;
+  const auto topic = runCli("odometry " + ::testing::TempDir() + " --topic /points");
+  EXPECT_EQ(topic.status, 2);
+  EXPECT_NE(topic.err.find("is not a recording"), std::string::npos) << topic.err;
+  // A stream of one frame: a clear error from the stream's odometry, which needs two.
+  const std::string one = ::testing::TempDir() + "fpps_one.fpps";
+  std::ofstream(one, std::ios::binary) << std::string("FPPSFS01\1\0\0\0\0\0\0\0\0\0\0\0", 20) << std::string(24, '\0');
+  const auto stream = runCli("odometry - < " + one);
+  EXPECT_EQ(stream.status, 1);
+  EXPECT_NE(stream.err.find("needs at least two frames"), std::string::npos) << stream.err;
+  const auto garbage = runCli("odometry - < " + bag);
+  EXPECT_EQ(garbage.status, 1);
+  EXPECT_NE(garbage.err.find("standard input: not an fpps frame stream"), std::string::npos) << garbage.err;
+}
+
 TEST(Cli, FpgaModelSizesABuild) {
   const auto r = runCli("fpga-model --pe 128 --clock 300 --source 4096 --target 122000 --iterations 10");
   ASSERT_EQ(r.status, 0) << r.err;

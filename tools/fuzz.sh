@@ -11,7 +11,7 @@ build=build-fuzz
 cmake -S fuzz -B "$build" -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 cmake --build "$build" -j2
 seeds=$build/seeds
-rm -rf "$seeds" && mkdir -p "$seeds"/{kitti_bin,pcd,ply,poses,calib,matrix}
+rm -rf "$seeds" && mkdir -p "$seeds"/{kitti_bin,pcd,ply,poses,calib,matrix,frame_stream}
 # Real files where they exist (a KITTI scan cut to 4 KiB), and small made-up ones.
 [ -f "$data/kitti/sequences/07/velodyne/000000.bin" ] && head -c 4096 "$data/kitti/sequences/07/velodyne/000000.bin" > "$seeds/kitti_bin/scan.bin"
 [ -f "$data/pcl/bun0.pcd" ] && cp "$data/pcl/bun0.pcd" "$seeds/pcd/"
@@ -23,8 +23,10 @@ printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\
 printf 'ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n4 5 6\n' > "$seeds/ply/ascii.ply"
 printf 'ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n\0\0\200?\0\0\0@\0\0@@' > "$seeds/ply/binary.ply"
 printf '1 0 0 0.5\n0 1 0 0\n0 0 1 0\n' > "$seeds/matrix/init.txt"
+# A frame stream of two frames, one point each, the second with its time.
+printf 'FPPSFS01\2\0\0\0\0\0\0\0\1\0\0\0s\1\0\0\0\0\0\0\0\1\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\200?\0\0\0@\0\0@@\2\0\0\0\0\0\0\0\1\0\0\0\0\0\0\0\1\0\0\0\0\0\0\0\0\0\200?\0\0\0@\0\0@@\315\314\314=' > "$seeds/frame_stream/two.fpps"
 status=0
-for reader in kitti_bin pcd ply poses calib matrix; do
+for reader in kitti_bin pcd ply poses calib matrix frame_stream; do
   corpus=$build/corpus_$reader
   mkdir -p "$corpus"
   echo "fuzz: $reader for ${seconds}s"

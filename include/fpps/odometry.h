@@ -23,8 +23,8 @@ struct OdometryOptions {
   // One source point per voxel of this size (m) before sampling; 0: none;
   // < 0: the measured defaults, 1 m against the local map, none frame to frame.
   double source_voxel = -1;
-  bool constant_velocity = true;    // initial guess: the previous frame's motion (else the identity)
-  bool deskew = false;              // motion-compensate each scan by its azimuth times (KITTI's raw scans)
+  bool constant_velocity = true;  // initial guess: the previous frame's motion (else the identity)
+  bool deskew = false;  // motion-compensate each scan: by its points' capture times, else azimuth (KITTI's raw scans)
   MapMode map = MapMode::Local;     // measured best on the real drive and the synthetic sequence (README)
   LocalMapOptions local_map;        // MapMode::Local
   bool with_last_scan = false;      // the local map plus the previous scan at full resolution
@@ -56,7 +56,9 @@ class Odometry {
   // Registers the next scan (sensor frame) and returns its pose, world <-
   // sensor; the first scan defines the world. Throws std::runtime_error when
   // registration fails (fewer than 3 correspondences, degenerate).
-  Pose registerFrame(const PointCloud& scan);
+  // `times`, one per point of the scan (s, any origin), are its points'
+  // capture times for the deskew; without them it goes by azimuth.
+  Pose registerFrame(const PointCloud& scan, const std::vector<float>& times = {});
   const Trajectory& poses() const { return poses_; }
   const std::vector<FrameResult>& frames() const { return frames_; }
   const LocalMap& localMap() const;  // with the latest scan entered
@@ -92,6 +94,7 @@ class Odometry {
 struct OdometryResult {
   Trajectory velodyne_poses;  // world <- Velodyne, starting at the identity
   std::vector<FrameResult> frames;
+  std::vector<double> times;  // each pose's time (s): the scans' stamps, else times.txt's, else empty
 };
 
 // The last frame of [first, last] in the sequence (a range past the end ends

@@ -3,14 +3,25 @@
 // calib.txt with Tr, times.txt, poses/NN.txt two levels up) or a plain
 // folder of .bin/.pcd/.ply scans; and the pose files that go with them.
 #include <Eigen/Core>
+#include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "fpps/point_cloud.h"
 
 namespace fpps {
 
 using Pose = Eigen::Matrix4d;
 using Trajectory = std::vector<Pose>;
+
+// One scan as a sequence hands it over.
+struct StampedScan {
+  PointCloud points;
+  std::vector<float> times;              // each point's capture time (s, any origin), or empty: unknown
+  std::optional<std::int64_t> stamp_ns;  // the scan's stamp, where the source has one
+};
 
 struct Sequence {
   std::string name;                                           // "07", or the folder's name
@@ -25,6 +36,12 @@ struct Sequence {
   // Motion of the Velodyne from frame j to frame i, i.e. the transform that
   // maps scan j's points into scan i's frame: inv(Tr) inv(P_i) P_j Tr.
   Pose groundTruthMotion(std::size_t i, std::size_t j) const;
+
+  // Where scans come from when not from the files in `scans` (a frame
+  // stream: in frame order, each once); `scans` then holds one empty name a frame.
+  std::function<StampedScan(std::size_t)> reader;
+  // Scan i: reader's, or the file scans[i].
+  StampedScan readScan(std::size_t i) const;
 };
 
 struct SequenceOptions {
@@ -40,6 +57,10 @@ Sequence readSequence(const std::string& dir, const SequenceOptions& options = {
 // The sequence directories under a KITTI dataset root (root/sequences/NN),
 // or {dir} itself when it is a sequence or a folder of scans.
 std::vector<std::string> findSequences(const std::string& dir);
+
+// A ROS 1 bag (.bag), a ROS 2 bag (a folder with metadata.yaml, or its .db3
+// or .mcap file) or a bare .mcap, by name; read by the Python package.
+bool isRosRecording(const std::string& path);
 
 // KITTI pose files: one 3x4 row-major matrix per line.
 Trajectory parseKittiPoses(const std::string& text, const std::string& name);

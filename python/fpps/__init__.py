@@ -10,11 +10,16 @@ Transformations are 4 x 4 float64 arrays mapping source points onto the target.
 """
 from typing import List, Optional
 
+import numpy as np
+
 from . import _fpps
 from ._fpps import IoError, Result, Sequence, backends, devices, find_sequences, read_sequence
+from .pointcloud2 import Scan, decode_pointcloud2
+from .recording import Recording, read_recording
 
 __all__ = ["align", "IterativeClosestPoint", "Odometry", "Result", "Sequence", "IoError", "read_cloud",
-           "read_sequence", "find_sequences", "random_sample", "evaluate", "to_camera_poses", "devices", "backends", "__version__"]
+           "read_sequence", "find_sequences", "read_recording", "Recording", "Scan", "decode_pointcloud2",
+           "random_sample", "evaluate", "to_camera_poses", "devices", "backends", "__version__"]
 
 try:
     from importlib.metadata import version as _version
@@ -167,9 +172,12 @@ class Odometry:
             backend, _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method,
                                normal_radius, huber), _backend_options(device, None, threads), o)
 
-    def register(self, points):
-        """Registers the next scan ((N, 3) or (N, 4) array) and returns its 4 x 4 pose. Releases the GIL."""
-        return self._odometry.register(points)
+    def register(self, points, times=None):
+        """Registers the next scan ((N, 3) or (N, 4) array) and returns its 4 x 4 pose. Releases the GIL.
+
+        times: each point's capture time (s, any origin), for deskew=True; without them it goes by azimuth.
+        """
+        return self._odometry.register(points, None if times is None else np.asarray(times, np.float32))
 
     @property
     def poses(self):

@@ -214,12 +214,16 @@ class PyOdometry {
   PyOdometry(const std::optional<std::string>& backend, const Settings& s, const BackendOptions& b,
              const OdometryOptions& o)
       : icp_(backend, s, b), odometry_(icp_.engine(), o) {}
-  py::array_t<double> registerFrame(const py::handle& points) {
+  py::array_t<double> registerFrame(const py::handle& points, const std::optional<std::vector<float>>& times) {
     PointCloud c = toCloud(points, "points");
+    const std::vector<float> t = times.value_or(std::vector<float>{});
+    if (times && t.size() != c.size())
+      throw py::value_error("fpps: times must hold one capture time per point (" + std::to_string(t.size()) + " for " +
+                            std::to_string(c.size()) + " points)");
     Pose p;
     {
       py::gil_scoped_release release;
-      p = odometry_.registerFrame(c);
+      p = odometry_.registerFrame(c, t);
     }
     return toArray(p);
   }
@@ -305,7 +309,7 @@ PYBIND11_MODULE(_fpps, m) {
 
   py::class_<PyOdometry>(m, "Odometry")
       .def(py::init<std::optional<std::string>, Settings, BackendOptions, OdometryOptions>())
-      .def("register", &PyOdometry::registerFrame)
+      .def("register", &PyOdometry::registerFrame, py::arg("points"), py::arg("times") = py::none())
       .def_property_readonly("poses", &PyOdometry::poses)
       .def_property_readonly("latencies_ms", &PyOdometry::latencies)
       .def_property_readonly("map_points", &PyOdometry::mapPoints);

@@ -13,6 +13,8 @@
 #include "cli_support.h"
 #include "commands.h"
 #include "fpps/evaluation.h"
+#include "fpps/frame_stream.h"
+#include "fpps/io.h"
 #include "fpps/odometry.h"
 #include "fpps/synthetic_lidar.h"
 #include "progress.h"
@@ -22,8 +24,8 @@ namespace fpps::cli {
 namespace {
 
 struct OdometryFlags {
-  std::string dir, poses, tum, csv, frames, init_model = "constant-velocity", map = "local", deskew = "off",
-                                            threshold = "fixed";
+  std::string dir, topic, poses, tum, csv, frames, init_model = "constant-velocity", map = "local", deskew = "off",
+                                                   threshold = "fixed";
   OdometryOptions options;
   SequenceOptions sequence;
   std::size_t synthetic_frames = 100;
@@ -43,6 +45,20 @@ std::string settings(const OdometryFlags& f) {
          (f.threshold == "adaptive" ? "adaptive max distance" : distance.str());
 }
 
+// A folder, or "-": a frame stream on standard input, which the Python
+// package's fpps command writes from a recording (--topic is its flag).
+Sequence openSequence(const OdometryFlags& f) {
+  if (f.dir == "-") return readFrameStream(stdin, "standard input");
+  if (!f.topic.empty())
+    throw CLI::ValidationError("--topic", "names a recording's topic, but " + f.dir + " is not a recording");
+  if (isRosRecording(f.dir))
+    throw IoError(f.dir +
+                  " is a ROS recording: the Python package's fpps command reads recordings (pip install . in "
+                  "fpps's checkout, then fpps odometry " +
+                  f.dir + " --topic TOPIC); this build's tool reads folders of scans");
+  return readSequence(f.dir, f.sequence);
+}
+
 int run(OdometryFlags& f) {
   std::unique_ptr<SyntheticDataset> synthetic;
   if (f.dir.empty()) {
@@ -57,7 +73,7 @@ int run(OdometryFlags& f) {
   f.options.deskew = f.deskew == "on";
   f.options.adaptive_threshold = f.threshold == "adaptive";
   f.options.fitness = !f.csv.empty();  // only the CSV reports it
-  const Sequence seq = readSequence(f.dir, f.sequence);
+  const Sequence seq = openSequence(f);
   if (!seq.ground_truth_warning.empty()) std::cerr << "fpps: warning: " << seq.ground_truth_warning << "\n";
   IterativeClosestPoint icp(f.icp.backend, f.icp.options);
   f.icp.apply(icp);
@@ -69,10 +85,7 @@ int run(OdometryFlags& f) {
   const Pose anchor = seq.ground_truth ? (*seq.ground_truth)[first] : Pose::Identity();
   const Trajectory cam = toCameraPoses(r.velodyne_poses, seq.velo_to_cam, anchor);
   if (!f.poses.empty()) writeKittiPoses(f.poses, cam);
-  if (!f.tum.empty()) {
-    std::vector<double> t(seq.times.begin() + long(std::min(first, seq.times.size())), seq.times.end());
-    writeTumPoses(f.tum, cam, t);
-  }
+  if (!f.tum.empty()) writeTumPoses(f.tum, cam, r.times);
   std::vector<double> latency, rmse, map_ms;
   for (const auto& fr : r.frames) {
     latency.push_back(fr.latency_ms);
@@ -131,7 +144,10 @@ int run(OdometryFlags& f) {
 Verb addOdometry(CLI::App& app) {
   auto f = std::make_shared<OdometryFlags>();
   CLI::App* cmd = app.add_subcommand("odometry", "LiDAR odometry along a sequence (none given: a synthetic one)");
-  cmd->add_option("sequence", f->dir, "KITTI sequence directory (with velodyne/) or a folder of scans");
+  cmd->add_option("sequence", f->dir,
+                  "KITTI sequence directory (with velodyne/), a folder of scans, or - (a frame stream on standard "
+                  "input); the pip-installed fpps also reads ROS 1/2 bags and MCAP");
+  cmd->add_option("--topic", f->topic, "recordings: the PointCloud2 topic (default: the only one)");
   cmd->add_option("--sample", f->options.sample, "source points per frame (0: all)");
   cmd->add_option(
          "--source-voxel", f->options.source_voxel,

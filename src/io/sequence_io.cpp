@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -88,6 +89,22 @@ void forEachRecord(const std::string& text, const std::string& name, std::size_t
 Pose Sequence::groundTruthMotion(std::size_t i, std::size_t j) const {
   const Trajectory& P = ground_truth.value();
   return velo_to_cam.inverse() * P.at(i).inverse() * P.at(j) * velo_to_cam;
+}
+
+bool isRosRecording(const std::string& path) {
+  if (isDir(path)) return isFile(path + "/metadata.yaml");
+  for (const char* ext : {".bag", ".mcap", ".db3"}) {
+    const std::size_t n = std::strlen(ext);
+    if (path.size() > n && path.compare(path.size() - n, n, ext) == 0) return true;
+  }
+  return false;
+}
+
+StampedScan Sequence::readScan(std::size_t i) const {
+  if (reader) return reader(i);
+  StampedScan scan;
+  scan.points = readCloud(scans.at(i));
+  return scan;
 }
 
 Trajectory parseKittiPoses(const std::string& text, const std::string& name) {

@@ -1,6 +1,7 @@
 #include "fpps/deskew.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -12,6 +13,19 @@ std::vector<float> azimuthTimes(const PointCloud& scan) {
     const Eigen::Vector3f p = scan.point(i);
     t[i] = float(0.5 * (1.0 - std::atan2(double(p.y()), double(p.x())) / M_PI));
   }
+  return t;
+}
+
+std::vector<float> captureTimes(const PointCloud& scan, const std::vector<float>& times,
+                                const std::vector<std::size_t>& kept) {
+  if (times.empty()) return azimuthTimes(scan);
+  std::vector<float> t(scan.size());
+  for (std::size_t i = 0; i < t.size(); ++i) t[i] = times.at(kept.empty() ? i : kept[i]);
+  const auto [lo, hi] = std::minmax_element(t.begin(), t.end());
+  if (lo == t.end() || !std::isfinite(*lo) || !std::isfinite(*hi))
+    throw std::invalid_argument("fpps: deskew: a scan's capture times must be finite");
+  const double first = *lo, span = double(*hi) - double(*lo);
+  for (float& x : t) x = span > 0 ? float((double(x) - first) / span) : 0.5f;
   return t;
 }
 

@@ -54,7 +54,10 @@ Odometry::Odometry(IterativeClosestPoint& icp, const OdometryOptions& o)
   if (!(o.map_voxel > 0)) throw std::invalid_argument("fpps: odometry map voxel must be > 0");
 }
 
-Pose Odometry::registerFrame(const PointCloud& raw) {
+Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& times) {
+  if (!times.empty() && times.size() != raw.size())
+    throw std::invalid_argument("fpps: odometry: " + std::to_string(times.size()) + " capture times for a scan of " +
+                                std::to_string(raw.size()) + " points");
   const auto start = std::chrono::steady_clock::now();
   const std::size_t index = o_.first + poses_.size();
   // Predict: x_pred = x_{t-1} * velocity (constant velocity) ...
@@ -64,8 +67,9 @@ Pose Odometry::registerFrame(const PointCloud& raw) {
   // the scan itself when all are).
   const bool local = o_.map == MapMode::Local;
   PointCloud finite_points, deskewed, thinned;  // thinned: the scan in map voxels, its share of the map
-  const PointCloud& finite = raw.countNonFinite() ? (finite_points = finitePoints(raw)) : raw;
-  const PointCloud& scan = o_.deskew ? (deskewed = deskew(finite, azimuthTimes(finite), guess)) : finite;
+  std::vector<std::size_t> kept;
+  const PointCloud& finite = raw.countNonFinite() ? (finite_points = finitePoints(raw, &kept)) : raw;
+  const PointCloud& scan = o_.deskew ? (deskewed = deskew(finite, captureTimes(finite, times, kept), guess)) : finite;
   if (poses_.empty()) {  // the first scan: the world's origin and the first target
     if (local) thinned = voxelDownsample(scan, o_.map_voxel);
     poses_.push_back(Pose::Identity());
@@ -174,11 +178,17 @@ OdometryResult runOdometry(const Sequence& seq, IterativeClosestPoint& icp, cons
                            const std::function<void(std::size_t, std::size_t)>& progress) {
   const std::size_t last = lastFrameOf(o.first, o.last, seq, "fpps: odometry");
   Odometry odometry(icp, o);
+  std::vector<double> stamps;
   for (std::size_t i = o.first; i <= last; ++i) {
-    odometry.registerFrame(readCloud(seq.scans[i]));
+    const StampedScan scan = seq.readScan(i);
+    odometry.registerFrame(scan.points, scan.times);
+    if (scan.stamp_ns) stamps.push_back(double(*scan.stamp_ns) * 1e-9);
     if (progress && i > o.first) progress(i - o.first, last - o.first);
   }
-  return {odometry.poses(), odometry.frames()};
+  const std::size_t n = odometry.poses().size();
+  if (stamps.size() != n && seq.times.size() >= o.first + n)
+    stamps.assign(seq.times.begin() + long(o.first), seq.times.begin() + long(o.first + n));
+  return {odometry.poses(), odometry.frames(), stamps.size() == n ? stamps : std::vector<double>{}};
 }
 
 Trajectory toCameraPoses(const Trajectory& velodyne, const Eigen::Matrix4d& Tr, const Pose& first) {
