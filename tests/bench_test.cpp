@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "cli/bench_stats.h"
@@ -107,6 +108,23 @@ TEST(Bench, ProfileSplitsEachFrameIntoPhasesAndCountsTheQueries) {
 
 // --dense: three scans merged as target, a whole cropped scan as source;
 // every engine registers the same (saved) clouds to the same answer.
+// --duplicates N: each engine also registers the pair with N points at the
+// origin appended to both clouds, as its own row; the repeats move the
+// registration (they are inliers), so the rows differ in RMSE.
+TEST(Bench, DuplicatesRunEachEngineBesideThePairWithRepeats) {
+  const std::string json = ::testing::TempDir() + "fpps_bench_dup_" + std::to_string(::getpid()) + ".json";
+  const auto r =
+      test::runCli("bench --synthetic-frames 2 --engines cpu,flann --sample 1000 --duplicates 3000 --json " + json);
+  ASSERT_EQ(r.status, 0) << r.err;
+  std::map<std::string, nlohmann::json> by_engine;
+  for (const auto& rec : nlohmann::json::parse(test::slurp(json))) by_engine[rec["engine"]] = rec;
+  for (const std::string e : {"cpu", "flann"}) {
+    ASSERT_TRUE(by_engine.count(e) && by_engine.count(e + " + 3000 at (0,0,0)")) << r.out;
+    EXPECT_NE(by_engine[e]["rmse_mean"], by_engine[e + " + 3000 at (0,0,0)"]["rmse_mean"]) << e;
+  }
+  EXPECT_EQ(by_engine["cpu + 3000 at (0,0,0)"]["rmse_mean"], by_engine["flann + 3000 at (0,0,0)"]["rmse_mean"]);
+}
+
 TEST(Bench, DenseCaseMergesScansAndSavesThePairs) {
   const std::string base = ::testing::TempDir() + "fpps_bench_dense_" + std::to_string(::getpid());
   const std::string json = base + ".json", pairs = base + "_pairs";

@@ -4,6 +4,10 @@
 // the backends' correspondences, and so their transforms, identical.
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <limits>
+
+#include "backend/target_grid.h"
 #include "fpps/backend.h"
 #include "test_data.h"
 
@@ -27,9 +31,23 @@ std::vector<Searcher> searchers() {
   return out;
 }
 
-void PrintTo(const Searcher& s, std::ostream* os) { *os << s.backend << (s.search.empty() ? "" : "/" + s.search); }
+void PrintTo(const Searcher& s, std::ostream* os) {
+  *os << s.backend << (s.search.empty() ? "" : "/" + s.search);
+}
 
-class Ties : public ::testing::TestWithParam<Searcher> {};
+class Ties : public ::testing::TestWithParam<Searcher> {
+ protected:
+  // The searcher under test, with the clouds, ready for a search within 1 m.
+  std::unique_ptr<Backend> searcherFor(const PointCloud& target, const PointCloud& source) const {
+    BackendOptions options;
+    options.search = GetParam().search;
+    auto backend = makeBackend(GetParam().backend, options);
+    backend->setTarget(target);
+    backend->setSource(source);
+    backend->prepareSearch(1.0);
+    return backend;
+  }
+};
 
 TEST_P(Ties, GoToTheLowestTargetIndex) {
   // Target: block A (1000 points), others, A again, the first 200 of A a
@@ -62,12 +80,7 @@ TEST_P(Ties, GoToTheLowestTargetIndex) {
     expected.push_back(std::uint32_t(halfway + 2 * std::size_t(i)));
   }
 
-  BackendOptions options;
-  options.search = GetParam().search;
-  auto backend = makeBackend(GetParam().backend, options);
-  backend->setTarget(target);
-  backend->setSource(source);
-  backend->prepareSearch(1.0);
+  auto backend = searcherFor(target, source);
   const Correspondences c = backend->correspondences(Eigen::Matrix4f::Identity(), 1.0);
   ASSERT_EQ(c.size(), source.size());
   std::size_t wrong = 0;
@@ -78,6 +91,77 @@ TEST_P(Ties, GoToTheLowestTargetIndex) {
       ADD_FAILURE() << "source " << i << ": target " << c[i].target_index << ", expected " << expected[i];
   }
   EXPECT_EQ(wrong, 0u);
+}
+
+// A target with stacks of repeats: an organized cloud's (0, 0, 0) returns,
+// every other point, and 600 copies of one point at the end. Coordinates are
+// multiples of 1/8 (exact distances).
+PointCloud stackedTarget() {
+  const PointCloud random = test::randomCloud(3000, 4, 5);
+  PointCloud target;
+  for (std::size_t i = 0; i < 3000; ++i) {
+    target.push_back(Eigen::Vector3f((random.point(i) * 8).array().round() / 8) + Eigen::Vector3f(0, 0, 2));
+    target.push_back(0, 0, 0);
+  }
+  for (int i = 0; i < 600; ++i) target.push_back(target.point(10));
+  return target;
+}
+
+// The nearest target of q by brute force, ties to the lowest index.
+std::pair<std::uint32_t, float> bruteNearest(const PointCloud& target, const Eigen::Vector3f& q) {
+  std::pair<std::uint32_t, float> best{0, std::numeric_limits<float>::infinity()};
+  for (std::size_t t = 0; t < target.size(); ++t) {
+    const Eigen::Vector3f d = target.point(t) - q;
+    const float d2 = d.x() * d.x() + d.y() * d.y() + d.z() * d.z();
+    if (d2 < best.second) best = {std::uint32_t(t), d2};
+  }
+  return best;
+}
+
+TEST_P(Ties, StacksOfRepeatsGiveTheAnswersOfTheWholeTarget) {
+  const PointCloud target = stackedTarget();
+  PointCloud source;
+  for (int i = 0; i < 300; ++i) source.push_back(0, 0, 0);  // on the stack
+  for (int i = 0; i < 200; ++i)                             // beside it
+    source.push_back(0.125f * float(i % 5), 0.125f * float(i % 3), 0.25f * float(i % 4));
+  for (int i = 0; i < 200; ++i) source.push_back(target.point(2 * std::size_t(i) * 7));  // on scan points
+  for (int i = 0; i < 100; ++i) source.push_back(target.point(10) + Eigen::Vector3f(0.125f, 0, 0));
+  auto backend = searcherFor(target, source);
+  const Correspondences c = backend->correspondences(Eigen::Matrix4f::Identity(), 1.0);
+  std::size_t wrong = 0, found = 0;
+  for (std::size_t i = 0, k = 0; i < source.size(); ++i) {
+    const auto [index, d2] = bruteNearest(target, source.point(i));
+    if (d2 > 1.0f) continue;
+    ++found;
+    ASSERT_LT(k, c.size());
+    ASSERT_EQ(c[k].source_index, i);
+    if ((c[k].target_index != index || c[k].squared_distance != d2) && ++wrong <= 5)
+      ADD_FAILURE() << "source " << i << ": target " << c[k].target_index << " at " << c[k].squared_distance
+                    << ", expected " << index << " at " << d2;
+    ++k;
+  }
+  EXPECT_EQ(c.size(), found);
+  EXPECT_EQ(wrong, 0u);
+  // Unbounded (PCL's fitness pass; the cpu backend's FLANN fallback): the same rule.
+  const Correspondences all = backend->correspondences(Eigen::Matrix4f::Identity(), 1e300);
+  ASSERT_EQ(all.size(), source.size());
+  for (std::size_t i = 0; i < 300; ++i) EXPECT_EQ(all[i].target_index, 1u) << i;
+}
+
+TEST(Repeats, TheGridKeepsEachPositionOfACrowdedCellOnceAndGivesTheTargetBack) {
+  const PointCloud target = stackedTarget();
+  const TargetGrid g = buildDensityGrid(target, 1.0);
+  EXPECT_EQ(g.repeats.size(), 2999u + 600u);  // the zeros but index 1, the copies of point 10
+  EXPECT_EQ(g.givenPoints(), target.size());
+  EXPECT_LE(g.most_in_cell, kRepeatCheck);
+  EXPECT_FALSE(sameGrid(g, 1.0, g.reach));  // normals do not read a grid without its repeats
+  const PointCloud back = g.points();
+  ASSERT_EQ(back.size(), target.size());
+  EXPECT_EQ(std::memcmp(back.data(), target.data(), 4 * sizeof(float) * target.size()), 0);
+  // Repeats in cells that are not crowded stay: they cost little.
+  PointCloud few = test::randomCloud(2000, 20, 3);
+  for (int i = 0; i < 5; ++i) few.push_back(few.point(0));
+  EXPECT_TRUE(buildDensityGrid(few, 1.0).repeats.empty());
 }
 
 INSTANTIATE_TEST_SUITE_P(AllBackends, Ties, ::testing::ValuesIn(searchers()), [](const auto& info) {

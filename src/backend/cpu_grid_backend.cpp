@@ -185,7 +185,7 @@ Correspondences CpuGridBackend::correspondences(const Eigen::Matrix4f& T, double
   const FixedPointScales k = bounds_.scales(T, max_squared_distance);
   search(T, max_squared_distance, k);
   return inlierCorrespondences(callerOrder(order_, nearest_.data(), 1), callerOrder(order_, distances_.data(), 1),
-                               grid_->original.size(), floatThreshold(max_squared_distance));
+                               grid_->givenPoints(), floatThreshold(max_squared_distance));
 }
 
 }  // namespace fpps

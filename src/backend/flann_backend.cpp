@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "cloud/distinct_points.h"
+
 namespace fpps {
 namespace {
 constexpr std::size_t kPointBytes = 4 * sizeof(float);  // x y z w
@@ -21,8 +23,12 @@ void FlannBackend::setTarget(const PointCloud& target) {
   if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
   bounds_.setTarget(target);
   target_ = target;
+  // The tree holds each position once: a stack of repeats would otherwise
+  // tie for every query near it, and the tie rule ask for all of them.
+  first_ = firstOfEachPosition(target_);
+  tree_points_ = first_.empty() ? PointCloud() : subset(target_, first_);
   index_ =
-      std::make_unique<flann::Index<flann::L2_Simple<float>>>(asMatrix(target_), flann::KDTreeSingleIndexParams(15));
+      std::make_unique<flann::Index<flann::L2_Simple<float>>>(asMatrix(tree()), flann::KDTreeSingleIndexParams(15));
   index_->buildIndex();
 }
 
@@ -34,7 +40,7 @@ void FlannBackend::setSource(const PointCloud& source) {
 void FlannBackend::search(const Eigen::Matrix4f& T) {
   if (!index_) throw std::logic_error("fpps: flann backend has no target");
   moved_ = transformed(source_, T);
-  const std::size_t n = moved_.size(), k = std::min<std::size_t>(2, target_.size());
+  const std::size_t n = moved_.size(), k = std::min<std::size_t>(2, tree().size());
   nearest_.assign(n, 0);
   distances_.assign(n, 0.0f);
   if (n == 0) return;
@@ -46,7 +52,7 @@ void FlannBackend::search(const Eigen::Matrix4f& T) {
   knn(moved_, k, index, dist);
   std::vector<std::size_t> tied;
   for (std::size_t i = 0; i < n; ++i) {
-    nearest_[i] = index[i * k];
+    nearest_[i] = given(index[i * k]);
     distances_[i] = dist[i * k];
     if (k > 1 && dist[i * k + 1] == dist[i * k]) tied.push_back(i);
   }
@@ -66,7 +72,7 @@ void FlannBackend::resolveTies(std::vector<std::size_t> tied) {
   // Twice as many neighbours each round, until the farthest returned is
   // farther than the nearest: then every equally near target was seen.
   for (std::size_t k = 4; !tied.empty(); k *= 2) {
-    k = std::min(k, target_.size());
+    k = std::min(k, tree().size());
     PointCloud queries;
     for (std::size_t i : tied) queries.push_back(moved_.point(i));
     std::vector<std::size_t> index(tied.size() * k);
@@ -76,10 +82,10 @@ void FlannBackend::resolveTies(std::vector<std::size_t> tied) {
     for (std::size_t j = 0; j < tied.size(); ++j) {
       const float* d = dist.data() + j * k;
       const std::size_t* t = index.data() + j * k;
-      std::size_t lowest = t[0];
+      std::size_t lowest = t[0];  // the tree's order is the target's: its lowest index is the target's
       for (std::size_t m = 1; m < k && d[m] == d[0]; ++m) lowest = std::min(lowest, t[m]);
-      nearest_[tied[j]] = lowest;
-      if (k < target_.size() && d[k - 1] == d[0]) again.push_back(tied[j]);
+      nearest_[tied[j]] = given(lowest);
+      if (k < tree().size() && d[k - 1] == d[0]) again.push_back(tied[j]);
     }
     tied.swap(again);
   }

@@ -28,9 +28,15 @@ class FlannBackend : public Backend {
   // equally near targets.
   void resolveTies(std::vector<std::size_t> tied);
 
+  // The points in the tree: the target's distinct positions (first_: their
+  // target indices), or the target itself when all are distinct.
+  const PointCloud& tree() const { return first_.empty() ? target_ : tree_points_; }
+  std::size_t given(std::size_t tree_index) const { return first_.empty() ? tree_index : first_[tree_index]; }
+
   int threads_;
   MomentBounds bounds_;
-  PointCloud target_, source_, moved_;
+  PointCloud target_, source_, moved_, tree_points_;
+  std::vector<std::size_t> first_;
   std::unique_ptr<flann::Index<flann::L2_Simple<float>>> index_;
   std::vector<std::size_t> nearest_;
   std::vector<float> distances_;

@@ -1,6 +1,7 @@
 #include "backend/target_grid.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -58,14 +59,16 @@ kernel::fpps_grid TargetGrid::view() const {
 }
 
 PointCloud TargetGrid::points() const {
-  std::vector<float> xyzw(4 * original.size(), 1.0f);
+  std::vector<float> xyzw(4 * givenPoints(), 1.0f);
   for (std::size_t j = 0; j < original.size(); ++j) {
     float* p = xyzw.data() + 4 * std::size_t(original[j]);
     p[0] = x[j];
     p[1] = y[j];
     p[2] = z[j];
   }
-  return PointCloud::fromBuffer(xyzw.data(), original.size(), 4);
+  for (const auto& [index, held_by] : repeats)  // in index order: a lower index is already in place
+    std::copy_n(xyzw.data() + 4 * std::size_t(held_by), 3, xyzw.data() + 4 * std::size_t(index));
+  return PointCloud::fromBuffer(xyzw.data(), givenPoints(), 4);
 }
 
 namespace {
@@ -306,7 +309,8 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   }
   g.original.resize(n);
   std::size_t cells = 0;
-#pragma omp parallel for schedule(static) reduction(+ : cells) if (n > 50000)
+  std::uint32_t most = 0;
+#pragma omp parallel for schedule(static) reduction(+ : cells) reduction(max : most) if (n > 50000)
   for (long q = 0; q < segments; ++q) {
     const std::uint32_t a = begins[std::size_t(q)], b = begins[std::size_t(q) + 1];
     const std::uint32_t run = entry[2 * std::size_t(q)], packed = entry[2 * std::size_t(q) + 1];
@@ -317,6 +321,7 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
     std::uint32_t next = a;
     for (int x = first, counted = -1; x < first + len; ++x) {
       // Occupied cells are counted whole (split_x of x's cells each): the density they tell is of cubes.
+      most = std::max(most, at[x]);
       cells += at[x] != 0 && x / g.split_x != counted;
       counted = at[x] != 0 ? x / g.split_x : counted;
       g.span_start[run + std::uint32_t(x - first)] = next;
@@ -332,6 +337,8 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
     }
   }
   g.occupied_cells = cells;
+  g.most_in_cell = most;
+  g.repeats.clear();
   g.segments = segment_id.size();
   const auto place = [&](std::size_t slot, std::size_t q) {
     g.seg_table[2 * slot] = entry[2 * q];
@@ -381,11 +388,59 @@ int densityReach(const TargetGrid& grid) {
   return grid.reach > kDefaultReach && at(grid.reach - 1) <= kCrowdedCell / 2 ? least(kCrowdedCell / 2) : grid.reach;
 }
 
+namespace {
+
+// The repeats in the grid's crowded cells: each point whose position (its
+// bits) a lower index of the same cell holds, with that index; in index order.
+std::vector<std::pair<std::uint32_t, std::uint32_t>> crowdedRepeats(const TargetGrid& g) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> repeats;
+  if (g.most_in_cell <= kRepeatCheck) return repeats;
+  const auto bits = [](float v) { return kernel::fpps_bit_cast<std::uint32_t>(v); };
+  std::vector<std::array<std::uint32_t, 4>> members;  // x, y, z bits and the index
+  // Consecutive span starts bound a cell (or nothing, between segments).
+  for (std::size_t k = 0; k + 1 < g.span_start.size(); ++k) {
+    const std::uint32_t a = g.span_start[k], b = g.span_start[k + 1];
+    if (b - a <= kRepeatCheck) continue;
+    members.clear();
+    for (std::uint32_t j = a; j < b; ++j)
+      members.push_back({bits(g.x[j]), bits(g.y[j]), bits(g.z[j]), std::uint32_t(g.original[j])});
+    std::sort(members.begin(), members.end());
+    for (std::size_t m = 1; m < members.size(); ++m) {
+      const auto& held = members[m - 1];
+      if (std::equal(held.begin(), held.begin() + 3, members[m].begin()))
+        repeats.push_back(
+            {members[m][3], repeats.empty() || repeats.back().first != held[3] ? held[3] : repeats.back().second});
+    }
+  }
+  std::sort(repeats.begin(), repeats.end());
+  return repeats;
+}
+
+}  // namespace
+
 TargetGrid buildDensityGrid(const PointCloud& target, double radius, int reach, TargetGrid recycled) {
   TargetGrid g = buildTargetGrid(target, radius, reach, std::move(recycled));
+  auto repeats = crowdedRepeats(g);
+  PointCloud distinct;
+  std::vector<std::size_t> kept;
+  if (!repeats.empty()) {
+    kept.reserve(target.size() - repeats.size());
+    for (std::size_t i = 0, r = 0; i < target.size(); ++i)
+      if (r < repeats.size() && repeats[r].first == i)
+        ++r;
+      else
+        kept.push_back(i);
+    distinct = subset(target, kept);
+    g = buildTargetGrid(distinct, radius, reach, std::move(g));
+  }
+  const PointCloud& cloud = repeats.empty() ? target : distinct;
   const int suits = densityReach(g);
-  if (suits == g.reach) return g;  // (not a conditional expression: that would copy g)
-  return buildTargetGrid(target, radius, suits, std::move(g));
+  if (suits != g.reach) g = buildTargetGrid(cloud, radius, suits, std::move(g));
+  if (!repeats.empty()) {
+    for (int& o : g.original) o = int(kept[std::size_t(o)]);
+    g.repeats = std::move(repeats);
+  }
+  return g;
 }
 
 float gridCell(double radius, int reach, double extent) {
@@ -394,7 +449,7 @@ float gridCell(double radius, int reach, double extent) {
 }
 
 bool sameGrid(const TargetGrid& g, double radius, int reach) {
-  return g.radius > 0 && g.cell == gridCell(radius, reach, g.extent());
+  return g.radius > 0 && g.repeats.empty() && g.cell == gridCell(radius, reach, g.extent());
 }
 
 std::vector<std::uint32_t> spatialOrder(const PointCloud& points, const PointBox& box) {

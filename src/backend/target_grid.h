@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "backend/kernel_math.h"
@@ -26,13 +27,17 @@ struct TargetGrid {
   float slack = 0;  // float round-off of cell coordinates and faces, bounded (m)
   int reach = 1;    // cells searched on each side: cell = r / reach (a little more)
   int dims[3] = {0, 0, 0};
-  std::uint32_t seg_mask = 0;                  // 0: dense segment table
-  std::vector<std::uint32_t> seg_table;        // two words a slot (fpps_grid_search.h); dense or hashed
-  std::vector<std::uint64_t> seg_keys;         // hash only: slot -> packed key (one dummy entry when dense)
-  std::size_t segments = 0;                    // occupied row segments
-  std::vector<std::uint32_t> span_start;       // per segment, cell x -> first sorted point at or after x; then its end
-  std::vector<float> x, y, z;                  // target sorted by cell
-  std::vector<int> original;                   // sorted position -> index in the given cloud
+  std::uint32_t seg_mask = 0;             // 0: dense segment table
+  std::vector<std::uint32_t> seg_table;   // two words a slot (fpps_grid_search.h); dense or hashed
+  std::vector<std::uint64_t> seg_keys;    // hash only: slot -> packed key (one dummy entry when dense)
+  std::size_t segments = 0;               // occupied row segments
+  std::vector<std::uint32_t> span_start;  // per segment, cell x -> first sorted point at or after x; then its end
+  std::vector<float> x, y, z;             // target sorted by cell
+  std::vector<int> original;              // sorted position -> index in the given cloud
+  // Points left out as repeats of a position a lower index holds (see
+  // buildDensityGrid): (index, that lower index), in index order.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> repeats;
+  std::uint32_t most_in_cell = 0;              // points in the fullest cell
   double radius = 0;                           // the max distance it was built for
   float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // the target's bounding box
   double build_ms = 0;
@@ -42,7 +47,8 @@ struct TargetGrid {
   std::size_t bytes() const;
   std::string describe() const;
   kernel::fpps_grid view() const;  // what the shared search reads
-  PointCloud points() const;       // the target, in its given order
+  PointCloud points() const;       // the target, in its given order (repeats included)
+  std::size_t givenPoints() const { return original.size() + repeats.size(); }
 };
 
 // Entries the dense segment table may have before the hash is used.
@@ -78,6 +84,11 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = 
 constexpr int kMaxReach = 4;
 constexpr double kCrowdedCell = 24;
 int densityReach(const TargetGrid& grid);
+// Also: where a cell holds more than kRepeatCheck points, points at one
+// position (the same bits) are kept once, under their lowest index, the one
+// an exact search with ties to the lowest index finds: the same answers,
+// without scanning a stack of repeats (an organized cloud's (0, 0, 0) returns).
+constexpr std::uint32_t kRepeatCheck = 2 * std::uint32_t(kCrowdedCell);
 TargetGrid buildDensityGrid(const PointCloud& target, double radius, int reach = kDefaultReach,
                             TargetGrid recycled = {});
 
@@ -87,7 +98,7 @@ TargetGrid buildDensityGrid(const PointCloud& target, double radius, int reach =
 // and (r / k, 1): one grid can serve a search and the normals.
 float gridCell(double radius, int reach, double extent);
 // Whether `grid`, built from some cloud, is the very grid buildTargetGrid
-// would build from that cloud for (radius, reach).
+// would build from that cloud for (radius, reach) (not one without repeats).
 bool sameGrid(const TargetGrid& grid, double radius, int reach);
 
 // The points' indices in Morton (Z-curve) order: queries visited in this

@@ -37,7 +37,7 @@ struct BenchFlags {
   int repeats = 1;
   bool full = false, constant_velocity = false, dense = false;
   SequenceOptions sequence;
-  std::size_t sample = 4096, synthetic_frames = 10;
+  std::size_t sample = 4096, synthetic_frames = 10, repeats_at_origin = 0;
   IcpFlags icp;
 };
 
@@ -53,7 +53,9 @@ struct Run {
 // One engine: PCL's ICP, or fpps on one backend (and OpenCL search).
 class Engine {
  public:
-  Engine(const std::string& name, const IcpFlags& flags) : name_(name), flags_(flags) {
+  // `label` names it in the tables (default: `name`).
+  Engine(const std::string& name, const IcpFlags& flags, const std::string& label = "")
+      : name_(label.empty() ? name : label), flags_(flags) {
     if (name == "pcl") return;
     BackendOptions o = flags.options;
     std::string backend = name;
@@ -164,7 +166,11 @@ int run(BenchFlags& f) {
     f.dir = synthetic->root();
   }
   std::vector<Engine> engines;
-  for (const auto& n : engineNames(f.engines)) engines.emplace_back(n, f.icp);
+  const std::string repeated = " + " + std::to_string(f.repeats_at_origin) + " at (0,0,0)";
+  for (const auto& n : engineNames(f.engines)) {
+    engines.emplace_back(n, f.icp);
+    if (f.repeats_at_origin) engines.emplace_back(n, f.icp, n + repeated);  // the same pair with the repeats
+  }
   std::size_t first = 0, last = std::numeric_limits<std::size_t>::max();
   parseFrameRange(f.frames, first, last);
 
@@ -184,14 +190,25 @@ int run(BenchFlags& f) {
     for (std::size_t i = f.dense ? std::max(first, kDenseScans - 1) : first; i < end; ++i) {
       BenchPair pair = benchPair(seq, i, {f.full, f.sample, f.dense});
       if (!f.save_pairs.empty()) savePair(f.save_pairs, seq.name, i, pair);
+      const auto withRepeats = [&](const PointCloud& c) {
+        auto out = std::make_shared<PointCloud>(c);
+        for (std::size_t k = 0; k < f.repeats_at_origin; ++k) out->push_back(0, 0, 0);
+        return std::shared_ptr<const PointCloud>(std::move(out));
+      };
+      const auto target_repeated = withRepeats(pair.target), source_repeated = withRepeats(pair.source);
       const auto target = std::make_shared<const PointCloud>(std::move(pair.target)),
                  source = std::make_shared<const PointCloud>(std::move(pair.source));
+      const auto isRepeated = [&](const Engine& e) {
+        return f.repeats_at_origin && e.name().size() > repeated.size() &&
+               e.name().compare(e.name().size() - repeated.size(), repeated.size(), repeated) == 0;
+      };
       std::map<std::string, std::vector<Run>> runs;
       for (int r = 0; r < f.repeats; ++r)  // interleaved: A B C, A B C, ...
         for (auto& e : engines) {
           const Eigen::Matrix4f guess =
               f.constant_velocity && previous.count(e.name()) ? previous[e.name()] : Eigen::Matrix4f::Identity();
-          runs[e.name()].push_back(e.run(source, target, guess));
+          runs[e.name()].push_back(isRepeated(e) ? e.run(source_repeated, target_repeated, guess)
+                                                 : e.run(source, target, guess));
         }
       for (auto& e : engines) {
         const auto& rs = runs[e.name()];
@@ -320,6 +337,9 @@ Verb addBench(CLI::App& app) {
   cmd->add_option("--save-pairs", f->save_pairs, "write each pair's clouds as DIR/SEQ/NNNNNN_{target,source}.bin");
   cmd->add_flag("--velodyne-poses", f->sequence.velodyne_poses, "poses/NN.txt are Velodyne-frame poses (ignore Tr)");
   cmd->add_flag("--constant-velocity", f->constant_velocity, "initial guess: the engine's previous motion");
+  cmd->add_option("--duplicates", f->repeats_at_origin,
+                  "also run every engine on each pair with this many points at (0, 0, 0) appended to both clouds "
+                  "(an organized driver's missing returns), beside the pair as it is");
   cmd->add_option("--synthetic-frames", f->synthetic_frames, "frames of the synthetic default sequence")
       ->check(CLI::Range(std::size_t(2), std::size_t(10000)));
   cmd->add_option("--markdown", f->markdown, "write the tables as Markdown");

@@ -25,7 +25,7 @@ void NormalField::reset(const PointCloud& cloud, const NormalOptions& o, std::sh
   known_.assign(cloud.size(), 0);
   if (cloud.empty()) return;
   const bool shared =
-      search && search->original.size() == cloud.size() && sameGrid(*search, o.radius, kNormalGridReach);
+      search && search->givenPoints() == cloud.size() && sameGrid(*search, o.radius, kNormalGridReach);
   grid_ = shared ? std::move(search) : std::make_shared<const TargetGrid>(buildNormalGrid(cloud, o));
 }
 
