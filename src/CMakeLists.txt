@@ -6,7 +6,7 @@ add_library(fpps
   backend/moments.cpp backend/fixed_point_moments.cpp backend/registry.cpp backend/flann_backend.cpp backend/target_grid.cpp backend/cpu_grid_backend.cpp
   estimation/umeyama.cpp estimation/point_to_plane.cpp
   convergence/convergence.cpp
-  registration/icp.cpp registration/anderson.cpp registration/odometry.cpp registration/deskew.cpp registration/adaptive_threshold.cpp
+  registration/icp.cpp registration/anderson.cpp registration/odometry.cpp registration/deskew.cpp registration/adaptive_threshold.cpp registration/motion_prior.cpp
   map/local_map.cpp
   evaluation/trajectory_metrics.cpp)
 add_library(fpps::fpps ALIAS fpps)

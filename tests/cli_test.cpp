@@ -183,6 +183,36 @@ TEST(Cli, OdometryReadsAFrameStreamAndSendsRecordingsToThePythonCommand) {
   EXPECT_NE(garbage.err.find("standard input: not an fpps frame stream"), std::string::npos) << garbage.err;
 }
 
+// The number after `label` in the tool's output.
+double numberAfter(const std::string& out, const std::string& label) {
+  const std::size_t at = out.find(label);
+  return at == std::string::npos ? -1.0 : std::stod(out.substr(at + label.size()));
+}
+
+TEST(Cli, OdometryWithAMotionPriorFollowsASwungSensor) {
+  const std::string root = ::testing::TempDir() + "fpps_swung";
+  ASSERT_EQ(runCli("synth --out " + root + " --frames 10 --seed 4 --heading-swing 10").status, 0);
+  const std::string seq = root + "/sequences/00", ate = "absolute trajectory error (RMSE) ";
+  const auto constant_velocity = runCli("odometry " + seq);
+  const auto by_frame = runCli("odometry " + seq + " --prior " + root + "/poses/00.txt --tum " + root + "/out.tum");
+  ASSERT_EQ(by_frame.status, 0) << by_frame.err;
+  EXPECT_NE(by_frame.out.find("motion prior prediction"), std::string::npos) << by_frame.out;
+  const auto by_time = runCli("odometry " + seq + " --prior " + root + "/out.tum");
+  ASSERT_EQ(by_time.status, 0) << by_time.err;
+  EXPECT_TRUE(constant_velocity.status != 0 || numberAfter(constant_velocity.out, ate) > 1.0) << constant_velocity.out;
+  EXPECT_LT(numberAfter(by_frame.out, ate), 0.03) << by_frame.out;
+  EXPECT_GE(numberAfter(by_frame.out, ate), 0.0) << by_frame.out;
+  EXPECT_LT(numberAfter(by_time.out, ate), 0.05) << by_time.out;
+  EXPECT_GE(numberAfter(by_time.out, ate), 0.0) << by_time.out;
+  std::system(("head -n 3 " + root + "/poses/00.txt > " + root + "/short.txt").c_str());
+  const auto short_prior = runCli("odometry " + seq + " --prior " + root + "/short.txt");
+  EXPECT_EQ(short_prior.status, 1);
+  EXPECT_NE(short_prior.err.find("3 poses, no prior for frame 3"), std::string::npos) << short_prior.err;
+  const auto missing = runCli("odometry " + seq + " --prior " + root + "/none.txt");
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.err.find("none.txt"), std::string::npos) << missing.err;
+}
+
 TEST(Cli, FpgaModelSizesABuild) {
   const auto r = runCli("fpga-model --pe 128 --clock 300 --source 4096 --target 122000 --iterations 10");
   ASSERT_EQ(r.status, 0) << r.err;

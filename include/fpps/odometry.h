@@ -1,14 +1,16 @@
 #pragma once
 // LiDAR odometry on any backend, one scan at a time: predict (constant
-// velocity), deskew, sample, register against the previous scan or a local
+// velocity, or a motion prior), deskew, sample, register against the previous scan or a local
 // map, update. runOdometry drives it along a sequence.
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 
 #include "fpps/adaptive_threshold.h"
 #include "fpps/icp.h"
 #include "fpps/local_map.h"
+#include "fpps/motion_prior.h"
 #include "fpps/sequence.h"
 
 namespace fpps {
@@ -33,6 +35,8 @@ struct OdometryOptions {
   double initial_sigma = 2.0, min_motion = 0.1, max_range = 100.0;  // its parameters (m)
   bool fitness = false;  // fill FrameResult::fitness (PCL's score: an unbounded pass, a k-d tree per target)
   std::size_t first = 0, last = std::numeric_limits<std::size_t>::max();  // frames [first, last] (runOdometry)
+  // runOdometry: each frame's prediction from these poses in place of constant velocity (none: null).
+  std::shared_ptr<const MotionPrior> prior;
 };
 
 struct FrameResult {
@@ -58,7 +62,11 @@ class Odometry {
   // registration fails (fewer than 3 correspondences, degenerate).
   // `times`, one per point of the scan (s, any origin), are its points'
   // capture times for the deskew; without them it goes by azimuth.
-  Pose registerFrame(const PointCloud& scan, const std::vector<float>& times = {});
+  // `prior`, the motion since the previous scan from another source (IMU,
+  // wheels, GNSS; it maps this scan's points into the previous scan's frame,
+  // as FrameResult::motion), is the prediction in place of constant velocity.
+  Pose registerFrame(const PointCloud& scan, const std::vector<float>& times = {},
+                     const std::optional<Pose>& prior = std::nullopt);
   const Trajectory& poses() const { return poses_; }
   const std::vector<FrameResult>& frames() const { return frames_; }
   const LocalMap& localMap() const;  // with the latest scan entered

@@ -68,7 +68,9 @@ Trajectory readKittiPoses(const std::string& path);
 void writeKittiPoses(const std::string& path, const Trajectory& poses);
 // TUM: "time tx ty tz qx qy qz qw" per line.
 void writeTumPoses(const std::string& path, const Trajectory& poses, const std::vector<double>& times);
-Trajectory readTumPoses(const std::string& path);
+// `times`, if given, receives each pose's time.
+Trajectory readTumPoses(const std::string& path, std::vector<double>* times = nullptr);
+Trajectory parseTumPoses(const std::string& text, const std::string& name, std::vector<double>* times = nullptr);
 // calib.txt's "Tr:" line (12 numbers); identity when the file has none.
 Eigen::Matrix4d parseKittiCalibTr(const std::string& text, const std::string& name);
 // The same, or nothing when the file has no Tr line.

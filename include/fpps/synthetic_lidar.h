@@ -20,6 +20,9 @@ struct SyntheticLidarOptions {
   std::uint64_t seed = 1;
   double range_noise = 0.02;  // metres, 1 sigma
   double dropout = 0.03;      // fraction of returns lost
+  // Each frame's heading off the road's by this much, to the left and right
+  // in turn (a sensor swung by hand): motion that constant velocity mispredicts.
+  double heading_swing_deg = 0;
 };
 
 struct SyntheticSequence {

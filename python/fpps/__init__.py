@@ -172,12 +172,14 @@ class Odometry:
             backend, _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method,
                                normal_radius, huber), _backend_options(device, None, threads), o)
 
-    def register(self, points, times=None):
+    def register(self, points, prior=None, times=None):
         """Registers the next scan ((N, 3) or (N, 4) array) and returns its 4 x 4 pose. Releases the GIL.
 
+        prior: the motion since the previous scan from another source (IMU, wheels, GNSS; 4 x 4, mapping this
+        scan's points into the previous scan's frame) as the prediction in place of constant velocity.
         times: each point's capture time (s, any origin), for deskew=True; without them it goes by azimuth.
         """
-        return self._odometry.register(points, None if times is None else np.asarray(times, np.float32))
+        return self._odometry.register(points, None if times is None else np.asarray(times, np.float32), prior)
 
     @property
     def poses(self):

@@ -214,8 +214,11 @@ class PyOdometry {
   PyOdometry(const std::optional<std::string>& backend, const Settings& s, const BackendOptions& b,
              const OdometryOptions& o)
       : icp_(backend, s, b), odometry_(icp_.engine(), o) {}
-  py::array_t<double> registerFrame(const py::handle& points, const std::optional<std::vector<float>>& times) {
+  py::array_t<double> registerFrame(const py::handle& points, const std::optional<std::vector<float>>& times,
+                                    const py::handle& prior_motion) {
     PointCloud c = toCloud(points, "points");
+    std::optional<Pose> prior;
+    if (!prior_motion.is_none()) prior = toMatrix(prior_motion, "prior");
     const std::vector<float> t = times.value_or(std::vector<float>{});
     if (times && t.size() != c.size())
       throw py::value_error("fpps: times must hold one capture time per point (" + std::to_string(t.size()) + " for " +
@@ -223,7 +226,7 @@ class PyOdometry {
     Pose p;
     {
       py::gil_scoped_release release;
-      p = odometry_.registerFrame(c, t);
+      p = odometry_.registerFrame(c, t, prior);
     }
     return toArray(p);
   }
@@ -309,7 +312,8 @@ PYBIND11_MODULE(_fpps, m) {
 
   py::class_<PyOdometry>(m, "Odometry")
       .def(py::init<std::optional<std::string>, Settings, BackendOptions, OdometryOptions>())
-      .def("register", &PyOdometry::registerFrame, py::arg("points"), py::arg("times") = py::none())
+      .def("register", &PyOdometry::registerFrame, py::arg("points"), py::arg("times") = py::none(),
+           py::arg("prior") = py::none())
       .def_property_readonly("poses", &PyOdometry::poses)
       .def_property_readonly("latencies_ms", &PyOdometry::latencies)
       .def_property_readonly("map_points", &PyOdometry::mapPoints);

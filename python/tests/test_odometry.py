@@ -94,3 +94,42 @@ def test_read_sequence_sets_aside_ground_truth_without_tr(tmp_path):
     assert s.ground_truth is None and "no Tr line" in s.ground_truth_warning
     v = fpps.read_sequence(str(seq), velodyne_poses=True)
     assert v.ground_truth.shape == (3, 4, 4) and v.ground_truth_warning == ""
+
+
+def test_a_motion_prior_keeps_a_swung_sensor_on_its_path(tmp_path):
+    """A handheld-like swing (+-20 degrees a frame, in turn) defeats constant velocity; the true motion,
+    2 degrees and 5 cm off, as the prior keeps the odometry on the path."""
+    import subprocess
+    from fpps.cli import engine
+    subprocess.run([engine(), "synth", "--out", str(tmp_path), "--frames", "8", "--seed", "4",
+                    "--heading-swing", "10"], check=True, capture_output=True)
+    seq = fpps.read_sequence(str(tmp_path / "sequences" / "00"))
+    Tr = seq.velo_to_cam
+    truth = [np.linalg.inv(Tr) @ P @ Tr for P in seq.ground_truth]
+    truth = [np.linalg.inv(truth[0]) @ V for V in truth]
+    rng = np.random.default_rng(3)
+
+    def off(M):
+        axis = rng.normal(size=3)
+        axis /= np.linalg.norm(axis)
+        a = np.radians(2.0)
+        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+        D = np.eye(4)
+        D[:3, :3] = np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
+        D[:3, 3] = 0.05 * axis
+        return M @ D
+
+    def run(with_prior):
+        odo = fpps.Odometry("cpu")
+        try:
+            for k, path in enumerate(seq.scans):
+                prior = off(np.linalg.inv(truth[k - 1]) @ truth[k]) if with_prior and k else None
+                odo.register(fpps.read_cloud(path), prior=prior)
+        except RuntimeError:  # lost track
+            return np.inf
+        return max(np.linalg.norm(P[:3, 3] - T[:3, 3]) for P, T in zip(odo.poses, truth))
+
+    assert run(False) > 1.0
+    assert run(True) < 0.1
+    with pytest.raises(ValueError):
+        fpps.Odometry("cpu").register(fpps.read_cloud(seq.scans[0]), prior=np.eye(3))

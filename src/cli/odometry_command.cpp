@@ -24,8 +24,8 @@ namespace fpps::cli {
 namespace {
 
 struct OdometryFlags {
-  std::string dir, topic, poses, tum, csv, frames, init_model = "constant-velocity", map = "local", deskew = "off",
-                                                   threshold = "fixed";
+  std::string dir, topic, prior, poses, tum, csv, frames, init_model = "constant-velocity", map = "local",
+                                                          deskew = "off", threshold = "fixed";
   OdometryOptions options;
   SequenceOptions sequence;
   std::size_t synthetic_frames = 100;
@@ -41,7 +41,10 @@ std::string settings(const OdometryFlags& f) {
   std::ostringstream distance;
   distance << "max distance " << f.icp.max_distance << " m";
   return f.icp.method + ", " + (f.map == "local" ? "local map" : "frame to frame") + ", " +
-         (f.init_model == "none" ? "no" : f.init_model) + " prediction, deskew " + f.deskew + ", " +
+         (!f.prior.empty()         ? "motion prior"
+          : f.init_model == "none" ? "no"
+                                   : f.init_model) +
+         " prediction, deskew " + f.deskew + ", " +
          (f.threshold == "adaptive" ? "adaptive max distance" : distance.str());
 }
 
@@ -74,6 +77,7 @@ int run(OdometryFlags& f) {
   f.options.adaptive_threshold = f.threshold == "adaptive";
   f.options.fitness = !f.csv.empty();  // only the CSV reports it
   const Sequence seq = openSequence(f);
+  if (!f.prior.empty()) f.options.prior = std::make_shared<MotionPrior>(MotionPrior::read(f.prior, seq.velo_to_cam));
   if (!seq.ground_truth_warning.empty()) std::cerr << "fpps: warning: " << seq.ground_truth_warning << "\n";
   IterativeClosestPoint icp(f.icp.backend, f.icp.options);
   f.icp.apply(icp);
@@ -154,6 +158,9 @@ Verb addOdometry(CLI::App& app) {
          "spread the source: one point per voxel of this size (m) before sampling (0: off; default 1 with --map "
          "local, else off)")
       ->check(NonNegative);
+  cmd->add_option("--prior", f->prior,
+                  "predict each frame's motion from these poses (IMU, wheels, GNSS; KITTI by frame or TUM by time, "
+                  "camera frame as --poses writes) instead of --init-model");
   cmd->add_option("--init-model", f->init_model, "initial guess per frame (default constant-velocity)")
       ->check(CLI::IsMember({"none", "constant-velocity"}));
   cmd->add_option(

@@ -15,6 +15,9 @@ Verb addSynth(CLI::App& app) {
   cmd->add_option("--frames", o->frames, "number of scans")->check(CLI::Range(std::size_t(1), std::size_t(100000)));
   cmd->add_option("--seed", o->seed, "scene and noise seed");
   cmd->add_option("--sequence", *seq, "sequence name (NN)");
+  cmd->add_option("--heading-swing", o->heading_swing_deg,
+                  "swing the sensor's heading this many degrees left and right in turn (handheld motion)")
+      ->check(CLI::Range(0.0, 45.0));
   return {cmd, [=]() {
             const std::string dir = writeSyntheticKitti(*out, *seq, *o);
             std::cout << "wrote " << o->frames << " scans to " << dir << " (ground truth in " << *out << "/poses/"

@@ -146,9 +146,10 @@ double arcLengthAt(std::size_t frame, double phase) {
   return s;
 }
 
-Pose sensorPose(const World& w, double s) {
+Pose sensorPose(const World& w, double s, double heading_offset) {
   double x, y, h;
   w.path.at(s, x, y, h);
+  h += heading_offset;
   const double z = w.ground(x, y) + kSensorHeight;
   // Level with the sloped ground: pitch and roll from the plane's gradient.
   const Eigen::Vector3d up = Eigen::Vector3d(-w.slope_x, -w.slope_y, 1).normalized();
@@ -193,7 +194,8 @@ SyntheticSequence simulateLidarSequence(const SyntheticLidarOptions& o) {
   SyntheticSequence out;
   Pose first_inverse = Pose::Identity();
   for (std::size_t f = 0; f < o.frames; ++f) {
-    const Pose P = sensorPose(world, arcLengthAt(f, phase));
+    const double swing = (f % 2 ? 1.0 : -1.0) * o.heading_swing_deg * kPi / 180;
+    const Pose P = sensorPose(world, arcLengthAt(f, phase), swing);
     if (f == 0) first_inverse = P.inverse();
     out.velodyne_poses.push_back(first_inverse * P);
     const Eigen::Matrix3d R = P.topLeftCorner<3, 3>();

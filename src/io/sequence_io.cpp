@@ -142,15 +142,20 @@ void writeTumPoses(const std::string& path, const Trajectory& poses, const std::
   if (!out) throw IoError(path + ": write failed");
 }
 
-Trajectory readTumPoses(const std::string& path) {
+Trajectory readTumPoses(const std::string& path, std::vector<double>* times) {
+  return parseTumPoses(readFileBytes(path, 1u << 30), path, times);
+}
+
+Trajectory parseTumPoses(const std::string& text, const std::string& name, std::vector<double>* times) {
   Trajectory poses;
-  forEachRecord(readFileBytes(path, 1u << 30), path, 8, "'time tx ty tz qx qy qz qw'",
-                [&](const std::vector<double>& v) {
-                  Pose P = Pose::Identity();
-                  P.topLeftCorner<3, 3>() = Eigen::Quaterniond(v[7], v[4], v[5], v[6]).normalized().toRotationMatrix();
-                  P.topRightCorner<3, 1>() = Eigen::Vector3d(v[1], v[2], v[3]);
-                  poses.push_back(P);
-                });
+  if (times) times->clear();
+  forEachRecord(text, name, 8, "'time tx ty tz qx qy qz qw'", [&](const std::vector<double>& v) {
+    if (times) times->push_back(v[0]);
+    Pose P = Pose::Identity();
+    P.topLeftCorner<3, 3>() = Eigen::Quaterniond(v[7], v[4], v[5], v[6]).normalized().toRotationMatrix();
+    P.topRightCorner<3, 1>() = Eigen::Vector3d(v[1], v[2], v[3]);
+    poses.push_back(P);
+  });
   return poses;
 }
 

@@ -54,15 +54,16 @@ Odometry::Odometry(IterativeClosestPoint& icp, const OdometryOptions& o)
   if (!(o.map_voxel > 0)) throw std::invalid_argument("fpps: odometry map voxel must be > 0");
 }
 
-Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& times) {
+Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& times, const std::optional<Pose>& prior) {
   if (!times.empty() && times.size() != raw.size())
     throw std::invalid_argument("fpps: odometry: " + std::to_string(times.size()) + " capture times for a scan of " +
                                 std::to_string(raw.size()) + " points");
   const auto start = std::chrono::steady_clock::now();
   const std::size_t index = o_.first + poses_.size();
-  // Predict: x_pred = x_{t-1} * velocity (constant velocity) ...
+  // Predict: x_pred = x_{t-1} * velocity (constant velocity), or the prior's motion ...
   const Pose& last = poses_.empty() ? Pose::Identity() : poses_.back();
-  const Pose guess = o_.constant_velocity ? velocity_ : Pose::Identity();
+  if (prior && !prior->allFinite()) throw std::invalid_argument("fpps: odometry: the motion prior is not finite");
+  const Pose guess = prior ? *prior : o_.constant_velocity ? velocity_ : Pose::Identity();
   // ... deskew with the predicted motion over the scan (its finite points:
   // the scan itself when all are).
   const bool local = o_.map == MapMode::Local;
@@ -179,10 +180,19 @@ OdometryResult runOdometry(const Sequence& seq, IterativeClosestPoint& icp, cons
   const std::size_t last = lastFrameOf(o.first, o.last, seq, "fpps: odometry");
   Odometry odometry(icp, o);
   std::vector<double> stamps;
+  std::optional<double> previous_time;
   for (std::size_t i = o.first; i <= last; ++i) {
     const StampedScan scan = seq.readScan(i);
-    odometry.registerFrame(scan.points, scan.times);
-    if (scan.stamp_ns) stamps.push_back(double(*scan.stamp_ns) * 1e-9);
+    std::optional<double> time;
+    if (scan.stamp_ns)
+      time = double(*scan.stamp_ns) * 1e-9;
+    else if (i < seq.times.size())
+      time = seq.times[i];
+    std::optional<Pose> prior;
+    if (o.prior && i > o.first) prior = o.prior->motion(i, previous_time, time);
+    odometry.registerFrame(scan.points, scan.times, prior);
+    if (scan.stamp_ns) stamps.push_back(*time);
+    previous_time = time;
     if (progress && i > o.first) progress(i - o.first, last - o.first);
   }
   const std::size_t n = odometry.poses().size();
