@@ -123,6 +123,9 @@ class IterativeClosestPoint {
   Eigen::Matrix4f getLastIncrementalTransformation() const { return last_increment_.cast<float>(); }
   bool hasConverged() const { return isConverged(reason_); }
   StopReason getStopReason() const { return reason_; }
+  // Point-to-plane: how well the last iteration's system fixed each motion
+  // (ratio NaN for point-to-point, which does not measure it).
+  const Conditioning& getConditioning() const { return conditioning_; }
   int getIterations() const { return iterations_; }
   // Mean squared nearest-neighbour distance over all finite source points
   // moved by the final transform, counting those with d^2 <= max_range (PCL).
@@ -181,6 +184,7 @@ class IterativeClosestPoint {
 
   Eigen::Matrix4d final_ = Eigen::Matrix4d::Identity(), last_increment_ = Eigen::Matrix4d::Identity();
   StopReason reason_ = StopReason::NotStarted;
+  Conditioning conditioning_;
   int iterations_ = 0;
   AlignProfile profile_;
 };

@@ -39,6 +39,11 @@ struct OdometryOptions {
   std::shared_ptr<const MotionPrior> prior;
 };
 
+// A frame whose point-to-plane system's conditioning ratio is below this is
+// weakly constrained: some motion rests on the prediction more than on the
+// scan (synthetic corridor: 8e-4 to 3e-3; streets, KITTI and the synthetic sensors: over 0.006).
+constexpr double kWeakConditioning = 0.004;
+
 struct FrameResult {
   std::size_t frame;  // the registered frame
   double latency_ms;  // the whole frame: deskew, sampling, align (target preparation included), map update
@@ -49,7 +54,9 @@ struct FrameResult {
   double rmse;                         // inlier RMSE within the max correspondence distance (the paper's RMSE)
   double max_correspondence_distance;  // used for this frame (adaptive or fixed)
   std::size_t target_points;           // the target's: the map (with the last scan if kept) or the previous scan
-  Pose motion;                         // maps this frame's points into the previous frame's
+  Conditioning conditioning;           // point-to-plane: how well the registration fixed each motion
+  bool weaklyConstrained() const { return conditioning.ratio < kWeakConditioning; }
+  Pose motion;  // maps this frame's points into the previous frame's
 };
 
 class Odometry {

@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <limits>
+#include <string>
 
 #include "fpps/fixed_point_moments.h"
 
@@ -42,6 +44,23 @@ struct PlaneEstimate {
 // Some motion is unobservable: A^T A has an eigenvalue within float noise of
 // zero after scaling its columns to a unit diagonal (a plane, a line, a point).
 bool isRankDeficient(const Eigen::Matrix<double, 6, 6>& AtA);
+
+// How well A^T A fixes each motion. ratio: its least eigenvalue over its
+// greatest, rotations in metres at the points' typical lever arm (L^2 = the
+// rotation rows' trace over the translation rows'); weakest: the parameter
+// that dominates that least fixed direction (0-2 rotation about x y z, 3-5
+// translation along x y z). weakest_translation: the least fixed direction of
+// translation with rotation left free (the Schur complement of the rotation
+// block). Synthetic corridor of bare walls: ratio 8e-4 to 5e-3 (rotation about its
+// axis, then translation along it); streets, KITTI, other sensors: over 0.006.
+struct Conditioning {
+  double ratio = std::numeric_limits<double>::quiet_NaN();  // NaN: not measured (point-to-point)
+  int weakest = -1;
+  Eigen::Vector3d weakest_translation = Eigen::Vector3d::Zero();  // unit, in the target's frame
+  std::string weakestName() const;                                // "rotation about x", ...
+  std::string weakestTranslationName() const;                     // "translation along x", ...
+};
+Conditioning conditioningOf(const Eigen::Matrix<double, 6, 6>& AtA);
 
 // x = (A^T A)^-1 A^T b = (alpha, beta, gamma, tx, ty, tz), R = Rz(gamma) Ry(beta) Rx(alpha).
 PlaneEstimate solvePointToPlane(const PlaneSystem& system);

@@ -1,8 +1,9 @@
 #pragma once
-// A simulated Velodyne HDL-64E driving through a procedural street: the
-// built-in data for odometry, benchmarks and tests. 64 beams from +2 to
-// -24.9 degrees, 0.1728-degree azimuth steps, 10 Hz, 120 m range, 2 cm range
-// noise and 3% dropouts, mounted 1.73 m above the road; ray-cast against
+// A simulated Velodyne HDL-64E (or a VLP-16, an OS-128) driving through a
+// procedural street (or a corridor): the built-in data for odometry,
+// benchmarks and tests. 64 beams from +2 to -24.9 degrees, 0.1728-degree
+// azimuth steps, 10 Hz, 120 m range, 2 cm range noise and 3% dropouts,
+// mounted 1.73 m above the road; ray-cast against
 // ground with a gentle slope, curbs, facades with recesses, poles, parked
 // cars, trees and walls along a trajectory with straights and turns at
 // 0.5-1.2 m per frame. Deterministic for a seed (given this standard library).
@@ -15,8 +16,25 @@
 
 namespace fpps {
 
+enum class SyntheticSensor {
+  Hdl64,  // Velodyne HDL-64E: 64 beams, +2 to -24.9 degrees, 2083 azimuths, 120 m
+  Vlp16,  // Velodyne VLP-16: 16 beams, +-15 degrees, 1800 azimuths (0.2 degrees), 100 m
+  Os128,  // Ouster OS-128: 128 beams, +-22.5 degrees, 1024 azimuths, 120 m; organized, 128 rows of
+          // 1024, with missing returns as (0, 0, 0) as Ouster's driver writes them
+};
+enum class SyntheticScene {
+  Street,    // the procedural street
+  Corridor,  // a long straight corridor, 3.2 m wide and 3 m high, of bare walls: little fixes
+             // the position along it
+};
+// "hdl64", "vlp16", "os128"; "street", "corridor" (std::invalid_argument otherwise).
+SyntheticSensor syntheticSensor(const std::string& name);
+SyntheticScene syntheticScene(const std::string& name);
+
 struct SyntheticLidarOptions {
   std::size_t frames = 100;
+  SyntheticSensor sensor = SyntheticSensor::Hdl64;
+  SyntheticScene scene = SyntheticScene::Street;
   std::uint64_t seed = 1;
   double range_noise = 0.02;  // metres, 1 sigma
   double dropout = 0.03;      // fraction of returns lost

@@ -48,6 +48,24 @@ std::string settings(const OdometryFlags& f) {
          (f.threshold == "adaptive" ? "adaptive max distance" : distance.str());
 }
 
+// Registration's own conditioning, where it says some motion was barely
+// fixed by the scans: on stderr, before the summary.
+void warnOfWeakFrames(const std::vector<FrameResult>& frames) {
+  std::size_t weak = 0;
+  const FrameResult* worst = nullptr;
+  for (const auto& fr : frames)
+    if (fr.weaklyConstrained()) {
+      ++weak;
+      if (!worst || fr.conditioning.ratio < worst->conditioning.ratio) worst = &fr;
+    }
+  if (!worst) return;
+  std::cerr << "fpps: warning: " << weak << " of " << frames.size()
+            << " frames weakly constrained (conditioning down to " << worst->conditioning.ratio << " at frame "
+            << worst->frame << ", under " << kWeakConditioning << "): least fixed " << worst->conditioning.weakestName()
+            << ", of the translations " << worst->conditioning.weakestTranslationName()
+            << "; the poses along it rest on the prediction (a corridor, a tunnel?): see --csv's conditioning\n";
+}
+
 // A folder, or "-": a frame stream on standard input, which the Python
 // package's fpps command writes from a recording (--topic is its flag).
 Sequence openSequence(const OdometryFlags& f) {
@@ -104,16 +122,19 @@ int run(OdometryFlags& f) {
   }
   if (!f.csv.empty()) {
     std::ofstream csv(f.csv);
-    csv << "frame,latency_ms,map_ms,iterations,converged,fitness,rmse,max_distance"
+    csv << "frame,latency_ms,map_ms,iterations,converged,fitness,rmse,max_distance,conditioning,weakest,weakest_"
+           "translation"
         << (gt.empty() ? "" : ",trans_err_m,rot_err_deg") << "\n";
     for (std::size_t i = 0; i < r.frames.size(); ++i) {
       const auto& fr = r.frames[i];
       csv << fr.frame << "," << fr.latency_ms << "," << fr.map_ms << "," << fr.iterations << "," << fr.converged << ","
-          << fr.fitness << "," << fr.rmse << "," << fr.max_correspondence_distance;
+          << fr.fitness << "," << fr.rmse << "," << fr.max_correspondence_distance << "," << fr.conditioning.ratio
+          << "," << fr.conditioning.weakestName() << "," << fr.conditioning.weakestTranslationName();
       if (!gt.empty()) csv << "," << errors[i].translation_m << "," << errors[i].rotation_deg;
       csv << "\n";
     }
   }
+  warnOfWeakFrames(r.frames);
   double mean_rmse = 0;
   for (double x : rmse) mean_rmse += x / double(rmse.size());
   double mean_ms = 0, mean_map = 0, mean_target = 0;

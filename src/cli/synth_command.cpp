@@ -10,15 +10,25 @@ Verb addSynth(CLI::App& app) {
   auto out = std::make_shared<std::string>();
   auto seq = std::make_shared<std::string>("00");
   auto o = std::make_shared<SyntheticLidarOptions>();
-  CLI::App* cmd = app.add_subcommand("synth", "write a synthetic HDL-64E sequence in KITTI's layout");
+  CLI::App* cmd = app.add_subcommand(
+      "synth", "write a synthetic LiDAR sequence (HDL-64E, VLP-16 or OS-128; street or corridor) in KITTI's layout");
   cmd->add_option("--out", *out, "dataset root to write (sequences/NN/..., poses/NN.txt)")->required();
   cmd->add_option("--frames", o->frames, "number of scans")->check(CLI::Range(std::size_t(1), std::size_t(100000)));
   cmd->add_option("--seed", o->seed, "scene and noise seed");
   cmd->add_option("--sequence", *seq, "sequence name (NN)");
+  auto sensor = std::make_shared<std::string>("hdl64");
+  auto scene = std::make_shared<std::string>("street");
+  cmd->add_option("--sensor", *sensor,
+                  "hdl64 (Velodyne HDL-64E, default), vlp16 (VLP-16), os128 (Ouster OS-128, organized)")
+      ->check(CLI::IsMember({"hdl64", "vlp16", "os128"}));
+  cmd->add_option("--scene", *scene, "street (default) or corridor (bare walls: weakly constrained along it)")
+      ->check(CLI::IsMember({"street", "corridor"}));
   cmd->add_option("--heading-swing", o->heading_swing_deg,
                   "swing the sensor's heading this many degrees left and right in turn (handheld motion)")
       ->check(CLI::Range(0.0, 45.0));
   return {cmd, [=]() {
+            o->sensor = syntheticSensor(*sensor);
+            o->scene = syntheticScene(*scene);
             const std::string dir = writeSyntheticKitti(*out, *seq, *o);
             std::cout << "wrote " << o->frames << " scans to " << dir << " (ground truth in " << *out << "/poses/"
                       << *seq << ".txt)\n";

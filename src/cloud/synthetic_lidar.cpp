@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -14,8 +15,25 @@
 namespace fpps {
 namespace {
 
-constexpr int kBeams = 64, kAzimuths = 2083;  // 360 / 0.1728
-constexpr double kMaxRange = 120.0, kSensorHeight = 1.73, kPi = 3.14159265358979323846;
+constexpr double kSensorHeight = 1.73, kPi = 3.14159265358979323846;
+
+struct SensorModel {
+  int beams, azimuths;
+  double top_deg, span_deg, max_range;  // elevations from top_deg down by span_deg
+  bool organized;                       // every ray a point, missing returns at (0, 0, 0), rows by beam
+};
+
+SensorModel sensorModel(SyntheticSensor s) {
+  switch (s) {
+    case SyntheticSensor::Vlp16:
+      return {16, 1800, 15.0, 30.0, 100.0, false};
+    case SyntheticSensor::Os128:
+      return {128, 1024, 22.5, 45.0, 120.0, true};
+    case SyntheticSensor::Hdl64:
+      break;
+  }
+  return {64, 2083, 2.0, 26.9, 120.0, false};  // 360 / 0.1728 azimuths
+}
 constexpr int kBins = 360;  // azimuth bins for culling
 
 struct Ray {
@@ -103,7 +121,21 @@ struct World {
   double ground(double x, double y) const { return slope_x * x + slope_y * y; }
 };
 
-World buildWorld(std::uint64_t seed, double length) {
+// Two bare walls and a ceiling along a straight path, a 3.2 m x 3 m section.
+World buildCorridor(double length) {
+  World w;
+  w.slope_x = w.slope_y = 0;  // level: the walls stand on the floor all along
+  w.path.pieces = {{1e4, 0}};
+  const double half = 0.5 * (length + 400);
+  for (double side : {-1.0, 1.0})
+    w.solids.push_back(
+        {Solid::Box, {half - 100, side * 1.7, w.ground(half - 100, side * 1.7) + 1.5}, {half, 0.1, 1.5}});
+  w.solids.push_back({Solid::Box, {half - 100, 0, w.ground(half - 100, 0) + 3.1}, {half, 1.8, 0.1}});
+  return w;
+}
+
+World buildWorld(std::uint64_t seed, double length, SyntheticScene scene) {
+  if (scene == SyntheticScene::Corridor) return buildCorridor(length);
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0, 1);
   World w;
@@ -176,6 +208,19 @@ void mkdirs(const std::string& path) {
 
 }  // namespace
 
+SyntheticSensor syntheticSensor(const std::string& name) {
+  if (name == "hdl64") return SyntheticSensor::Hdl64;
+  if (name == "vlp16") return SyntheticSensor::Vlp16;
+  if (name == "os128") return SyntheticSensor::Os128;
+  throw std::invalid_argument("fpps: unknown synthetic sensor '" + name + "' (hdl64, vlp16, os128)");
+}
+
+SyntheticScene syntheticScene(const std::string& name) {
+  if (name == "street") return SyntheticScene::Street;
+  if (name == "corridor") return SyntheticScene::Corridor;
+  throw std::invalid_argument("fpps: unknown synthetic scene '" + name + "' (street, corridor)");
+}
+
 Eigen::Matrix4d syntheticVeloToCam() {
   Eigen::Matrix4d Tr = Eigen::Matrix4d::Identity();
   Tr.topLeftCorner<3, 3>() << 0, -1, 0, 0, 0, -1, 1, 0, 0;
@@ -189,7 +234,8 @@ SyntheticSequence simulateLidarSequence(const SyntheticLidarOptions& o) {
   std::uniform_real_distribution<double> u(0, 1);
   const double phase = 6.28 * u(rng);
   const double length = arcLengthAt(o.frames, phase);
-  const World world = buildWorld(o.seed, length);
+  const World world = buildWorld(o.seed, length, o.scene);
+  const SensorModel m = sensorModel(o.sensor);
   std::normal_distribution<double> noise(0.0, o.range_noise);
   SyntheticSequence out;
   Pose first_inverse = Pose::Identity();
@@ -205,7 +251,7 @@ SyntheticSequence simulateLidarSequence(const SyntheticLidarOptions& o) {
     for (std::size_t i = 0; i < world.solids.size(); ++i) {
       const Eigen::Vector3d rel = R.transpose() * (world.solids[i].c - origin);
       const double dist = std::hypot(rel.x(), rel.y()), r = world.solids[i].footprint() + 0.5;
-      if (dist - r > kMaxRange) continue;
+      if (dist - r > m.max_range) continue;
       const double mid = std::atan2(rel.y(), rel.x()) * 180 / kPi;
       const double half = dist <= r ? 180 : std::asin(r / dist) * 180 / kPi + 1;
       for (int b = int(std::floor(mid - half));
@@ -213,11 +259,16 @@ SyntheticSequence simulateLidarSequence(const SyntheticLidarOptions& o) {
         bins[std::size_t(((b % kBins) + kBins) % kBins)].push_back(int(i));
     }
     PointCloud scan;
-    for (int a = 0; a < kAzimuths; ++a) {
-      const double az = 2 * kPi * a / kAzimuths, ca = std::cos(az), sa = std::sin(az);
+    const std::size_t reflectance_start = out.reflectance.size();
+    if (m.organized) {
+      scan.resize(std::size_t(m.beams) * std::size_t(m.azimuths));  // (0, 0, 0): no return
+      out.reflectance.resize(reflectance_start + scan.size(), 0.0f);
+    }
+    for (int a = 0; a < m.azimuths; ++a) {
+      const double az = 2 * kPi * a / m.azimuths, ca = std::cos(az), sa = std::sin(az);
       const auto& candidates = bins[std::size_t(int(az * 180 / kPi) % kBins)];
-      for (int b = 0; b < kBeams; ++b) {
-        const double el = (2.0 - 26.9 * b / (kBeams - 1)) * kPi / 180;
+      for (int b = 0; b < m.beams; ++b) {
+        const double el = (m.top_deg - m.span_deg * b / (m.beams - 1)) * kPi / 180;
         const Eigen::Vector3d local(std::cos(el) * ca, std::cos(el) * sa, std::sin(el));
         const Ray ray{origin, R * local};
         // Ground plane z = sx x + sy y.
@@ -226,10 +277,16 @@ SyntheticSequence simulateLidarSequence(const SyntheticLidarOptions& o) {
         if (denom < -1e-9) t = (world.ground(ray.o.x(), ray.o.y()) - ray.o.z()) / denom;
         for (int i : candidates) t = std::min(t, world.solids[std::size_t(i)].hit(ray));
         const double dropped = u(rng), jitter = noise(rng), refl = 0.15 + 0.5 * u(rng);
-        if (!(t < kMaxRange) || dropped < o.dropout) continue;
-        const Eigen::Vector3d p = local * (t + jitter);
-        scan.push_back(float(p.x()), float(p.y()), float(p.z()));
-        out.reflectance.push_back(float(refl));
+        if (!(t < m.max_range) || dropped < o.dropout) continue;
+        const Eigen::Vector3f p = (local * (t + jitter)).cast<float>();
+        if (m.organized) {
+          const std::size_t at = std::size_t(b) * std::size_t(m.azimuths) + std::size_t(a);
+          std::copy_n(p.data(), 3, scan.data() + 4 * at);
+          out.reflectance[reflectance_start + at] = float(refl);
+        } else {
+          scan.push_back(p);
+          out.reflectance.push_back(float(refl));
+        }
       }
     }
     out.scans.push_back(std::move(scan));

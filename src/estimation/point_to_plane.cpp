@@ -1,6 +1,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include "backend/kernel_math.h"
 #include "fpps/plane_system.h"
@@ -43,6 +45,40 @@ bool isRankDeficient(const Eigen::Matrix<double, 6, 6>& AtA) {
   const Eigen::Matrix<double, 6, 6> N = w.asDiagonal() * AtA * w.asDiagonal();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(N, Eigen::EigenvaluesOnly);
   return !(eig.eigenvalues()(0) > std::ldexp(1.0, -16));
+}
+
+Conditioning conditioningOf(const Eigen::Matrix<double, 6, 6>& AtA) {
+  Conditioning c;
+  const double rotation = AtA.diagonal().head<3>().sum(), translation = AtA.diagonal().tail<3>().sum();
+  const Eigen::LDLT<Eigen::Matrix3d> rr(AtA.topLeftCorner<3, 3>());
+  if (!(rotation > 0) || !(translation > 0) || !AtA.allFinite() || rr.info() != Eigen::Success) return {0.0, -1, {}};
+  Eigen::Matrix<double, 6, 1> d = Eigen::Matrix<double, 6, 1>::Ones();
+  d.head<3>().setConstant(std::sqrt(translation / rotation));  // 1 / L
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(d.asDiagonal() * AtA * d.asDiagonal());
+  c.ratio = std::max(eig.eigenvalues()(0), 0.0) / eig.eigenvalues()(5);
+  eig.eigenvectors().col(0).cwiseAbs().maxCoeff(&c.weakest);
+  const Eigen::Matrix3d tr = AtA.bottomLeftCorner<3, 3>();
+  const Eigen::Matrix3d schur = AtA.bottomRightCorner<3, 3>() - tr * rr.solve(tr.transpose());
+  c.weakest_translation = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(schur).eigenvectors().col(0);
+  return c;
+}
+
+std::string Conditioning::weakestName() const {
+  static const char* const kNames[6] = {"rotation about x",    "rotation about y",    "rotation about z",
+                                        "translation along x", "translation along y", "translation along z"};
+  return weakest >= 0 && weakest < 6 ? kNames[weakest] : "unknown";
+}
+
+std::string Conditioning::weakestTranslationName() const {
+  const Eigen::Vector3d a = weakest_translation.cwiseAbs();
+  int axis = 0;
+  if (!(a.maxCoeff(&axis) > 0)) return "unknown";
+  if (a(axis) > 0.9) return std::string("translation along ") + "xyz"[axis];
+  std::ostringstream s;
+  s.precision(2);
+  s << "translation along (" << weakest_translation.x() << ", " << weakest_translation.y() << ", "
+    << weakest_translation.z() << ")";
+  return s.str();
 }
 
 PlaneEstimate solvePointToPlane(const PlaneSystem& p) {

@@ -192,6 +192,7 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
   final_ = guess_.cast<double>();
   last_increment_.setIdentity();
   iterations_ = 0;
+  conditioning_ = Conditioning{};
   reason_ = StopReason::NotConverged;
   PhaseClock clock;
   AndersonAcceleration anderson(anderson_);
@@ -239,6 +240,7 @@ IterativeClosestPoint::Step IterativeClosestPoint::iterate(const Eigen::Matrix4d
     const PlaneSystem system = planeStep(T, max_sq);
     profile_.search_ms += clock.lap();
     if (system.count < 3) return {system.count};
+    conditioning_ = conditioningOf(system.AtA);
     const PlaneEstimate d = solvePointToPlane(system);
     return {system.count, d.transform, d.degenerate, system.meanSquaredDistance()};
   }

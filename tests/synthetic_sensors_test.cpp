@@ -1,0 +1,144 @@
+// The synthetic sensors and places: each scan has its sensor's beams, field
+// of view and layout, odometry on each stays within its measured bounds, and
+// a bare corridor, where the scans barely fix the motion along it, is reported.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "cli_helpers.h"
+#include "fpps/odometry.h"
+#include "fpps/synthetic_lidar.h"
+
+namespace fpps {
+namespace {
+
+struct Beams {
+  std::size_t rings = 0, zeros = 0;
+  double highest = -90, lowest = 90;  // degrees
+};
+
+// Elevations of the returns, binned to a tenth of a degree (the range noise
+// moves a return's elevation by far less), and the (0, 0, 0) points.
+Beams beamsOf(const PointCloud& scan) {
+  Beams b;
+  std::set<long> bins;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const Eigen::Vector3f p = scan.point(i);
+    if (p.isZero()) {
+      ++b.zeros;
+      continue;
+    }
+    const double el = std::atan2(double(p.z()), std::hypot(double(p.x()), double(p.y()))) * 180 / M_PI;
+    bins.insert(std::lround(el * 10));
+    b.highest = std::max(b.highest, el), b.lowest = std::min(b.lowest, el);
+  }
+  for (auto it = bins.begin(); it != bins.end(); ++it)  // neighbouring bins are one ring
+    b.rings += std::next(it) == bins.end() || *std::next(it) - *it > 1;
+  return b;
+}
+
+PointCloud firstScan(SyntheticSensor sensor) {
+  SyntheticLidarOptions o;
+  o.frames = 1;
+  o.sensor = sensor;
+  return simulateLidarSequence(o).scans[0];
+}
+
+TEST(SyntheticSensors, EachScanHasItsSensorsBeamsFieldOfViewAndLayout) {
+  const Beams hdl = beamsOf(firstScan(SyntheticSensor::Hdl64));
+  EXPECT_EQ(hdl.rings, 64u);
+  EXPECT_NEAR(hdl.highest, 2.0, 0.1);
+  EXPECT_NEAR(hdl.lowest, -24.9, 0.1);
+  EXPECT_EQ(hdl.zeros, 0u);
+  const Beams vlp = beamsOf(firstScan(SyntheticSensor::Vlp16));
+  EXPECT_EQ(vlp.rings, 16u);
+  EXPECT_NEAR(vlp.highest, 15.0, 0.1);
+  EXPECT_NEAR(vlp.lowest, -15.0, 0.1);
+  const PointCloud os = firstScan(SyntheticSensor::Os128);
+  EXPECT_EQ(os.size(), 128u * 1024u);  // organized: a point for every ray
+  const Beams ouster = beamsOf(os);
+  EXPECT_EQ(ouster.rings, 128u);
+  EXPECT_NEAR(ouster.highest, 22.5, 0.1);
+  EXPECT_NEAR(ouster.lowest, -22.5, 0.1);
+  EXPECT_GT(ouster.zeros, 5000u);  // the sky and the dropouts
+  // Rows by beam: the first row is the highest beam, the last the lowest.
+  for (std::size_t a = 0; a < 1024; ++a) {
+    const Eigen::Vector3f top = os.point(a), bottom = os.point(127 * 1024 + a);
+    if (!top.isZero()) EXPECT_GT(top.z() / top.head<2>().norm(), 0.35f) << a;
+    if (!bottom.isZero()) EXPECT_LT(bottom.z() / bottom.head<2>().norm(), -0.35f) << a;
+  }
+}
+
+double numberAfter(const std::string& out, const std::string& label) {
+  const std::size_t at = out.find(label);
+  return at == std::string::npos ? -1.0 : std::stod(out.substr(at + label.size()));
+}
+
+struct Measured {
+  std::string sensor, scene;
+  double ate_m, drift_percent;  // bounds: measured (20 frames, seed 2) and a margin
+};
+
+class SyntheticOdometry : public ::testing::TestWithParam<Measured> {};
+
+TEST_P(SyntheticOdometry, StaysWithinItsMeasuredBounds) {
+  const Measured m = GetParam();
+  const std::string root = ::testing::TempDir() + "fpps_sensor_" + m.sensor + "_" + m.scene;
+  std::system(("rm -rf " + root).c_str());
+  ASSERT_EQ(
+      test::runCli("synth --out " + root + " --frames 20 --seed 2 --sensor " + m.sensor + " --scene " + m.scene).status,
+      0);
+  const auto r = test::runCli("odometry " + root + "/sequences/00");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const double ate = numberAfter(r.out, "absolute trajectory error (RMSE) ");
+  const double drift = numberAfter(r.out, "10-50 m: translation ");
+  ASSERT_GE(ate, 0) << r.out;
+  EXPECT_LT(ate, m.ate_m) << r.out;
+  EXPECT_LT(drift, m.drift_percent) << r.out;
+  EXPECT_EQ(r.err.find("weakly constrained"), std::string::npos) << r.err;
+}
+
+// Measured: hdl64 0.98 cm / 0.094 %, vlp16 2.89 cm / 0.18 %, os128 0.73 cm / 0.055 %.
+INSTANTIATE_TEST_SUITE_P(Sensors, SyntheticOdometry,
+                         ::testing::Values(Measured{"hdl64", "street", 0.015, 0.15},
+                                           Measured{"vlp16", "street", 0.04, 0.25},
+                                           Measured{"os128", "street", 0.012, 0.09}),
+                         [](const auto& info) { return info.param.sensor; });
+
+TEST(SyntheticOdometry, ABareCorridorIsReportedAsWeaklyConstrainedAlongIt) {
+  const std::string root = ::testing::TempDir() + "fpps_corridor";
+  std::system(("rm -rf " + root).c_str());
+  ASSERT_EQ(test::runCli("synth --out " + root + " --frames 20 --seed 2 --scene corridor").status, 0);
+  const auto r = test::runCli("odometry " + root + "/sequences/00 --csv " + root + "/frames.csv");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("19 of 19 frames weakly constrained"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("of the translations translation along x"), std::string::npos) << r.err;
+  EXPECT_NE(test::slurp(root + "/frames.csv").find(",translation along x"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fpps
+
+namespace fpps {
+namespace {
+
+TEST(SyntheticOdometry, MissingReturnsAreNotPoints) {
+  SyntheticLidarOptions o;
+  o.frames = 4;
+  const SyntheticSequence s = simulateLidarSequence(o);
+  IterativeClosestPoint a("cpu"), b("cpu");
+  a.setMethod(Method::PointToPlane), b.setMethod(Method::PointToPlane);
+  Odometry plain(a), organized(b);
+  for (const PointCloud& scan : s.scans) {
+    PointCloud holes;  // the scan with a (0, 0, 0) and a NaN return after every 10th point
+    for (std::size_t i = 0; i < scan.size(); ++i) {
+      holes.push_back(scan.point(i));
+      if (i % 10 == 0) holes.push_back(0, 0, 0), holes.push_back(NAN, NAN, NAN);
+    }
+    EXPECT_EQ(plain.registerFrame(scan), organized.registerFrame(holes));
+  }
+}
+
+}  // namespace
+}  // namespace fpps
