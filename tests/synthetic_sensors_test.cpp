@@ -3,10 +3,14 @@
 // a bare corridor, where the scans barely fix the motion along it, is reported.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <cmath>
 #include <set>
 
 #include "cli_helpers.h"
+#include "fpps/deskew.h"
+#include "fpps/evaluation.h"
 #include "fpps/odometry.h"
 #include "fpps/synthetic_lidar.h"
 
@@ -137,6 +141,67 @@ TEST(SyntheticOdometry, MissingReturnsAreNotPoints) {
       if (i % 10 == 0) holes.push_back(0, 0, 0), holes.push_back(NAN, NAN, NAN);
     }
     EXPECT_EQ(plain.registerFrame(scan), organized.registerFrame(holes));
+  }
+}
+
+}  // namespace
+}  // namespace fpps
+
+namespace fpps {
+namespace {
+
+// Where each point of a scan taken while moving belongs in its frame's
+// mid-sweep pose: moved by the fraction of the sweep's motion its capture
+// time (0 to 0.1 s) says, the simulation's own model of the sweep.
+PointCloud whereItBelongs(const PointCloud& scan, const std::vector<float>& times, const Pose& motion) {
+  const Eigen::AngleAxisd turn(Eigen::Matrix3d(motion.topLeftCorner<3, 3>()));
+  PointCloud out;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    const double s = double(times[i]) / 0.1 - 0.5;
+    out.push_back((Eigen::AngleAxisd(s * turn.angle(), turn.axis()) * scan.point(i).cast<double>() +
+                   s * motion.topRightCorner<3, 1>())
+                      .cast<float>());
+  }
+  return out;
+}
+
+double meanDistance(const PointCloud& a, const PointCloud& b) {
+  double sum = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) sum += double((a.point(i) - b.point(i)).norm());
+  return sum / double(a.size());
+}
+
+TEST(SyntheticOdometry, CaptureTimesDeskewAMovingSweepAtLeastAsWellAsAzimuth) {
+  for (const double start : {180.0, 90.0}) {  // KITTI's sweep (azimuth times hold), one that starts to the left
+    SyntheticLidarOptions o;
+    o.frames = 4;
+    o.seed = 3;
+    o.sweep_start_deg = start;
+    o.moving_sweep = true;
+    const SyntheticSequence s = simulateLidarSequence(o);
+    ASSERT_EQ(s.times.size(), s.scans.size());
+    for (std::size_t f = 1; f < s.scans.size(); ++f) {
+      const PointCloud& scan = s.scans[f];
+      ASSERT_EQ(s.times[f].size(), scan.size());
+      const Pose motion = s.velodyne_poses[f - 1].inverse() * s.velodyne_poses[f];
+      const PointCloud truth = whereItBelongs(scan, s.times[f], motion);
+      const double raw = meanDistance(scan, truth),
+                   by_time = meanDistance(deskew(scan, captureTimes(scan, s.times[f], {}), motion), truth),
+                   by_azimuth = meanDistance(deskew(scan, azimuthTimes(scan), motion), truth);
+      EXPECT_GT(raw, 0.05) << "the sweep moves: " << start;
+      EXPECT_LT(by_time, 1e-3) << start << ", frame " << f;
+      EXPECT_LE(by_time, by_azimuth + 1e-4) << start << ", frame " << f;
+      if (start == 90) EXPECT_GT(by_azimuth, 0.05) << "azimuth's seam in the wrong place, frame " << f;
+      // The times are the rays' own: a quarter turn later than KITTI's sweep when it starts to the left.
+      const std::vector<float> azimuth = azimuthTimes(scan);
+      std::size_t off = 0;
+      for (std::size_t i = 0; i < scan.size(); ++i) {
+        const double expected = std::fmod(double(azimuth[i]) + (start == 90 ? 0.75 : 0.0), 1.0);
+        const double gap = std::fabs(double(s.times[f][i]) / 0.1 - expected);
+        off += std::min(gap, 1 - gap) > 1e-4;
+      }
+      EXPECT_EQ(off, 0u) << start << ", frame " << f;
+    }
   }
 }
 

@@ -41,12 +41,20 @@ struct SyntheticLidarOptions {
   // Each frame's heading off the road's by this much, to the left and right
   // in turn (a sensor swung by hand): motion that constant velocity mispredicts.
   double heading_swing_deg = 0;
+  // The sensor moves while it sweeps (as a spinning LiDAR does): each ray
+  // leaves from where the sensor is at its capture time, on the motion from
+  // the previous frame's pose to this one's. Off: every ray from the pose.
+  bool moving_sweep = false;
+  // Where the sweep starts (degrees of azimuth, turning clockwise as the
+  // HDL-64E does): 180, behind, is KITTI's, whose azimuth times deskew assumes.
+  double sweep_start_deg = 180;
 };
 
 struct SyntheticSequence {
-  std::vector<PointCloud> scans;   // Velodyne frame: x forward, y left, z up
-  std::vector<float> reflectance;  // of all points, scan after scan
-  Trajectory velodyne_poses;       // world <- Velodyne at each frame; frame 0 is the identity
+  std::vector<PointCloud> scans;          // Velodyne frame: x forward, y left, z up
+  std::vector<float> reflectance;         // of all points, scan after scan
+  std::vector<std::vector<float>> times;  // per scan, each point's capture time (s, 0 to 0.1 within the sweep)
+  Trajectory velodyne_poses;              // world <- Velodyne at each frame; frame 0 is the identity
 };
 
 SyntheticSequence simulateLidarSequence(const SyntheticLidarOptions& options);

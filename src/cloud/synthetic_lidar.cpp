@@ -238,19 +238,27 @@ SyntheticSequence simulateLidarSequence(const SyntheticLidarOptions& o) {
   const SensorModel m = sensorModel(o.sensor);
   std::normal_distribution<double> noise(0.0, o.range_noise);
   SyntheticSequence out;
-  Pose first_inverse = Pose::Identity();
+  Trajectory poses;
   for (std::size_t f = 0; f < o.frames; ++f) {
     const double swing = (f % 2 ? 1.0 : -1.0) * o.heading_swing_deg * kPi / 180;
-    const Pose P = sensorPose(world, arcLengthAt(f, phase), swing);
-    if (f == 0) first_inverse = P.inverse();
-    out.velodyne_poses.push_back(first_inverse * P);
+    poses.push_back(sensorPose(world, arcLengthAt(f, phase), swing));
+  }
+  for (std::size_t f = 0; f < o.frames; ++f) {
+    const Pose& P = poses[f];
+    out.velodyne_poses.push_back(poses[0].inverse() * P);
     const Eigen::Matrix3d R = P.topLeftCorner<3, 3>();
     const Eigen::Vector3d origin = P.topRightCorner<3, 1>();
+    // The motion over this sweep, as odometry's frame motions (previous frame to this one).
+    const Pose sweep = !o.moving_sweep || o.frames < 2 ? Pose::Identity()
+                       : f > 0                         ? Pose(poses[f - 1].inverse() * P)
+                                                       : Pose(P.inverse() * poses[1]);
+    const Eigen::AngleAxisd turn(Eigen::Matrix3d(sweep.topLeftCorner<3, 3>()));
+    const Eigen::Vector3d shift = sweep.topRightCorner<3, 1>();
     // Cull: each solid goes to the azimuth bins (sensor frame) its footprint covers.
     std::vector<std::vector<int>> bins(kBins);
     for (std::size_t i = 0; i < world.solids.size(); ++i) {
       const Eigen::Vector3d rel = R.transpose() * (world.solids[i].c - origin);
-      const double dist = std::hypot(rel.x(), rel.y()), r = world.solids[i].footprint() + 0.5;
+      const double dist = std::hypot(rel.x(), rel.y()), r = world.solids[i].footprint() + 0.5 + shift.norm();
       if (dist - r > m.max_range) continue;
       const double mid = std::atan2(rel.y(), rel.x()) * 180 / kPi;
       const double half = dist <= r ? 180 : std::asin(r / dist) * 180 / kPi + 1;
@@ -259,18 +267,27 @@ SyntheticSequence simulateLidarSequence(const SyntheticLidarOptions& o) {
         bins[std::size_t(((b % kBins) + kBins) % kBins)].push_back(int(i));
     }
     PointCloud scan;
+    std::vector<float> times;
     const std::size_t reflectance_start = out.reflectance.size();
     if (m.organized) {
       scan.resize(std::size_t(m.beams) * std::size_t(m.azimuths));  // (0, 0, 0): no return
       out.reflectance.resize(reflectance_start + scan.size(), 0.0f);
+      times.resize(scan.size(), 0.0f);
     }
     for (int a = 0; a < m.azimuths; ++a) {
       const double az = 2 * kPi * a / m.azimuths, ca = std::cos(az), sa = std::sin(az);
       const auto& candidates = bins[std::size_t(int(az * 180 / kPi) % kBins)];
+      // Capture time in the sweep, 0 to 1, clockwise from its start; where the
+      // sensor is then: the fraction (t - 0.5) of the sweep's motion (deskew's model).
+      const double start = o.sweep_start_deg * kPi / 180;
+      const double capture = std::fmod(std::fmod(start - az, 2 * kPi) + 2 * kPi, 2 * kPi) / (2 * kPi);
+      const Eigen::Matrix3d R_at =
+          R * Eigen::AngleAxisd((capture - 0.5) * turn.angle(), turn.axis()).toRotationMatrix();
+      const Eigen::Vector3d origin_at = origin + R * ((capture - 0.5) * shift);
       for (int b = 0; b < m.beams; ++b) {
         const double el = (m.top_deg - m.span_deg * b / (m.beams - 1)) * kPi / 180;
         const Eigen::Vector3d local(std::cos(el) * ca, std::cos(el) * sa, std::sin(el));
-        const Ray ray{origin, R * local};
+        const Ray ray = o.moving_sweep ? Ray{origin_at, R_at * local} : Ray{origin, R * local};
         // Ground plane z = sx x + sy y.
         double t = std::numeric_limits<double>::infinity();
         const double denom = ray.d.z() - world.slope_x * ray.d.x() - world.slope_y * ray.d.y();
@@ -283,13 +300,16 @@ SyntheticSequence simulateLidarSequence(const SyntheticLidarOptions& o) {
           const std::size_t at = std::size_t(b) * std::size_t(m.azimuths) + std::size_t(a);
           std::copy_n(p.data(), 3, scan.data() + 4 * at);
           out.reflectance[reflectance_start + at] = float(refl);
+          times[at] = float(0.1 * capture);
         } else {
           scan.push_back(p);
           out.reflectance.push_back(float(refl));
+          times.push_back(float(0.1 * capture));
         }
       }
     }
     out.scans.push_back(std::move(scan));
+    out.times.push_back(std::move(times));
   }
   return out;
 }
