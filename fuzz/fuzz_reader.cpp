@@ -19,6 +19,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       fpps::parsePcd(bytes, "fuzz.pcd");
     } catch (const fpps::IoError&) {
     }
+    try {
+      fpps::parsePcdTimes(bytes, "fuzz.pcd");
+    } catch (const fpps::IoError&) {
+    }
     fpps::parsePcdNormals(bytes, "fuzz.pcd");
 #elif FPPS_FUZZ_READER == 3
     fpps::parsePly(bytes, "fuzz.ply");

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "fpps/sequence.h"
 #include "test_data.h"
 
 namespace fpps {
@@ -129,6 +130,64 @@ TEST(Io, PcdBinaryCompressedDecodesLzfColumns) {
   const std::uint32_t s2[2] = {2, std::uint32_t(raw.size())};
   std::memcpy(w2.data(), s2, 8);
   expectIoError(kPcdHeader + "DATA binary_compressed\n" + w2 + bad_ref, parsePcd, "corrupt");
+}
+
+TEST(Io, PcdCaptureTimesInTheirUsualNamesTypesAndUnits) {
+  const std::string head = "VERSION 0.7\nWIDTH 3\nHEIGHT 1\nPOINTS 3\n";
+  // Velodyne's float32 seconds from the sweep's start, ascii.
+  const std::string velodyne =
+      "FIELDS x y z time\nSIZE 4 4 4 4\nTYPE F F F F\n" + head + "DATA ascii\n1 2 3 0.02\n4 5 6 0.07\n7 8 9 0.05\n";
+  EXPECT_EQ(parsePcd(velodyne, "v").size(), 3u);
+  const std::vector<float> v = parsePcdTimes(velodyne, "v");
+  ASSERT_EQ(v.size(), 3u);
+  EXPECT_FLOAT_EQ(v[0], 0.0f);
+  EXPECT_NEAR(v[1], 0.05f, 1e-7);
+  EXPECT_NEAR(v[2], 0.03f, 1e-7);
+  // Ouster's uint32 nanoseconds, binary, after the points.
+  std::string ouster = "FIELDS x y z t\nSIZE 4 4 4 4\nTYPE F F F U\n" + head + "DATA binary\n";
+  for (std::uint32_t k = 0; k < 3; ++k) {
+    ouster += floats({float(k), 1, 2});
+    const std::uint32_t ns = 1000000u + 25000000u * k;
+    ouster.append(reinterpret_cast<const char*>(&ns), 4);
+  }
+  const std::vector<float> o = parsePcdTimes(ouster, "o");
+  ASSERT_EQ(o.size(), 3u);
+  EXPECT_NEAR(o[2], 0.05f, 1e-7);
+  // Absolute float64 seconds (Hesai): relative, at microsecond precision.
+  std::string hesai = "FIELDS x y z timestamp\nSIZE 4 4 4 8\nTYPE F F F F\n" + head + "DATA binary\n";
+  for (int k = 0; k < 3; ++k) {
+    hesai += floats({float(k), 1, 2});
+    const double t = 1.7e9 + 0.000123 * k;
+    hesai.append(reinterpret_cast<const char*>(&t), 8);
+  }
+  const std::vector<float> a = parsePcdTimes(hesai, "h");
+  ASSERT_EQ(a.size(), 3u);
+  EXPECT_NEAR(a[1], 0.000123f, 1e-7);
+  EXPECT_TRUE(parsePcdTimes(kPcdHeader + "DATA ascii\n1 2 3 0\n4 5 6 0\n", "none").empty());
+  try {
+    parsePcdTimes(
+        "FIELDS x y z time\nSIZE 4 4 4 4\nTYPE F F F F\n" + head + "DATA ascii\n1 2 3 0\n1 2 3 nan\n1 2 3 0\n",
+        "bad.pcd");
+    ADD_FAILURE() << "a NaN time was accepted";
+  } catch (const IoError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.pcd: PCD field 'time' holds a non-finite time"), std::string::npos)
+        << e.what();
+  }
+}
+
+TEST(Io, APcdSequenceHandsItsTimesToOdometry) {
+  const std::string dir = tempPath("pcd_seq");
+  std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
+  writeFile(dir + "/000000.pcd",
+            "FIELDS x y z time\nSIZE 4 4 4 4\nTYPE F F F F\nWIDTH 2\nHEIGHT 1\nPOINTS 2\n"
+            "DATA ascii\n1 2 3 0.01\n4 5 6 0.09\n");
+  writeFile(dir + "/000001.pcd",
+            "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n");
+  const Sequence s = readSequence(dir);
+  const StampedScan with = s.readScan(0), without = s.readScan(1);
+  EXPECT_EQ(with.times, (std::vector<float>{0.0f, 0.08f}));
+  EXPECT_EQ(with.points.size(), 2u);
+  EXPECT_TRUE(without.times.empty());
 }
 
 TEST(Io, MalformedPcdFilesGiveClearErrors) {

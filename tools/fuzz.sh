@@ -20,6 +20,7 @@ rm -rf "$seeds" && mkdir -p "$seeds"/{kitti_bin,pcd,ply,poses,calib,matrix,frame
 [ -f "$data/kitti/sequences/00/times.txt" ] && cp "$data/kitti/sequences/00/times.txt" "$seeds/calib/"
 printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary\n\0\0\200?\0\0\0@\0\0@@' > "$seeds/pcd/binary.pcd"
 printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA binary_compressed\n\015\0\0\0\014\0\0\0\013\0\0\200?\0\0\0@\0\0@@' > "$seeds/pcd/compressed.pcd"
+printf 'VERSION 0.7\nFIELDS x y z t\nSIZE 4 4 4 4\nTYPE F F F U\nWIDTH 2\nHEIGHT 1\nPOINTS 2\nDATA ascii\n1 2 3 100\n4 5 6 90000\n' > "$seeds/pcd/times.pcd"
 printf 'ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n4 5 6\n' > "$seeds/ply/ascii.ply"
 printf 'ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n\0\0\200?\0\0\0@\0\0@@' > "$seeds/ply/binary.ply"
 printf '1 0 0 0.5\n0 1 0 0\n0 0 1 0\n' > "$seeds/matrix/init.txt"

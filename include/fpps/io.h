@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "fpps/point_cloud.h"
 
@@ -24,6 +25,11 @@ void writeCloud(const std::string& path, const PointCloud& cloud);
 PointCloud parseKittiBin(const std::string& bytes, const std::string& name);
 PointCloud parsePcd(const std::string& bytes, const std::string& name);
 PointCloud parsePly(const std::string& bytes, const std::string& name);
+
+// Each point's capture time (s from the scan's earliest) from a PCD field
+// named time, t, timestamp, time_stamp or offset_time (any numeric type; a
+// span over 10 s is taken as nanoseconds); empty when there is none.
+std::vector<float> parsePcdTimes(const std::string& bytes, const std::string& name);
 
 // User-supplied normals for point-to-plane ICP: the normal_x normal_y
 // normal_z fields of a PCD file (PCL's PointNormal and friends), one per

@@ -1,7 +1,10 @@
 // PCD v0.7 (PCL's format): a text header, then ascii rows, packed binary rows,
 // or LZF-compressed field-major columns.
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 
 #include "fpps/io.h"
 #include "lzf.h"
@@ -84,75 +87,106 @@ Header parseHeader(const std::string& bytes, const std::string& name, std::size_
   return h;
 }
 
-const Field& findField(const Header& h, const std::string& field, const std::string& name) {
+const Field* fieldNamed(const Header& h, const std::string& field) {
   for (const auto& f : h.fields)
-    if (f.name == field) {
-      if (f.type != 'F' || (f.size != 4 && f.size != 8)) fail(name, "field '" + field + "' is not float32/float64");
-      return f;
-    }
-  fail(name, "has no '" + field + "' field");
+    if (f.name == field) return &f;
+  return nullptr;
 }
 
-float readScalar(const char* p, const Field& f) {
-  if (f.size == 8) {
-    double d;
-    std::memcpy(&d, p, 8);
-    return static_cast<float>(d);
+const Field& findField(const Header& h, const std::string& field, const std::string& name) {
+  const Field* f = fieldNamed(h, field);
+  if (!f) fail(name, "has no '" + field + "' field");
+  if (f->type != 'F' || (f->size != 4 && f->size != 8)) fail(name, "field '" + field + "' is not float32/float64");
+  return *f;
+}
+
+template <typename T>
+double as(const char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return double(v);
+}
+
+// One value of a field (its first, where COUNT > 1), exactly as a double.
+double readScalar(const char* p, const Field& f) {
+  switch (f.type == 'F' ? f.size : f.type == 'U' ? 10 + f.size : 20 + f.size) {
+    case 4:
+      return as<float>(p);
+    case 8:
+      return as<double>(p);
+    case 11:
+      return as<std::uint8_t>(p);
+    case 12:
+      return as<std::uint16_t>(p);
+    case 14:
+      return as<std::uint32_t>(p);
+    case 18:
+      return as<std::uint64_t>(p);
+    case 21:
+      return as<std::int8_t>(p);
+    case 22:
+      return as<std::int16_t>(p);
+    case 24:
+      return as<std::int32_t>(p);
+    case 28:
+      return as<std::int64_t>(p);
+    default:
+      return std::nan("");  // float16 and the like: not a PCL type
   }
-  float v;
-  std::memcpy(&v, p, 4);
-  return v;
 }
 
-PointCloud parseAscii(const std::string& bytes, std::size_t pos, const Header& h, const Field* xyz[3],
-                      const std::string& name) {
-  std::size_t columns = 0, col[3];
+// The values of `fields` (a point's row after row) for every point.
+using Fields = std::vector<const Field*>;
+
+std::vector<double> parseAscii(const std::string& bytes, std::size_t pos, const Header& h, const Fields& fields,
+                               const std::string& name) {
+  std::size_t columns = 0;
+  std::vector<std::size_t> col(fields.size());
   for (const auto& f : h.fields) {
-    for (int k = 0; k < 3; ++k)
-      if (&f == xyz[k]) col[k] = columns;
+    for (std::size_t k = 0; k < fields.size(); ++k)
+      if (&f == fields[k]) col[k] = columns;
     columns += f.count;
   }
   // An ascii row has at least 2 bytes per column: a bound for the allocation.
   if (h.points > (bytes.size() - pos) / (2 * columns) + 1)
     fail(name, "claims " + std::to_string(h.points) + " points but holds far fewer bytes");
-  PointCloud cloud;
-  cloud.reserve(h.points);
+  std::vector<double> out;
+  out.reserve(h.points * fields.size());
   std::string line;
-  while (cloud.size() < h.points && text::nextLine(bytes, pos, line)) {
+  std::size_t rows = 0;
+  while (rows < h.points && text::nextLine(bytes, pos, line)) {
     const auto w = text::split(line);
     if (w.empty()) continue;
     if (w.size() != columns)
-      fail(name, "row " + std::to_string(cloud.size()) + " has " + std::to_string(w.size()) + " values, expected " +
+      fail(name, "row " + std::to_string(rows) + " has " + std::to_string(w.size()) + " values, expected " +
                      std::to_string(columns));
-    double v[3];
-    for (int k = 0; k < 3; ++k) {
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      double v;
       // PCL writes "nan" for missing points; strtod accepts it.
-      if (!text::parseDouble(w[col[k]], v[k])) fail(name, "row " + std::to_string(cloud.size()) + " has a non-number");
+      if (!text::parseDouble(w[col[k]], v)) fail(name, "row " + std::to_string(rows) + " has a non-number");
+      out.push_back(v);
     }
-    cloud.push_back(float(v[0]), float(v[1]), float(v[2]));
+    ++rows;
   }
-  if (cloud.size() != h.points)
-    fail(name, "is truncated: " + std::to_string(cloud.size()) + " of " + std::to_string(h.points) + " points");
-  return cloud;
+  if (rows != h.points)
+    fail(name, "is truncated: " + std::to_string(rows) + " of " + std::to_string(h.points) + " points");
+  return out;
 }
 
-PointCloud parseBinary(const char* data, std::size_t available, const Header& h, const Field* xyz[3],
-                       const std::string& name) {
+std::vector<double> parseBinary(const char* data, std::size_t available, const Header& h, const Fields& fields,
+                                const std::string& name) {
   if (h.row_bytes == 0 || h.points > available / h.row_bytes)
     fail(name, "is truncated: " + std::to_string(h.points) + " points need " + std::to_string(h.points * h.row_bytes) +
                    " bytes, " + std::to_string(available) + " present");
-  PointCloud cloud;
-  cloud.reserve(h.points);
-  for (std::size_t i = 0; i < h.points; ++i) {
-    const char* row = data + i * h.row_bytes;
-    cloud.push_back(readScalar(row + xyz[0]->offset, *xyz[0]), readScalar(row + xyz[1]->offset, *xyz[1]),
-                    readScalar(row + xyz[2]->offset, *xyz[2]));
-  }
-  return cloud;
+  std::vector<double> out;
+  out.reserve(h.points * fields.size());
+  for (std::size_t i = 0; i < h.points; ++i)
+    for (const Field* f : fields) out.push_back(readScalar(data + i * h.row_bytes + f->offset, *f));
+  return out;
 }
 
-PointCloud parseCompressed(const std::string& bytes, std::size_t pos, const Header& h, const Field* xyz[3],
-                           const std::string& name) {
+std::vector<double> parseCompressed(const std::string& bytes, std::size_t pos, const Header& h, const Fields& fields,
+                                    const std::string& name) {
   if (bytes.size() - pos < 8) fail(name, "binary_compressed data has no size words");
   std::uint32_t compressed = 0, raw = 0;
   std::memcpy(&compressed, bytes.data() + pos, 4);
@@ -164,39 +198,62 @@ PointCloud parseCompressed(const std::string& bytes, std::size_t pos, const Head
   if (raw > 0 && lzfDecompress(bytes.data() + pos + 8, compressed, columns.data(), raw) != raw)
     fail(name, "binary_compressed data is corrupt");
   // Field-major: all values of field 0, then field 1, ...
-  PointCloud cloud;
-  cloud.reserve(h.points);
-  for (std::size_t i = 0; i < h.points; ++i) {
-    float v[3];
-    for (int k = 0; k < 3; ++k) {
-      const Field& f = *xyz[k];
-      v[k] = readScalar(columns.data() + f.offset * h.points + i * f.size * f.count, f);
-    }
-    cloud.push_back(v[0], v[1], v[2]);
-  }
-  return cloud;
+  std::vector<double> out;
+  out.reserve(h.points * fields.size());
+  for (std::size_t i = 0; i < h.points; ++i)
+    for (const Field* f : fields)
+      out.push_back(readScalar(columns.data() + f->offset * h.points + i * f->size * f->count, *f));
+  return out;
 }
 
 }  // namespace
 
 namespace {
+std::vector<double> parseValues(const std::string& bytes, std::size_t pos, const Header& h, const Fields& fields,
+                                const std::string& name) {
+  if (pos > bytes.size()) pos = bytes.size();
+  if (h.data == "ascii") return parseAscii(bytes, pos, h, fields, name);
+  if (h.data == "binary") return parseBinary(bytes.data() + pos, bytes.size() - pos, h, fields, name);
+  if (h.data == "binary_compressed") return parseCompressed(bytes, pos, h, fields, name);
+  fail(name, "has unknown DATA type '" + h.data + "'");
+}
+
 // Three float fields of every point (x y z, or PCL's normal_x normal_y normal_z), as a cloud.
 PointCloud parseFields(const std::string& bytes, const std::string& name, const char* const fields[3]) {
   std::size_t pos = 0;
   const Header h = parseHeader(bytes, name, pos);
-  const Field* xyz[3] = {&findField(h, fields[0], name), &findField(h, fields[1], name),
-                         &findField(h, fields[2], name)};
-  if (pos > bytes.size()) pos = bytes.size();
-  if (h.data == "ascii") return parseAscii(bytes, pos, h, xyz, name);
-  if (h.data == "binary") return parseBinary(bytes.data() + pos, bytes.size() - pos, h, xyz, name);
-  if (h.data == "binary_compressed") return parseCompressed(bytes, pos, h, xyz, name);
-  fail(name, "has unknown DATA type '" + h.data + "'");
+  const Fields xyz = {&findField(h, fields[0], name), &findField(h, fields[1], name), &findField(h, fields[2], name)};
+  const std::vector<double> v = parseValues(bytes, pos, h, xyz, name);
+  PointCloud cloud;
+  cloud.reserve(h.points);
+  for (std::size_t i = 0; i < h.points; ++i) cloud.push_back(float(v[3 * i]), float(v[3 * i + 1]), float(v[3 * i + 2]));
+  return cloud;
 }
 }  // namespace
 
 PointCloud parsePcd(const std::string& bytes, const std::string& name) {
   static const char* const xyz[3] = {"x", "y", "z"};
   return parseFields(bytes, name, xyz);
+}
+
+std::vector<float> parsePcdTimes(const std::string& bytes, const std::string& name) {
+  std::size_t pos = 0;
+  const Header h = parseHeader(bytes, name, pos);
+  const Field* time = nullptr;
+  for (const char* n : {"time", "t", "timestamp", "time_stamp", "offset_time"})
+    if (!time) time = fieldNamed(h, n);
+  if (!time) return {};
+  const std::vector<double> v = parseValues(bytes, pos, h, {time}, name);
+  double first = std::numeric_limits<double>::infinity(), last = -first;
+  for (double x : v) {
+    if (!std::isfinite(x)) fail(name, "field '" + time->name + "' holds a non-finite time");
+    first = std::min(first, x), last = std::max(last, x);
+  }
+  // A sweep lasts well under 10 s: a longer span is in nanoseconds.
+  const double unit = last - first > 10.0 ? 1e-9 : 1.0;
+  std::vector<float> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) out[i] = float((v[i] - first) * unit);
+  return out;
 }
 
 std::vector<Eigen::Vector3f> parsePcdNormals(const std::string& bytes, const std::string& name) {

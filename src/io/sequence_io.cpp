@@ -103,7 +103,14 @@ bool isRosRecording(const std::string& path) {
 StampedScan Sequence::readScan(std::size_t i) const {
   if (reader) return reader(i);
   StampedScan scan;
-  scan.points = readCloud(scans.at(i));
+  const std::string& path = scans.at(i);
+  if (path.size() > 4 && path.compare(path.size() - 4, 4, ".pcd") == 0) {  // its points' times too, if it has them
+    const std::string bytes = readFileBytes(path);
+    scan.points = parsePcd(bytes, path);
+    scan.times = parsePcdTimes(bytes, path);
+  } else {
+    scan.points = readCloud(path);
+  }
   return scan;
 }
 
