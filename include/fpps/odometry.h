@@ -41,7 +41,8 @@ struct OdometryOptions {
 
 // A frame whose point-to-plane system's conditioning ratio is below this is
 // weakly constrained: some motion rests on the prediction more than on the
-// scan (synthetic corridor: 8e-4 to 3e-3; streets, KITTI and the synthetic sensors: over 0.006).
+// scan. Chosen between a bare corridor's frames and those of streets, KITTI
+// and the synthetic sensors (README, "Other sensors and places").
 constexpr double kWeakConditioning = 0.004;
 
 struct FrameResult {

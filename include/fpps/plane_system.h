@@ -51,8 +51,8 @@ bool isRankDeficient(const Eigen::Matrix<double, 6, 6>& AtA);
 // that dominates that least fixed direction (0-2 rotation about x y z, 3-5
 // translation along x y z). weakest_translation: the least fixed direction of
 // translation with rotation left free (the Schur complement of the rotation
-// block). Synthetic corridor of bare walls: ratio 8e-4 to 5e-3 (rotation about its
-// axis, then translation along it); streets, KITTI, other sensors: over 0.006.
+// block). A corridor of bare walls scores far below streets (README, "Other
+// sensors and places").
 struct Conditioning {
   double ratio = std::numeric_limits<double>::quiet_NaN();  // NaN: not measured (point-to-point)
   int weakest = -1;
