@@ -14,7 +14,7 @@ namespace fpps {
 class VoxelIndex;  // src/map/voxel_index.h
 
 struct LocalMapOptions {
-  // Measured best on the 154-frame KITTI raw drive and seq 07 (README): small
+  // Measured best on the 154-frame KITTI raw drive and seq 07 (docs/odometry.md): small
   // voxels of few points keep the map's surfaces thin; 1 m voxels of 10
   // points (KISS-ICP-like) drift more and miss 1 cm on seq 07.
   double voxel_size = 0.3;           // m

@@ -27,7 +27,7 @@ struct OdometryOptions {
   double source_voxel = -1;
   bool constant_velocity = true;  // initial guess: the previous frame's motion (else the identity)
   bool deskew = false;  // motion-compensate each scan: by its points' capture times, else azimuth (KITTI's raw scans)
-  MapMode map = MapMode::Local;     // measured best on the real drive and the synthetic sequence (README)
+  MapMode map = MapMode::Local;     // measured best on the real drive and the synthetic sequence (docs/odometry.md)
   LocalMapOptions local_map;        // MapMode::Local
   bool with_last_scan = false;      // the local map plus the previous scan at full resolution
   double map_voxel = 0.4;           // a scan enters the map downsampled to voxels of this size (m)
@@ -42,7 +42,7 @@ struct OdometryOptions {
 // A frame whose point-to-plane system's conditioning ratio is below this is
 // weakly constrained: some motion rests on the prediction more than on the
 // scan. Chosen between a bare corridor's frames and those of streets, KITTI
-// and the synthetic sensors (README, "Other sensors and places").
+// and the synthetic sensors (docs/odometry.md, "Other sensors and places").
 constexpr double kWeakConditioning = 0.004;
 
 struct FrameResult {

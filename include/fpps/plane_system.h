@@ -51,7 +51,7 @@ bool isRankDeficient(const Eigen::Matrix<double, 6, 6>& AtA);
 // that dominates that least fixed direction (0-2 rotation about x y z, 3-5
 // translation along x y z). weakest_translation: the least fixed direction of
 // translation with rotation left free (the Schur complement of the rotation
-// block). A corridor of bare walls scores far below streets (README, "Other
+// block). A corridor of bare walls scores far below streets (docs/odometry.md, "Other
 // sensors and places").
 struct Conditioning {
   double ratio = std::numeric_limits<double>::quiet_NaN();  // NaN: not measured (point-to-point)

@@ -32,7 +32,7 @@ struct OdometryFlags {
   IcpFlags icp = odometryDefaults();
   static IcpFlags odometryDefaults() {
     IcpFlags f;
-    f.method = "point-to-plane";  // measured best (README); align and bench keep the paper's point-to-point
+    f.method = "point-to-plane";  // measured best (docs/odometry.md); align and bench keep the paper's point-to-point
     return f;
   }
 };
