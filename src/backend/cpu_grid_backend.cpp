@@ -10,6 +10,7 @@
 #include "backend/inliers.h"
 #include "backend/kernel_math.h"
 #include "backend/thread_count.h"
+#include "cloud/spatial_order.h"
 
 namespace fpps {
 namespace {
@@ -116,12 +117,12 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
   distances_.resize(std::size_t(n));
   FixedPointSums total{};
   // After a reset, each query's state is cleared where the search meets it
-  // anyway (a separate pass over megabytes of match caches cost ~1 ms for
-  // whole scans): -2, no cache and no last position, and no hint.
+  // anyway, not by a separate pass over megabytes of match caches: -2, no
+  // cache and no last position, and no hint.
   const bool fresh = std::exchange(fresh_, false);
   std::uint64_t answered = 0, searched = 0, collected = 0, scanned = 0;
-  // Runs of 256 queries, in spatial order, share cells in cache (runs of 64
-  // measured ~5 % slower on seq 00 sampled and whole seq 07 scans).
+  // Runs of 256 queries, in spatial order, share cells in cache (shorter
+  // runs are slower: docs/performance.md#tuning-choices).
 #pragma omp parallel num_threads(threads_) reduction(+ : answered, searched, collected, scanned)
   {
     FixedPointSums acc{};  // integer partial sums: any split gives the same total

@@ -39,15 +39,15 @@ class CpuGridBackend : public Backend {
   void resetMatches();
   // Asks for query q's match cache (two lines of floats, one of ints) ahead
   // of its turn: the check is bound by those loads, which the hardware
-  // prefetcher does not foresee across the interleaved arrays (measured:
-  // cache-answered iterations of whole scans ~25 % faster).
+  // prefetcher does not foresee across the interleaved arrays
+  // (docs/performance.md#tuning-choices).
   void prefetchMatchCache(std::size_t q) const {
     const char* f = reinterpret_cast<const char*>(cache_f_.data() + FPPS_CACHE_FLOATS * q);
     __builtin_prefetch(f);
     __builtin_prefetch(f + 64);
     __builtin_prefetch(cache_i_.data() + FPPS_CACHE_INTS * q);
   }
-  static constexpr long kPrefetchAhead = 8;  // queries (16 and 32 measured alike or slower)
+  static constexpr long kPrefetchAhead = 8;  // queries ahead: further gains nothing
   const PointCloud& target();                // the target as given (from the grid when no copy is kept)
 
   int threads_;

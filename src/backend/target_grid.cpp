@@ -10,6 +10,7 @@
 
 #include "backend/kernel_math.h"
 #include "cloud/for_each_part.h"
+#include "cloud/radix_sort.h"
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -75,110 +76,31 @@ namespace {
 // Working arrays of a build, kept per thread so that building a grid per
 // scan (odometry) does not fault in fresh pages each time.
 struct Scratch {
-  std::vector<std::uint32_t> seen_seg, segment_id, entry, count, starts, bucket_start;
-  std::vector<std::uint64_t> items, sorted, seg_key, seen_key;
+  std::vector<std::uint32_t> seen_seg, segment_id, entry, starts;
+  std::vector<std::uint64_t> items, seg_key, seen_key;
+  RadixScratch radix;
 };
 Scratch& scratch() {
   thread_local Scratch s;
   return s;
 }
 
-// Stable LSD radix sort of items by bits [skip, skip + bits) of their high
-// 32 bits, in passes of at most 12 bits (4096 counters stay in L1; every
-// pass is a trip through memory, the cost here), or one pass of up to
-// `one_pass` bits where there are at least as many items as its counters.
-// Large inputs split across threads: each counts and scatters its own
-// contiguous part, in part order, so the result is the same.
-// Returns whether it sorted in one pass; then w.bucket_start holds where
-// each value of the sorted bits starts, and the item count.
-bool radixSortByHigh(std::vector<std::uint64_t>& items, int bits, Scratch& w, int skip = 0, int one_pass = 12) {
-  const bool once = bits <= one_pass && (std::size_t(1) << bits) <= items.size();
-  const int passes = once ? (bits > 0 ? 1 : 0) : (bits + 11) / 12, width = passes ? (bits + passes - 1) / passes : 0;
-  const std::size_t buckets = std::size_t(1) << width, n = items.size();
-  const int parts = n > 50000 ? 2 : 1;
-  w.count.assign(buckets * std::size_t(parts), 0);
-  w.sorted.resize(n);
-  std::uint64_t *from = items.data(), *to = w.sorted.data();
-#pragma omp parallel num_threads(parts) if (parts > 1)
-  for (int p = 0; p < passes; ++p) {
-#ifdef _OPENMP
-    const int part = omp_get_thread_num(), team = omp_get_num_threads();  // 1 when nested
-#else
-    const int part = 0, team = 1;
-#endif
-    const std::size_t lo = n * std::size_t(part) / std::size_t(team),
-                      hi = n * std::size_t(part + 1) / std::size_t(team);
-    const int shift = 32 + skip + p * width;
-    std::uint32_t* c = w.count.data() + std::size_t(part) * buckets;
-    std::fill(c, c + buckets, 0u);
-    for (std::size_t i = lo; i < hi; ++i) ++c[(from[i] >> shift) & (buckets - 1)];
-#pragma omp barrier
-#pragma omp single
-    {
-      std::uint32_t sum = 0;
-      if (passes == 1) w.bucket_start.resize(buckets + 1);
-      for (std::size_t b = 0; b < buckets; ++b) {
-        if (passes == 1) w.bucket_start[b] = sum;
-        for (int q = 0; q < team; ++q) sum += std::exchange(w.count[std::size_t(q) * buckets + b], sum);
-      }
-      if (passes == 1) w.bucket_start[buckets] = sum;
-    }
-    for (std::size_t i = lo; i < hi; ++i) to[c[(from[i] >> shift) & (buckets - 1)]++] = from[i];
-#pragma omp barrier
-#pragma omp single
-    std::swap(from, to);
-  }
-  if (from != items.data()) items.swap(w.sorted);
-  return passes == 1;
-}
-
-// Points [from, to)'s sort keys in the dense grid g (`blocks` segments a
-// row): segment (z, y, x block) then x within it in the high word (at most
-// 2^22 segments: it fits), the index in the low. Cloned for AVX2: the loop
-// vectorises, 8 points a step.
-FPPS_SPAN_FN void denseKeys(const TargetGrid& g, std::uint32_t blocks, const float* p, std::size_t from, std::size_t to,
-                            std::uint64_t* items) {
-  const float ox = g.origin[0], oy = g.origin[1], oz = g.origin[2], ix = g.inv_cell_x, iyz = g.inv_cell;
-  const std::uint32_t rows = std::uint32_t(g.dims[1]);
-  for (std::size_t i = from; i < to; ++i) {
-    const std::uint32_t cx = std::uint32_t(kernel::fpps_cell_coord(p[4 * i], ox, ix));
-    const std::uint32_t cy = std::uint32_t(kernel::fpps_cell_coord(p[4 * i + 1], oy, iyz));
-    const std::uint32_t cz = std::uint32_t(kernel::fpps_cell_coord(p[4 * i + 2], oz, iyz));
-    const std::uint32_t segment = (cz * rows + cy) * blocks + (cx >> FPPS_SEGMENT_BITS);
-    const std::uint32_t high = segment << FPPS_SEGMENT_BITS | (cx & (FPPS_SEGMENT - 1));
-    items[i] = std::uint64_t(high) << 32 | std::uint64_t(std::uint32_t(i));
-  }
-}
-
-int bitsFor(std::uint64_t v) {
-  int b = 0;
-  while (b < 64 && (v >> b) != 0) ++b;
-  return b;
-}
-}  // namespace
-
-TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, TargetGrid recycled) {
-  const auto start = std::chrono::steady_clock::now();
+void checkBuildInputs(const PointCloud& target, double radius, int reach) {
   if (!(radius > 0) || !std::isfinite(radius))
     throw std::invalid_argument("fpps: a grid needs a finite, positive max correspondence distance");
   if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
   if (reach < 1 || reach > 4) throw std::invalid_argument("fpps: grid reach must be 1 to 4 cells");
-  const std::size_t n = target.size();
-  if (n >= std::size_t(FPPS_NO_INDEX)) throw std::length_error("fpps: a grid holds under 2^31 points");
-  TargetGrid g = std::move(recycled);  // its arrays' memory, nothing else
-  g.seg_table.clear();
-  g.seg_keys.clear();
-  g.occupied_cells = g.segments = 0;
-  g.radius = radius;
-  g.reach = reach;
-  const float* p = target.data();
-  const PointBox box = pointBox(target);
+  if (target.size() >= std::size_t(FPPS_NO_INDEX)) throw std::length_error("fpps: a grid holds under 2^31 points");
+}
+
+// Cell edges (finer along x while floats resolve it and an axis keeps under
+// 2^21 cells), origin, dimensions and the round-off slack, from the box.
+void sizeCells(TargetGrid& g, const PointBox& box, double radius, int reach) {
   std::copy_n(box.lo, 3, g.lo), std::copy_n(box.hi, 3, g.hi);
   const float *lo = g.lo, *hi = g.hi;
   const double extent = g.extent();
   g.cell = gridCell(radius, reach, extent);
   g.inv_cell = 1.0f / g.cell;
-  // Finer along x while floats resolve it and an axis keeps under 2^21 cells.
   g.split_x = FPPS_X_SPLIT;
   while (g.split_x > 1 && (g.cell / g.split_x < 2e-6 * extent ||
                            (double(hi[0]) - (lo[0] - g.cell)) / (g.cell / g.split_x) + 2 > double(1 << 21)))
@@ -200,68 +122,112 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   // relative error ~2^-24 each, so a point can seem up to ~2e-7 x (extent +
   // span) outside its cell. Bounds subtract ten times that.
   g.slack = float(2e-6 * (extent + span) + 1e-6 * g.cell_x);
-  const std::size_t blocks = std::size_t(g.dims[0] + FPPS_SEGMENT - 1) >> FPPS_SEGMENT_BITS;
-  const std::size_t table = std::size_t(g.dims[1]) * std::size_t(g.dims[2]) * blocks;
-  const bool dense = table <= kDenseSegmentLimit;
-  const std::size_t need = (dense ? table * 8 : 0) + n * 64;
+}
+
+// Row segments (FPPS_SEGMENT cells of a row) and whether their table is
+// dense (indexed by segment number) or a hash of the occupied ones.
+struct SegmentLayout {
+  std::size_t blocks, table;  // segments a row; in all
+  bool dense;
+};
+SegmentLayout segmentLayout(const TargetGrid& g, std::size_t n) {
+  SegmentLayout s;
+  s.blocks = std::size_t(g.dims[0] + FPPS_SEGMENT - 1) >> FPPS_SEGMENT_BITS;
+  s.table = std::size_t(g.dims[1]) * std::size_t(g.dims[2]) * s.blocks;
+  s.dense = s.table <= kDenseSegmentLimit;
+  const std::size_t need = (s.dense ? s.table * 8 : 0) + n * 64;
   if (need > kGridMemoryLimit)
     throw std::length_error("fpps: grid would need " + std::to_string(need >> 20) + " MiB (limit " +
                             std::to_string(kGridMemoryLimit >> 20) + " MiB)");
+  return s;
+}
 
-  // Each point's cell, with the kernels' arithmetic, as a sort key: its row
-  // segment (numbered by linear index when dense, so sorted (z, y, x); else
-  // in order of appearance) times FPPS_SEGMENT plus its x within the segment;
-  // the point's index in the low word.
-  Scratch& w = scratch();
-  std::vector<std::uint32_t>& seen_seg = w.seen_seg;
-  std::vector<std::uint64_t>&items = w.items, &seg_key = w.seg_key, &seen_key = w.seen_key;
-  items.resize(n);
-  seg_key.clear();
-  std::size_t slots = 16;
-  while (!dense && slots < 2 * n) slots <<= 1;
-  seen_key.assign(dense ? 0 : slots, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
-  seen_seg.resize(dense ? 0 : slots);
-  const auto within = [](int cx) { return std::uint64_t(cx & (FPPS_SEGMENT - 1)) << 32; };
-  if (dense) {
-    forEachPart(n, [&](std::size_t from, std::size_t to, int) {
-      denseKeys(g, std::uint32_t(blocks), p, from, to, items.data());
-    });
-  } else {
-    for (std::size_t i = 0; i < n; ++i) {
-      int c[3];
-      for (int a = 0; a < 3; ++a)
-        c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], a ? g.inv_cell : g.inv_cell_x);
-      const std::uint64_t key = kernel::fpps_segment_key(c[1], c[2], c[0] >> FPPS_SEGMENT_BITS);
-      std::uint32_t slot = kernel::fpps_hash(key) & std::uint32_t(slots - 1);
-      while (seen_key[slot] != key && seen_key[slot] != kernel::FPPS_GRID_EMPTY_KEY_VALUE)
-        slot = (slot + 1) & std::uint32_t(slots - 1);
-      if (seen_key[slot] != key) {
-        seen_key[slot] = key;
-        seen_seg[slot] = std::uint32_t(seg_key.size());
-        seg_key.push_back(key);
-      }
-      items[i] = (std::uint64_t(seen_seg[slot]) << (32 + FPPS_SEGMENT_BITS)) | within(c[0]) | std::uint64_t(i);
-    }
+// Points [from, to)'s sort keys in the dense grid g (`blocks` segments a
+// row): segment (z, y, x block) then x within it in the high word (at most
+// 2^22 segments: it fits), the index in the low. Cloned for AVX2: the loop
+// vectorises, 8 points a step.
+FPPS_SPAN_FN void denseKeys(const TargetGrid& g, std::uint32_t blocks, const float* p, std::size_t from, std::size_t to,
+                            std::uint64_t* items) {
+  const float ox = g.origin[0], oy = g.origin[1], oz = g.origin[2], ix = g.inv_cell_x, iyz = g.inv_cell;
+  const std::uint32_t rows = std::uint32_t(g.dims[1]);
+  for (std::size_t i = from; i < to; ++i) {
+    const std::uint32_t cx = std::uint32_t(kernel::fpps_cell_coord(p[4 * i], ox, ix));
+    const std::uint32_t cy = std::uint32_t(kernel::fpps_cell_coord(p[4 * i + 1], oy, iyz));
+    const std::uint32_t cz = std::uint32_t(kernel::fpps_cell_coord(p[4 * i + 2], oz, iyz));
+    const std::uint32_t segment = (cz * rows + cy) * blocks + (cx >> FPPS_SEGMENT_BITS);
+    const std::uint32_t high = segment << FPPS_SEGMENT_BITS | (cx & (FPPS_SEGMENT - 1));
+    items[i] = std::uint64_t(high) << 32 | std::uint64_t(std::uint32_t(i));
   }
-  // Stable: points of one cell stay in index order. The sort orders the
-  // segments; each segment's cells are then ordered by a counting sort of
-  // its own, fused with the gathering of its points and its span starts.
-  const std::size_t segment_count = dense ? table : seg_key.size();
+}
+
+// The same keys where the table is hashed: segments numbered in order of
+// appearance, their packed keys in w.seg_key.
+void hashedKeys(const TargetGrid& g, const float* p, std::size_t n, Scratch& w) {
+  std::size_t slots = 16;
+  while (slots < 2 * n) slots <<= 1;
+  w.seen_key.assign(slots, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
+  w.seen_seg.resize(slots);
+  for (std::size_t i = 0; i < n; ++i) {
+    int c[3];
+    for (int a = 0; a < 3; ++a)
+      c[a] = kernel::fpps_cell_coord(p[4 * i + a], g.origin[a], a ? g.inv_cell : g.inv_cell_x);
+    const std::uint64_t key = kernel::fpps_segment_key(c[1], c[2], c[0] >> FPPS_SEGMENT_BITS);
+    std::uint32_t slot = kernel::fpps_hash(key) & std::uint32_t(slots - 1);
+    while (w.seen_key[slot] != key && w.seen_key[slot] != kernel::FPPS_GRID_EMPTY_KEY_VALUE)
+      slot = (slot + 1) & std::uint32_t(slots - 1);
+    if (w.seen_key[slot] != key) {
+      w.seen_key[slot] = key;
+      w.seen_seg[slot] = std::uint32_t(w.seg_key.size());
+      w.seg_key.push_back(key);
+    }
+    w.items[i] = (std::uint64_t(w.seen_seg[slot]) << (32 + FPPS_SEGMENT_BITS)) |
+                 (std::uint64_t(c[0] & (FPPS_SEGMENT - 1)) << 32) | std::uint64_t(i);
+  }
+}
+
+int bitsFor(std::uint64_t v) {
+  int b = 0;
+  while (b < 64 && (v >> b) != 0) ++b;
+  return b;
+}
+
+std::uint32_t segmentOf(std::uint64_t item) {
+  return std::uint32_t(item >> (32 + FPPS_SEGMENT_BITS));
+}
+int withinX(std::uint64_t item) {
+  return int(item >> 32) & (FPPS_SEGMENT - 1);
+}
+
+// Each point's cell, with the kernels' arithmetic, as a sort key (its row
+// segment times FPPS_SEGMENT plus its x within the segment; the point's
+// index in the low word), sorted stably by segment: points of one cell stay
+// in index order. Returns the number of occupied segments; w.starts holds
+// where each one's points start, and the point count after them.
+std::size_t sortBySegment(const TargetGrid& g, const PointCloud& target, const SegmentLayout& layout, Scratch& w) {
+  const std::size_t n = target.size();
+  const float* p = target.data();
+  w.items.resize(n);
+  w.seg_key.clear();
+  if (layout.dense)
+    forEachPart(n, [&](std::size_t from, std::size_t to, int) {
+      denseKeys(g, std::uint32_t(layout.blocks), p, from, to, w.items.data());
+    });
+  else
+    hashedKeys(g, p, n, w);
+  const std::size_t segment_count = layout.dense ? layout.table : w.seg_key.size();
   if (segment_count >= std::size_t(1) << (32 - FPPS_SEGMENT_BITS))  // a sort key's high word: segment, then x
     throw std::length_error("fpps: grid would need " + std::to_string(segment_count) + " row segments");
-  // One pass for up to 2^16 segments (a KITTI scan has ~2^15, of which
-  // ~1200 occupied: few write streams), not two: 2.3 -> 2.1 ms a seq 00 scan's build.
-  const bool counted = radixSortByHigh(items, bitsFor(segment_count), w, FPPS_SEGMENT_BITS, 16);
-  const auto segment_of = [](std::uint64_t item) { return std::uint32_t(item >> (32 + FPPS_SEGMENT_BITS)); };
-
-  // Where each occupied segment's points start: from the sort's counts
-  // when it sorted by whole segment numbers (fewer segments than points),
-  // else by a branch-free pass over the points.
+  // One pass for up to 2^16 segments (a KITTI scan has ~2^15, few of them
+  // occupied: few write streams), not two. The cells within a segment are
+  // ordered later, by a counting sort of its own (gatherCells).
+  const bool counted = radixSortByHigh(w.items, bitsFor(segment_count), w.radix, FPPS_SEGMENT_BITS, 16);
+  // Where each occupied segment's points start: from the sort's counts when
+  // it sorted by whole segment numbers, else by a branch-free pass.
   std::vector<std::uint32_t>& begins = w.starts;
   begins.resize(n + 1);
   std::size_t occupied = 0;
   if (counted) {
-    const std::vector<std::uint32_t>& start = w.bucket_start;
+    const std::vector<std::uint32_t>& start = w.radix.bucket_start;
     for (std::size_t b = 0; b + 1 < start.size(); ++b) {
       begins[occupied] = start[b];
       occupied += start[b + 1] != start[b] ? 1 : 0;
@@ -269,55 +235,65 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   } else {
     for (std::size_t j = 0; j < n; ++j) {
       begins[occupied] = std::uint32_t(j);
-      occupied += j == 0 || segment_of(items[j]) != segment_of(items[j - 1]) ? 1 : 0;
+      occupied += j == 0 || segmentOf(w.items[j]) != segmentOf(w.items[j - 1]) ? 1 : 0;
     }
   }
   begins[occupied] = std::uint32_t(n);
+  return occupied;
+}
 
-  // Per occupied segment: its id, and its two words (run: the first of its
-  // span starts; its first cell's x, and cells to its last, << 24).
-  std::vector<std::uint32_t>&segment_id = w.segment_id, &entry = w.entry;
-  segment_id.resize(occupied);
-  entry.resize(2 * occupied);
+// Per occupied segment: its number (w.segment_id) and its two table words
+// (w.entry: the first of its span starts; its first cell's x, and cells to
+// its last, << 24). Returns the span starts all segments need.
+std::uint32_t describeSegments(std::size_t occupied, const SegmentLayout& layout, Scratch& w) {
+  w.segment_id.resize(occupied);
+  w.entry.resize(2 * occupied);
+  const std::vector<std::uint32_t>& begins = w.starts;
   const long segments = long(occupied);
-  const auto within_x = [](std::uint64_t item) { return int(item >> 32) & (FPPS_SEGMENT - 1); };
-#pragma omp parallel for schedule(static) if (n > 50000)
+#pragma omp parallel for schedule(static) if (w.items.size() > 50000)
   for (long q = 0; q < segments; ++q) {
     int first = FPPS_SEGMENT, last = -1;
     for (std::uint32_t j = begins[std::size_t(q)]; j < begins[std::size_t(q) + 1]; ++j) {
-      first = std::min(first, within_x(items[j]));
-      last = std::max(last, within_x(items[j]));
+      first = std::min(first, withinX(w.items[j]));
+      last = std::max(last, withinX(w.items[j]));
     }
-    const std::uint32_t segment = segment_of(items[begins[std::size_t(q)]]);
-    const std::uint32_t x_base = std::uint32_t(dense ? segment % blocks : seg_key[segment] & 0x1fffffu)
+    const std::uint32_t segment = segmentOf(w.items[begins[std::size_t(q)]]);
+    const std::uint32_t x_base = std::uint32_t(layout.dense ? segment % layout.blocks : w.seg_key[segment] & 0x1fffffu)
                                  << FPPS_SEGMENT_BITS;
-    segment_id[std::size_t(q)] = segment;
-    entry[2 * std::size_t(q)] = std::uint32_t(last - first + 1);  // for now: its cells, to be turned into a run
-    entry[2 * std::size_t(q) + 1] = (x_base + std::uint32_t(first)) | std::uint32_t(last - first) << 24;
+    w.segment_id[std::size_t(q)] = segment;
+    w.entry[2 * std::size_t(q)] = std::uint32_t(last - first + 1);  // for now: its cells, to be turned into a run
+    w.entry[2 * std::size_t(q) + 1] = (x_base + std::uint32_t(first)) | std::uint32_t(last - first) << 24;
   }
   std::uint32_t runs = 0;  // a segment's span starts: one per cell, and its end
-  for (std::size_t q = 0; q < occupied; ++q) runs += std::exchange(entry[2 * q], runs) + 1;
-  g.span_start.resize(runs);
+  for (std::size_t q = 0; q < occupied; ++q) runs += std::exchange(w.entry[2 * q], runs) + 1;
+  return runs;
+}
 
-  // The sorted points (coordinates padded for the normals' lanes:
-  // fpps_point_normal reads up to FPPS_LANES - 1 past a span, and adds zeros
-  // for them) and every cell's start (empty cells point at the next
-  // occupied one), segment by segment.
+// The sorted points (coordinates padded for the normals' lanes:
+// fpps_point_normal reads up to FPPS_LANES - 1 past a span, and adds zeros
+// for them) and every cell's start (empty cells point at the next occupied
+// one), segment by segment, each ordering its cells by a counting sort.
+// Also counts occupied cubes and the fullest cell.
+void gatherCells(TargetGrid& g, const PointCloud& target, const Scratch& w) {
+  const std::size_t n = target.size();
+  const float* p = target.data();
   for (auto* v : {&g.x, &g.y, &g.z}) {  // (resized, not refilled: every point is written below)
     v->resize(n + FPPS_LANES);
     std::fill(v->begin() + std::ptrdiff_t(n), v->end(), 0.0f);
   }
   g.original.resize(n);
+  const std::vector<std::uint32_t>& begins = w.starts;
+  const long segments = long(w.segment_id.size());
   std::size_t cells = 0;
   std::uint32_t most = 0;
 #pragma omp parallel for schedule(static) reduction(+ : cells) reduction(max : most) if (n > 50000)
   for (long q = 0; q < segments; ++q) {
     const std::uint32_t a = begins[std::size_t(q)], b = begins[std::size_t(q) + 1];
-    const std::uint32_t run = entry[2 * std::size_t(q)], packed = entry[2 * std::size_t(q) + 1];
+    const std::uint32_t run = w.entry[2 * std::size_t(q)], packed = w.entry[2 * std::size_t(q) + 1];
     const int first = int(packed & (FPPS_SEGMENT - 1)), len = int(packed >> 24) + 1;
     std::uint32_t at[FPPS_SEGMENT];  // per cell: its count, then where its next point goes
     std::fill(at + first, at + first + len, 0u);
-    for (std::uint32_t j = a; j < b; ++j) ++at[within_x(items[j])];
+    for (std::uint32_t j = a; j < b; ++j) ++at[withinX(w.items[j])];
     std::uint32_t next = a;
     for (int x = first, counted = -1; x < first + len; ++x) {
       // Occupied cells are counted whole (split_x of x's cells each): the density they tell is of cubes.
@@ -329,7 +305,7 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
     }
     g.span_start[run + std::uint32_t(len)] = b;
     for (std::uint32_t j = a; j < b; ++j) {
-      const std::size_t i = std::size_t(items[j] & 0xffffffffu), to = at[within_x(items[j])]++;
+      const std::size_t i = std::size_t(w.items[j] & 0xffffffffu), to = at[withinX(w.items[j])]++;
       g.x[to] = p[4 * i];
       g.y[to] = p[4 * i + 1];
       g.z[to] = p[4 * i + 2];
@@ -338,31 +314,55 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   }
   g.occupied_cells = cells;
   g.most_in_cell = most;
-  g.repeats.clear();
-  g.segments = segment_id.size();
+}
+
+// The segment table the search reads: dense by segment number, or a compact
+// hash of the occupied segments only.
+void writeSegmentTable(TargetGrid& g, const SegmentLayout& layout, const Scratch& w) {
   const auto place = [&](std::size_t slot, std::size_t q) {
-    g.seg_table[2 * slot] = entry[2 * q];
-    g.seg_table[2 * slot + 1] = entry[2 * q + 1];
+    g.seg_table[2 * slot] = w.entry[2 * q];
+    g.seg_table[2 * slot + 1] = w.entry[2 * q + 1];
   };
-  if (dense) {
+  g.segments = w.segment_id.size();
+  if (layout.dense) {
     g.seg_mask = 0;
     g.seg_keys.assign(1, 0);
-    g.seg_table.assign(2 * table, FPPS_NO_SEGMENT);
-    for (std::size_t q = 0; q < segment_id.size(); ++q) place(segment_id[q], q);
-  } else {  // a compact hash of the occupied segments only
-    std::size_t compact = 16;
-    while (compact < 2 * segment_id.size()) compact <<= 1;
-    g.seg_mask = std::uint32_t(compact - 1);
-    g.seg_keys.assign(compact, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
-    g.seg_table.assign(2 * compact, FPPS_NO_SEGMENT);
-    for (std::size_t q = 0; q < segment_id.size(); ++q) {
-      const std::uint64_t key = seg_key[segment_id[q]];
-      std::uint32_t slot = kernel::fpps_hash(key) & g.seg_mask;
-      while (g.seg_keys[slot] != kernel::FPPS_GRID_EMPTY_KEY_VALUE) slot = (slot + 1) & g.seg_mask;
-      g.seg_keys[slot] = key;
-      place(slot, q);
-    }
+    g.seg_table.assign(2 * layout.table, FPPS_NO_SEGMENT);
+    for (std::size_t q = 0; q < g.segments; ++q) place(w.segment_id[q], q);
+    return;
   }
+  std::size_t compact = 16;
+  while (compact < 2 * g.segments) compact <<= 1;
+  g.seg_mask = std::uint32_t(compact - 1);
+  g.seg_keys.assign(compact, kernel::FPPS_GRID_EMPTY_KEY_VALUE);
+  g.seg_table.assign(2 * compact, FPPS_NO_SEGMENT);
+  for (std::size_t q = 0; q < g.segments; ++q) {
+    const std::uint64_t key = w.seg_key[w.segment_id[q]];
+    std::uint32_t slot = kernel::fpps_hash(key) & g.seg_mask;
+    while (g.seg_keys[slot] != kernel::FPPS_GRID_EMPTY_KEY_VALUE) slot = (slot + 1) & g.seg_mask;
+    g.seg_keys[slot] = key;
+    place(slot, q);
+  }
+}
+}  // namespace
+
+TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, TargetGrid recycled) {
+  const auto start = std::chrono::steady_clock::now();
+  checkBuildInputs(target, radius, reach);
+  TargetGrid g = std::move(recycled);  // its arrays' memory, nothing else
+  g.seg_table.clear();
+  g.seg_keys.clear();
+  g.occupied_cells = g.segments = 0;
+  g.repeats.clear();
+  g.radius = radius;
+  g.reach = reach;
+  sizeCells(g, pointBox(target), radius, reach);
+  const SegmentLayout layout = segmentLayout(g, target.size());
+  Scratch& w = scratch();
+  const std::size_t occupied = sortBySegment(g, target, layout, w);
+  g.span_start.resize(describeSegments(occupied, layout, w));
+  gatherCells(g, target, w);
+  writeSegmentTable(g, layout, w);
   g.build_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return g;
 }
@@ -450,37 +450,6 @@ float gridCell(double radius, int reach, double extent) {
 
 bool sameGrid(const TargetGrid& g, double radius, int reach) {
   return g.radius > 0 && g.repeats.empty() && g.cell == gridCell(radius, reach, g.extent());
-}
-
-std::vector<std::uint32_t> spatialOrder(const PointCloud& points, const PointBox& box) {
-  const std::size_t n = points.size();
-  const float* p = points.data();
-  const float *lo = box.lo, *hi = box.hi;
-  auto spread = [](std::uint32_t v) {  // 10 bits -> every third bit
-    v &= 0x3ffu;
-    v = (v | v << 16) & 0x30000ffu;
-    v = (v | v << 8) & 0x300f00fu;
-    v = (v | v << 4) & 0x30c30c3u;
-    return (v | v << 2) & 0x9249249u;
-  };
-  thread_local Scratch own;                       // not the grid's: each keeps its size from frame to frame
-  std::vector<std::uint64_t>& keyed = own.items;  // 30-bit code << 32 | index
-  keyed.resize(n);
-  float scale[3];  // (any order gives the same results: this one is for the caches)
-  for (int a = 0; a < 3; ++a) scale[a] = hi[a] > lo[a] ? 1023.0f / (hi[a] - lo[a]) : 0.0f;
-#pragma omp parallel for schedule(static) if (n > 16384)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t code = 0;
-    for (int a = 0; a < 3; ++a) {
-      const float t = (p[4 * i + a] - lo[a]) * scale[a];
-      code |= spread(std::uint32_t(int(t > 0 ? (t < 1023.0f ? t : 1023.0f) : 0.0f))) << a;  // NaN: 0
-    }
-    keyed[i] = std::uint64_t(code) << 32 | i;
-  }
-  radixSortByHigh(keyed, 30, own);
-  std::vector<std::uint32_t> order(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = std::uint32_t(keyed[i]);
-  return order;
 }
 
 GridState ensureGrid(std::shared_ptr<TargetGrid>& grid, const PointCloud& target, double max_squared_distance,

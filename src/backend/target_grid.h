@@ -64,8 +64,8 @@ constexpr std::size_t kGridMemoryLimit = std::size_t(2) << 30;
 // estimation) still reads it; `grid` is left empty.
 TargetGrid recycle(std::shared_ptr<TargetGrid>& grid);
 
-// Reach 2 measured fastest on KITTI scans and local maps alike (fewer cells
-// a query visits; the same answers at any reach).
+// Reach 2: the fastest on KITTI scans and local maps alike (fewer cells a
+// query visits; the same answers at any reach; docs/performance.md#tuning-choices).
 constexpr int kDefaultReach = 2;
 TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = kDefaultReach,
                            TargetGrid recycled = {});
@@ -78,9 +78,8 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach = 
 // ones (the least reach with at most half that) only when one step coarser
 // would still hold at most half that; else the grid's own. A surface's
 // points per cell go with the square of the cell's edge. Then a query in a
-// dense cloud scans a few points per cell, not hundreds. Measured: 64 points
-// a reach-2 cell in three merged KITTI scans (reach 4: 1.5x faster), 16 in
-// one scan (reach 2 as fast as 3 or 4), about 5 in a local map.
+// dense cloud scans a few points per cell, not hundreds (merged scans choose
+// finer cells, a single scan or a local map reach 2: docs/performance.md#tuning-choices).
 constexpr int kMaxReach = 4;
 constexpr double kCrowdedCell = 24;
 int densityReach(const TargetGrid& grid);
@@ -100,11 +99,6 @@ float gridCell(double radius, int reach, double extent);
 // Whether `grid`, built from some cloud, is the very grid buildTargetGrid
 // would build from that cloud for (radius, reach) (not one without repeats).
 bool sameGrid(const TargetGrid& grid, double radius, int reach);
-
-// The points' indices in Morton (Z-curve) order: queries visited in this
-// order touch neighbouring cells one after another, so the grid stays in
-// cache. The order changes nothing in the results (sums are integers).
-std::vector<std::uint32_t> spatialOrder(const PointCloud& points, const PointBox& box);  // box: pointBox(points)
 
 // Keeps `grid` fit for an exact search within sqrt(max_squared_distance) of
 // `target` (a grid with radius 0 is stale: callers mark it so on a new

@@ -1,9 +1,8 @@
 #pragma once
 // Passes over whole clouds (the finiteness survey, the bounding box) ask for the
 // next block's cache lines while they read this one: on our VMs the
-// hardware prefetcher does not keep up with a cold stream (a 122k-point
-// cloud streams in at ~2.6 GB/s, 0.74 ms, against 0.16 ms warm; asked for
-// ahead, 0.25 ms). A hint only: results never depend on it.
+// hardware prefetcher does not keep up with a cold stream
+// (docs/performance.md#tuning-choices). A hint only: results never depend on it.
 #include <algorithm>
 #include <cstddef>
 

@@ -1,7 +1,7 @@
 #pragma once
 // Voxel key -> slot, an open-addressing hash table (linear probing, erase by
-// backward shift): the map's and the voxel filter's lookups, several times
-// faster than std::unordered_map's node per entry at 10^5 voxels a scan.
+// backward shift): the map's and the voxel filter's lookups, without
+// std::unordered_map's node per entry (docs/performance.md#tuning-choices).
 #include <cstdint>
 #include <utility>
 #include <vector>

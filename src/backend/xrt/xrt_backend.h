@@ -44,8 +44,8 @@ namespace xrt_detail {
 // Contiguous shares of n source points for `units` compute units: {first,
 // count} each, counts differing by at most one (units past n get none).
 std::vector<std::pair<std::size_t, std::size_t>> splitAcross(std::size_t n, std::size_t units);
-// How long a run may take before it is aborted: generous on a card (a 50x
-// slower stream than 16 PEs at 300 MHz), far longer under emulation
+// How long a run may take before it is aborted: generous on a card (room
+// for a stream far slower than 16 PEs at 300 MHz), far longer under emulation
 // (XCL_EMULATION_MODE); FPPS_XRT_TIMEOUT_S overrides.
 std::chrono::milliseconds runTimeout(double pairs);
 // The summed partials, or an error when a unit refused the target (the HLS
