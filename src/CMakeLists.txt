@@ -8,7 +8,7 @@ add_library(fpps
   convergence/convergence.cpp
   registration/icp.cpp registration/anderson.cpp registration/odometry.cpp registration/deskew.cpp registration/adaptive_threshold.cpp registration/motion_prior.cpp
   map/local_map.cpp
-  evaluation/trajectory_metrics.cpp)
+  evaluation/trajectory_metrics.cpp evaluation/svg_plot.cpp)
 add_library(fpps::fpps ALIAS fpps)
 target_include_directories(fpps PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
@@ -33,9 +33,10 @@ endif()
 if(FPPS_BUILD_CLI)  # the fpps tool (in the Python wheel too, behind its fpps command)
   add_executable(fpps_cli cli/main.cpp cli/icp_flags.cpp cli/align_command.cpp cli/devices_command.cpp
     cli/synth_command.cpp cli/odometry_command.cpp cli/eval_command.cpp
-    cli/bench_command.cpp cli/bench_pairs.cpp cli/bench_profile.cpp cli/bench_sweep.cpp cli/pcl_baseline.cpp cli/fpga_model_command.cpp cli/cli_support.cpp)
+    cli/bench_command.cpp cli/bench_plot.cpp cli/bench_pairs.cpp cli/bench_profile.cpp cli/bench_sweep.cpp cli/pcl_baseline.cpp cli/fpga_model_command.cpp cli/cli_support.cpp)
   set_target_properties(fpps_cli PROPERTIES OUTPUT_NAME fpps RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   target_link_libraries(fpps_cli PRIVATE fpps CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_include_directories(fpps_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the library's SVG plot pieces
   if(PCL_FOUND)  # PCL's own ICP as the bench baseline
     target_compile_definitions(fpps_cli PRIVATE FPPS_WITH_PCL_BASELINE)
     target_include_directories(fpps_cli SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -37,8 +37,15 @@ std::vector<FrameError> relativePoseErrors(const Trajectory& estimate, const Tra
 // Rotation angle of a rigid transform, in degrees.
 double rotationAngleDeg(const Pose& T);
 
-// An SVG a person can read: top view of both trajectories (KITTI's x-z plane)
-// and the per-frame translation error beneath it.
-std::string trajectoryPlotSvg(const Trajectory& estimate, const Trajectory& ground_truth, const std::string& title);
+struct NamedTrajectory {
+  std::string name;  // the legend's entry
+  Trajectory poses;
+};
+// An SVG a person can read: the top view of every trajectory and the ground
+// truth (KITTI's x-z plane, equal scale, axes in metres, a legend), and beneath
+// it each estimate's per-frame translation error (cm) by frame. Drawn over the
+// frames every estimate has.
+std::string trajectoryPlotSvg(const std::vector<NamedTrajectory>& estimates, const Trajectory& ground_truth,
+                              const std::string& title);
 
 }  // namespace fpps

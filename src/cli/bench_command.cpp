@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "bench_pairs.h"
+#include "bench_plot.h"
 #include "bench_profile.h"
 #include "bench_stats.h"
 #include "cli_support.h"
@@ -32,7 +33,7 @@ namespace fpps::cli {
 namespace {
 
 struct BenchFlags {
-  std::string dir, engines, frames, markdown, json, csv, sweep_prefix = "fpps-sweep", save_pairs;
+  std::string dir, engines, frames, markdown, json, csv, plot, from, sweep_prefix = "fpps-sweep", save_pairs;
   bool sweep = false, profile = false;
   int repeats = 1;
   bool full = false, constant_velocity = false, dense = false;
@@ -84,7 +85,7 @@ class Engine {
     if (!icp_) {
       const PclRun p = runPclIcp(*source, *target, guess, flags_.max_iterations, flags_.max_distance,
                                  flags_.transformation_epsilon, plane() ? flags_.normal_radius : 0.0);
-      return {p.align_ms, p.prep_ms, p.iterations, p.rmse, p.transform};
+      return {p.align_ms, p.prep_ms, p.iterations, p.rmse, p.transform, NAN, {}};
     }
     const auto t0 = std::chrono::steady_clock::now();
     icp_->setInputTarget(target);
@@ -154,28 +155,58 @@ std::string fixedOrNa(double v, int digits) {
   return std::isnan(v) ? "n/a" : fixed(v, digits);
 }
 
-int run(BenchFlags& f) {
-  if (f.sweep) {
-    std::vector<std::string> engines = engineNames(f.engines);
-    if (f.engines.empty()) engines.erase(std::remove(engines.begin(), engines.end(), "pcl"), engines.end());
-    return runSweep(f.icp, engines, f.sweep_prefix + ".csv", f.sweep_prefix + ".svg");
-  }
-  std::unique_ptr<SyntheticDataset> synthetic;
-  if (f.dir.empty()) {
-    synthetic = std::make_unique<SyntheticDataset>(f.synthetic_frames);
-    f.dir = synthetic->root();
-  }
+using Results = std::map<std::pair<std::string, std::string>, Series>;  // by (sequence, engine)
+
+std::vector<Engine> makeEngines(const BenchFlags& f, const std::string& repeated) {
   std::vector<Engine> engines;
-  const std::string repeated = " + " + std::to_string(f.repeats_at_origin) + " at (0,0,0)";
   for (const auto& n : engineNames(f.engines)) {
     engines.emplace_back(n, f.icp);
     if (f.repeats_at_origin) engines.emplace_back(n, f.icp, n + repeated);  // the same pair with the repeats
   }
+  return engines;
+}
+
+bool endsWith(const std::string& s, const std::string& tail) {
+  return s.size() > tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+std::shared_ptr<const PointCloud> withPointsAtOrigin(const PointCloud& c, std::size_t count) {
+  auto out = std::make_shared<PointCloud>(c);
+  for (std::size_t k = 0; k < count; ++k) out->push_back(0, 0, 0);
+  return out;
+}
+
+// One engine's runs of one pair folded into its series (medians of the
+// repeats; the last run's iterations, RMSE and error), and its CSV row.
+void record(Series& s, const std::vector<Run>& rs, const Sequence& seq, std::size_t i, const std::string& engine,
+            std::ofstream& csv) {
+  std::vector<double> ms, prep;
+  for (const auto& x : rs) ms.push_back(x.ms), prep.push_back(x.prep_ms);
+  const Run& final = rs.back();
+  s.ms.push_back(quantile(ms, 0.5));
+  s.prep.push_back(quantile(prep, 0.5));
+  s.iterations.push_back(final.iterations);
+  s.rmse.push_back(final.rmse);
+  if (!std::isnan(final.input_ms)) s.profile.add(final.ms, final.input_ms, final.profile);
+  double te = NAN, re = NAN;
+  if (seq.ground_truth) {
+    const Pose err = seq.groundTruthMotion(i, i + 1).inverse() * final.T.cast<double>();
+    te = err.topRightCorner<3, 1>().norm();
+    re = rotationAngleDeg(err);
+    s.trans_err.push_back(te);
+    s.rot_err.push_back(re);
+  }
+  if (csv.is_open())
+    csv << seq.name << "," << i << "," << engine << "," << s.ms.back() << "," << s.prep.back() << ","
+        << final.iterations << "," << final.rmse << "," << te << "," << re << "\n";
+}
+
+// Every engine on every pair of every sequence, interleaved pair by pair.
+Results measure(const BenchFlags& f, std::vector<Engine>& engines, const std::string& repeated,
+                std::vector<std::string>& sequences) {
   std::size_t first = 0, last = std::numeric_limits<std::size_t>::max();
   parseFrameRange(f.frames, first, last);
-
-  std::map<std::pair<std::string, std::string>, Series> results;
-  std::vector<std::string> sequences;
+  Results results;
   std::ofstream csv;
   if (!f.csv.empty()) {
     csv.open(f.csv);
@@ -190,76 +221,68 @@ int run(BenchFlags& f) {
     for (std::size_t i = f.dense ? std::max(first, kDenseScans - 1) : first; i < end; ++i) {
       BenchPair pair = benchPair(seq, i, {f.full, f.sample, f.dense});
       if (!f.save_pairs.empty()) savePair(f.save_pairs, seq.name, i, pair);
-      const auto withRepeats = [&](const PointCloud& c) {
-        auto out = std::make_shared<PointCloud>(c);
-        for (std::size_t k = 0; k < f.repeats_at_origin; ++k) out->push_back(0, 0, 0);
-        return std::shared_ptr<const PointCloud>(std::move(out));
-      };
-      const auto target_repeated = withRepeats(pair.target), source_repeated = withRepeats(pair.source);
+      const auto target_repeated = withPointsAtOrigin(pair.target, f.repeats_at_origin),
+                 source_repeated = withPointsAtOrigin(pair.source, f.repeats_at_origin);
       const auto target = std::make_shared<const PointCloud>(std::move(pair.target)),
                  source = std::make_shared<const PointCloud>(std::move(pair.source));
-      const auto isRepeated = [&](const Engine& e) {
-        return f.repeats_at_origin && e.name().size() > repeated.size() &&
-               e.name().compare(e.name().size() - repeated.size(), repeated.size(), repeated) == 0;
-      };
       std::map<std::string, std::vector<Run>> runs;
       for (int r = 0; r < f.repeats; ++r)  // interleaved: A B C, A B C, ...
         for (auto& e : engines) {
           const Eigen::Matrix4f guess =
               f.constant_velocity && previous.count(e.name()) ? previous[e.name()] : Eigen::Matrix4f::Identity();
-          runs[e.name()].push_back(isRepeated(e) ? e.run(source_repeated, target_repeated, guess)
-                                                 : e.run(source, target, guess));
+          const bool with_repeats = f.repeats_at_origin && endsWith(e.name(), repeated);
+          runs[e.name()].push_back(with_repeats ? e.run(source_repeated, target_repeated, guess)
+                                                : e.run(source, target, guess));
         }
       for (auto& e : engines) {
-        const auto& rs = runs[e.name()];
-        std::vector<double> ms, prep;
-        for (const auto& x : rs) {
-          ms.push_back(x.ms);
-          prep.push_back(x.prep_ms);
-        }
-        Series& s = results[{seq.name, e.name()}];
-        const Run& final = rs.back();
-        s.ms.push_back(quantile(ms, 0.5));
-        s.prep.push_back(quantile(prep, 0.5));
-        s.iterations.push_back(final.iterations);
-        s.rmse.push_back(final.rmse);
-        previous[e.name()] = final.T;
-        if (!std::isnan(final.input_ms)) s.profile.add(final.ms, final.input_ms, final.profile);
-        double te = NAN, re = NAN;
-        if (seq.ground_truth) {
-          const Pose err = seq.groundTruthMotion(i, i + 1).inverse() * final.T.cast<double>();
-          te = err.topRightCorner<3, 1>().norm();
-          re = rotationAngleDeg(err);
-          s.trans_err.push_back(te);
-          s.rot_err.push_back(re);
-        }
-        if (csv.is_open())
-          csv << seq.name << "," << i << "," << e.name() << "," << s.ms.back() << "," << s.prep.back() << ","
-              << final.iterations << "," << final.rmse << "," << te << "," << re << "\n";
+        record(results[{seq.name, e.name()}], runs[e.name()], seq, i, e.name(), csv);
+        previous[e.name()] = runs[e.name()].back().T;
       }
     }
   }
+  return results;
+}
 
-  // Tables, JSON.
-  std::ostringstream md;
+std::string protocol(const BenchFlags& f) {
+  std::ostringstream s;
+  s << (f.dense
+            ? "dense case: target = frames i-" + std::to_string(kDenseScans - 1) +
+                  "..i merged by the ground truth, source = all of frame i+1, both cropped to 40 x 60 x 12 m "
+                  "about the sensor"
+            : "target = full frame i, source = " +
+                  (f.full ? std::string("all points") : std::to_string(f.sample) + " sampled points") + " of frame i+1")
+    << ", " << (f.constant_velocity ? "constant-velocity" : "identity") << " initial guess, " << f.icp.max_iterations
+    << " iterations at most, " << f.icp.max_distance << " m, epsilon " << f.icp.transformation_epsilon << ", "
+    << f.repeats << " repeat(s) per pair (median)";
+  return s.str();
+}
+
+// Pairs on which the engine took PCL's own iteration count ("k/n"), where
+// PCL ran on the same pairs.
+std::string sameIterationsAsPcl(const Series& s, const Series* pcl) {
+  if (!pcl || pcl->iterations.size() != s.iterations.size()) return "n/a";
+  std::size_t same = 0;
+  for (std::size_t i = 0; i < s.iterations.size(); ++i) same += s.iterations[i] == pcl->iterations[i];
+  return std::to_string(same) + "/" + std::to_string(s.iterations.size());
+}
+
+// The Markdown tables (printed, --markdown) and one JSON record per engine and sequence (--json, --plot).
+struct Report {
+  std::string markdown;
   nlohmann::json records = nlohmann::json::array();
+};
+
+Report report(const BenchFlags& f, const std::vector<Engine>& engines, Results& results,
+              const std::vector<std::string>& sequences) {
+  std::ostringstream md, accuracy, profile;
+  Report out;
   md << "# fpps bench\n\nmachine: " << machine() << "\n\nengines:\n";
   for (const auto& e : engines) md << "- `" << e.name() << "`: " << e.description() << "\n";
-  md << "\nprotocol: "
-     << (f.dense ? "dense case: target = frames i-" + std::to_string(kDenseScans - 1) +
-                       "..i merged by the ground truth, source = all of frame i+1, both cropped to 40 x 60 x 12 m "
-                       "about the sensor"
-                 : "target = full frame i, source = " +
-                       (f.full ? std::string("all points") : std::to_string(f.sample) + " sampled points") +
-                       " of frame i+1")
-     << ", " << (f.constant_velocity ? "constant-velocity" : "identity") << " initial guess, " << f.icp.max_iterations
-     << " iterations at most, " << f.icp.max_distance << " m, epsilon " << f.icp.transformation_epsilon << ", "
-     << f.repeats << " repeat(s) per pair (median)\n\nenergy: " << energyNote()
+  md << "\nprotocol: " << protocol(f) << "\n\nenergy: " << energyNote()
      << "\n\n## Latency per frame (ms; target preparation included)\n\n"
      << "| sequence | pairs | engine | median | p99 (from 100 pairs) | max | preparation | iterations | speed-up vs "
         "PCL |\n"
      << "|---|---|---|---|---|---|---|---|---|\n";
-  std::ostringstream accuracy, profile;
   profile << "\n## Where the time goes (ms per frame, mean of each pair's last run)\n\n"
           << "input: setInputTarget/Source (finiteness survey); target, source, search prep, normals: align()'s "
              "preparation; search: every iteration's transform, search and sums; solve: the estimates and "
@@ -267,13 +290,14 @@ int run(BenchFlags& f) {
              "search, by a cache collection (a search may collect too), and the target points a search or "
              "collection examined (cpu backend; others do not count).\n\n"
           << ProfileSums::markdownHeader();
-  accuracy << "\n## Accuracy\n\n| sequence | engine | RMSE (m) | RMSE - PCL's (m) | translation error (m) | "
-              "rotation error (deg) |\n|---|---|---|---|---|---|\n";
+  accuracy << "\n## Accuracy\n\n| sequence | engine | RMSE (m) | RMSE - PCL's (m) | pairs with PCL's iterations | "
+              "translation error (m) | rotation error (deg) |\n|---|---|---|---|---|---|---|\n";
   for (const auto& seq : sequences) {
     const auto pcl = results.find({seq, "pcl"});
+    const Series* pcl_series = pcl != results.end() ? &pcl->second : nullptr;
     const std::optional<double> pcl_ms =
-        pcl != results.end() ? std::optional<double>(quantile(pcl->second.ms, 0.5)) : std::nullopt;
-    const double pcl_rmse = pcl != results.end() ? mean(pcl->second.rmse) : NAN;
+        pcl_series ? std::optional<double>(quantile(pcl_series->ms, 0.5)) : std::nullopt;
+    const double pcl_rmse = pcl_series ? mean(pcl_series->rmse) : NAN;
     for (const auto& e : engines) {
       const Series& s = results[{seq, e.name()}];
       if (s.ms.empty()) continue;
@@ -282,11 +306,12 @@ int run(BenchFlags& f) {
       // A 99th percentile needs 100 samples; below that it would only be the maximum.
       const double p99 = s.ms.size() >= kP99Samples ? quantile(s.ms, 0.99) : NAN;
       const double max_ms = *std::max_element(s.ms.begin(), s.ms.end());
+      const double min_ms = *std::min_element(s.ms.begin(), s.ms.end());
       md << "| " << seq << " | " << s.ms.size() << " | " << e.name() << " | " << fixed(median, 2) << " | "
          << fixedOrNa(p99, 2) << " | " << fixed(max_ms, 2) << " | " << fixed(quantile(s.prep, 0.5), 2) << " | "
          << fixed(mean(s.iterations), 1) << " | " << (up ? fixed(*up, 2) + "x" : "n/a") << " |\n";
       accuracy << "| " << seq << " | " << e.name() << " | " << fixed(mean(s.rmse), 4) << " | "
-               << fixedOrNa(mean(s.rmse) - pcl_rmse, 5) << " | "
+               << fixedOrNa(mean(s.rmse) - pcl_rmse, 5) << " | " << sameIterationsAsPcl(s, pcl_series) << " | "
                << (s.trans_err.empty() ? "n/a" : fixed(mean(s.trans_err), 4)) << " | "
                << (s.rot_err.empty() ? "n/a" : fixed(mean(s.rot_err), 4)) << " |\n";
       nlohmann::json j = {{"engine", e.name()},
@@ -295,6 +320,7 @@ int run(BenchFlags& f) {
                           {"pairs", s.ms.size()},
                           {"median_ms", median},
                           {"p99_ms", std::isnan(p99) ? nlohmann::json(nullptr) : nlohmann::json(p99)},
+                          {"min_ms", min_ms},
                           {"max_ms", max_ms},
                           {"prep_ms", quantile(s.prep, 0.5)},
                           {"iterations_mean", mean(s.iterations)},
@@ -309,14 +335,66 @@ int run(BenchFlags& f) {
         j["profile"] = s.profile.json();
         profile << s.profile.markdownRow(seq, e.name());
       }
-      records.push_back(j);
+      out.records.push_back(j);
     }
   }
   md << accuracy.str();
   if (f.profile) md << profile.str();
-  std::cout << md.str();
-  if (!f.markdown.empty()) std::ofstream(f.markdown) << md.str();
-  if (!f.json.empty()) std::ofstream(f.json) << records.dump(2) << "\n";
+  out.markdown = md.str();
+  return out;
+}
+
+nlohmann::json readRecords(const std::string& list) {
+  nlohmann::json all = nlohmann::json::array();
+  std::stringstream in(list);
+  for (std::string path; std::getline(in, path, ',');) {
+    std::ifstream file(path);
+    if (!file) throw std::invalid_argument("fpps: cannot read bench records " + path);
+    nlohmann::json j;
+    try {
+      file >> j;
+    } catch (const nlohmann::json::exception& e) {
+      throw std::invalid_argument("fpps: " + path + " is not bench records (JSON): " + e.what());
+    }
+    if (!j.is_array()) throw std::invalid_argument("fpps: " + path + " is not a list of bench records");
+    for (auto& r : j) all.push_back(r);
+  }
+  return all;
+}
+
+void writeOutput(const std::string& path, const std::string& content) {
+  if (path.empty()) return;
+  std::ofstream out(path);
+  out << content;
+  if (!out) throw std::runtime_error("fpps: cannot write " + path);
+}
+
+int run(BenchFlags& f) {
+  if (f.sweep) {
+    std::vector<std::string> engines = engineNames(f.engines);
+    if (f.engines.empty()) engines.erase(std::remove(engines.begin(), engines.end(), "pcl"), engines.end());
+    return runSweep(f.icp, engines, f.sweep_prefix + ".csv", f.sweep_prefix + ".svg");
+  }
+  if (!f.from.empty()) {  // draw what earlier runs (and peers' scripts) recorded
+    if (f.plot.empty()) throw std::invalid_argument("fpps: --from draws records: give --plot FILE.svg");
+    writeOutput(f.plot, benchPlotSvg(readRecords(f.from)));
+    std::cout << "plot written to " << f.plot << "\n";
+    return 0;
+  }
+  std::unique_ptr<SyntheticDataset> synthetic;
+  if (f.dir.empty()) {
+    synthetic = std::make_unique<SyntheticDataset>(f.synthetic_frames);
+    f.dir = synthetic->root();
+  }
+  const std::string repeated = " + " + std::to_string(f.repeats_at_origin) + " at (0,0,0)";
+  std::vector<Engine> engines = makeEngines(f, repeated);
+  std::vector<std::string> sequences;
+  Results results = measure(f, engines, repeated, sequences);
+  const Report r = report(f, engines, results, sequences);
+  std::cout << r.markdown;
+  writeOutput(f.markdown, r.markdown);
+  writeOutput(f.json, r.records.dump(2) + "\n");
+  if (!f.plot.empty()) writeOutput(f.plot, benchPlotSvg(r.records));
   return 0;
 }
 
@@ -345,6 +423,10 @@ Verb addBench(CLI::App& app) {
   cmd->add_option("--markdown", f->markdown, "write the tables as Markdown");
   cmd->add_option("--json", f->json, "write one record per engine and sequence");
   cmd->add_option("--csv", f->csv, "write one row per pair and engine");
+  cmd->add_option("--plot", f->plot, "write an SVG: each engine's latency per frame (median bar, min-max whisker)");
+  cmd->add_option("--from", f->from,
+                  "comma-separated --json files (fpps bench's, a peer script's) to draw with --plot instead of "
+                  "running");
   cmd->add_flag("--profile", f->profile, "also report where each engine's time goes, phase by phase");
   cmd->add_flag("--sweep", f->sweep, "time iterations and frames over source and target sizes instead");
   cmd->add_option("--sweep-out", f->sweep_prefix, "--sweep writes PREFIX.csv and PREFIX.svg");

@@ -1,4 +1,5 @@
 // fpps eval: a trajectory against ground truth, KITTI's metric and a plot.
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 
@@ -36,17 +37,31 @@ void printAccuracy(const Trajectory& est, const Trajectory& gt, std::ostream& ou
 }
 
 Verb addEval(CLI::App& app) {
-  auto est = std::make_shared<std::string>(), gt = std::make_shared<std::string>(),
-       plot = std::make_shared<std::string>();
+  auto est = std::make_shared<std::vector<std::string>>(), names = std::make_shared<std::vector<std::string>>();
+  auto gt = std::make_shared<std::string>(), plot = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand("eval", "evaluate poses against ground truth (KITTI metric, ATE, RPE)");
-  cmd->add_option("--poses", *est, "estimated poses (KITTI format, or TUM with .tum)")->required();
+  cmd->add_option("--poses", *est, "estimated poses (KITTI format, or TUM with .tum); repeat to compare several")
+      ->required();
   cmd->add_option("--gt", *gt, "ground-truth poses (KITTI format, or TUM with .tum)")->required();
-  cmd->add_option("--plot", *plot, "write an SVG: top view and per-frame error");
+  cmd->add_option("--name", *names, "the legend's name for each --poses, in order (default: the file's name)");
+  cmd->add_option("--plot", *plot, "write an SVG: top view of every trajectory and each one's per-frame error");
   return {cmd, [=]() {
-            const Trajectory e = readPoses(*est), g = readPoses(*gt);
-            printAccuracy(e, g, std::cout);
+            if (!names->empty() && names->size() != est->size())
+              throw std::invalid_argument("fpps: " + std::to_string(names->size()) + " --name for " +
+                                          std::to_string(est->size()) + " --poses");
+            const Trajectory g = readPoses(*gt);
+            std::vector<NamedTrajectory> all;
+            for (std::size_t k = 0; k < est->size(); ++k) {
+              all.push_back({names->empty() ? std::filesystem::path((*est)[k]).stem().string() : (*names)[k],
+                             readPoses((*est)[k])});
+              if (est->size() > 1) std::cout << "== " << all.back().name << " (" << (*est)[k] << ")\n";
+              printAccuracy(all.back().poses, g, std::cout);
+            }
             if (!plot->empty()) {
-              std::ofstream(*plot) << trajectoryPlotSvg(e, g, "fpps: " + *est);
+              std::ofstream out(*plot);
+              out << trajectoryPlotSvg(
+                  all, g, "trajectories against the ground truth in " + std::filesystem::path(*gt).filename().string());
+              if (!out) throw std::runtime_error("fpps: cannot write " + *plot);
               std::cout << "plot written to " << *plot << "\n";
             }
             return 0;

@@ -1,10 +1,11 @@
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
-#include <tuple>
 
+#include "evaluation/svg_plot.h"
 #include "fpps/evaluation.h"
 
 namespace fpps {
@@ -88,48 +89,113 @@ std::vector<FrameError> relativePoseErrors(const Trajectory& est, const Trajecto
   return out;
 }
 
-std::string trajectoryPlotSvg(const Trajectory& est, const Trajectory& gt, const std::string& title) {
-  checkSizes(est, gt);
-  const std::size_t n = est.size();
-  double lo_x = 1e300, hi_x = -1e300, lo_z = 1e300, hi_z = -1e300;
-  for (const Trajectory* t : {&est, &gt})
-    for (std::size_t i = 0; i < n; ++i) {
-      lo_x = std::min(lo_x, (*t)[i](0, 3));
-      hi_x = std::max(hi_x, (*t)[i](0, 3));
-      lo_z = std::min(lo_z, (*t)[i](2, 3));
-      hi_z = std::max(hi_z, (*t)[i](2, 3));
-    }
-  const double span = std::max({hi_x - lo_x, hi_z - lo_z, 1.0}), W = 560, M = 40;
-  // Equal scales on both axes, the trajectories centred in the box.
-  const double mid_x = 0.5 * (lo_x + hi_x), mid_z = 0.5 * (lo_z + hi_z), scale = 0.9 * W / span;
-  auto px = [&](double x) { return M + W / 2 + (x - mid_x) * scale; };
-  auto pz = [&](double z) { return M + W / 2 - (z - mid_z) * scale; };
-  std::ostringstream s;
-  s << "<svg xmlns='http://www.w3.org/2000/svg' width='640' height='900' font-family='sans-serif' font-size='13'>\n"
-    << "<rect width='100%' height='100%' fill='white'/>\n<text x='" << M << "' y='24' font-size='16'>" << title
-    << "</text>\n<rect x='" << M << "' y='" << M << "' width='" << W << "' height='" << W
-    << "' fill='none' stroke='#ccc'/>\n";
-  const std::tuple<const Trajectory*, const char*, const char*, int> lines[] = {{&gt, "#222", "ground truth", 60},
-                                                                                {&est, "#d62728", "fpps", 78}};
-  for (const auto& [t, color, name, y] : lines) {
-    s << "<polyline fill='none' stroke='" << color << "' stroke-width='2' points='";
-    for (std::size_t i = 0; i < n; ++i) s << px((*t)[i](0, 3)) << "," << pz((*t)[i](2, 3)) << " ";
-    s << "'/>\n<text x='" << M + 10 << "' y='" << y << "' fill='" << color << "'>" << name << "</text>\n";
+namespace {
+
+// Top view at one scale on both axes, cropped to the paths with a margin:
+// the ground plane is the two axes along which the ground truth spreads most
+// (KITTI's camera frame: x and z; a Velodyne frame: x and y).
+std::array<int, 2> groundPlane(const Trajectory& gt) {
+  double spread[3];
+  for (int a = 0; a < 3; ++a) {
+    double lo = 1e300, hi = -1e300;
+    for (const Pose& p : gt) lo = std::min(lo, p(a, 3)), hi = std::max(hi, p(a, 3));
+    spread[a] = hi - lo;
   }
-  s << "<text x='" << M << "' y='" << M + W + 18 << "'>top view (x, z), box side " << span << " m</text>\n";
-  // Per-frame translation error of the frame-to-frame motion.
-  const auto errors = relativePoseErrors(est, gt);
-  double top = 1e-3;
-  for (const auto& e : errors) top = std::max(top, e.translation_m);
-  const double y0 = 660, H = 200;
-  s << "<text x='" << M << "' y='" << y0 - 8 << "'>per-frame translation error (max " << top * 100
-    << " cm)</text>\n<rect x='" << M << "' y='" << y0 << "' width='" << W << "' height='" << H
-    << "' fill='none' stroke='#ccc'/>\n<polyline fill='none' stroke='#1f77b4' stroke-width='1.5' points='";
-  for (std::size_t i = 0; i < errors.size(); ++i)
-    s << M + W * double(i) / double(std::max<std::size_t>(errors.size() - 1, 1)) << ","
-      << y0 + H - errors[i].translation_m / top * H << " ";
-  s << "'/>\n</svg>\n";
+  const int up = int(std::min_element(spread, spread + 3) - spread);
+  return up == 0 ? std::array<int, 2>{1, 2} : up == 1 ? std::array<int, 2>{0, 2} : std::array<int, 2>{0, 1};
+}
+
+std::string topView(const std::vector<NamedTrajectory>& estimates, const Trajectory& gt, std::size_t n,
+                    double& bottom) {
+  const std::array<int, 2> plane = groundPlane(gt);
+  const int ax = plane[0], az = plane[1];
+  double lo_x = 1e300, hi_x = -1e300, lo_z = 1e300, hi_z = -1e300;
+  const auto extend = [&](const Trajectory& t) {
+    for (std::size_t i = 0; i < n; ++i) {
+      lo_x = std::min(lo_x, t[i](ax, 3)), hi_x = std::max(hi_x, t[i](ax, 3));
+      lo_z = std::min(lo_z, t[i](az, 3)), hi_z = std::max(hi_z, t[i](az, 3));
+    }
+  };
+  extend(gt);
+  for (const auto& e : estimates) extend(e.poses);
+  const double margin = 0.05 * std::max({hi_x - lo_x, hi_z - lo_z, 1.0});
+  lo_x -= margin, hi_x += margin, lo_z -= margin, hi_z += margin;
+  const double max_w = 560, max_h = 560, min_h = 160;
+  const double scale = std::min(max_w / (hi_x - lo_x), max_h / (hi_z - lo_z));
+  double w = (hi_x - lo_x) * scale, h = (hi_z - lo_z) * scale;
+  if (h < min_h) {  // a straight drive: widen the thin direction rather than draw a sliver
+    const double grow = (min_h / scale - (hi_z - lo_z)) / 2;
+    lo_z -= grow, hi_z += grow, h = min_h;
+  }
+  const svg::Panel panel(80, 50, w, h, lo_x, hi_x, lo_z, hi_z);
+  // One step for both axes: equal scale, equal tick spacing.
+  const svg::Ticks coarse = svg::roundTicks(0, std::max(hi_x - lo_x, hi_z - lo_z), std::max(2, int(w / 70)));
+  const auto multiples = [&](double lo, double hi) {
+    svg::Ticks t{coarse.step, {}};
+    for (double v = std::ceil(lo / t.step) * t.step; v <= hi; v += t.step) t.values.push_back(v);
+    return t;
+  };
+  const svg::Ticks tx = multiples(lo_x, hi_x), tz = multiples(lo_z, hi_z);
+  std::ostringstream s;
+  static const char* names[] = {"x (m)", "y (m)", "z (m)"};
+  s << panel.axes(tx, tz, names[ax], names[az]);
+  std::vector<std::pair<std::string, const char*>> legend = {{"ground truth", "#222"}};
+  const auto path = [&](const Trajectory& t) {
+    std::vector<std::pair<double, double>> p;
+    for (std::size_t i = 0; i < n; ++i) p.push_back({t[i](ax, 3), t[i](az, 3)});
+    return p;
+  };
+  s << panel.polyline(path(gt), "#222", "ground truth", 2.5);
+  for (std::size_t k = 0; k < estimates.size(); ++k) {
+    s << panel.polyline(path(estimates[k].poses), svg::seriesColour(int(k)), estimates[k].name);
+    legend.push_back({estimates[k].name, svg::seriesColour(int(k))});
+  }
+  s << panel.legend(legend);
+  bottom = panel.top() + panel.height();
   return s.str();
+}
+
+// Translation error of each frame-to-frame motion, in centimetres, by frame.
+std::string errorStrip(const std::vector<NamedTrajectory>& estimates, const Trajectory& gt, double top) {
+  std::vector<std::vector<FrameError>> errors;
+  double worst = 0;
+  for (const auto& e : estimates) {
+    errors.push_back(relativePoseErrors(e.poses, gt));
+    for (const auto& f : errors.back()) worst = std::max(worst, 100 * f.translation_m);
+  }
+  const std::size_t frames = errors.front().size();
+  const double step = svg::roundTicks(0, std::max(worst, 0.1), 5).step;
+  const double y_top = std::ceil(std::max(worst, 0.1) / step - 1e-9) * step;  // the axis ends on a tick
+  const svg::Ticks ty = svg::roundTicks(0, y_top, 5);
+  const svg::Panel panel(80, top, 560, 180, 0, double(std::max<std::size_t>(frames, 2) - 1), 0, y_top);
+  std::ostringstream s;
+  s << svg::text(80, top - 10, "per-frame translation error (frame i to i+1)")
+    << panel.axes(svg::roundTicks(0, double(std::max<std::size_t>(frames, 2) - 1), 8), ty, "frame", "error (cm)");
+  for (std::size_t k = 0; k < errors.size(); ++k) {
+    std::vector<std::pair<double, double>> p;
+    for (std::size_t i = 0; i < errors[k].size(); ++i) p.push_back({double(i), 100 * errors[k][i].translation_m});
+    s << panel.polyline(p, svg::seriesColour(int(k)), estimates[k].name, 1.5);
+  }
+  return s.str();
+}
+
+}  // namespace
+
+std::string trajectoryPlotSvg(const std::vector<NamedTrajectory>& estimates, const Trajectory& gt,
+                              const std::string& title) {
+  if (estimates.empty()) throw std::invalid_argument("fpps: a trajectory plot needs at least one estimate");
+  std::size_t n = gt.size();
+  for (const auto& e : estimates) {
+    checkSizes(e.poses, gt);
+    n = std::min(n, e.poses.size());
+  }
+  std::vector<NamedTrajectory> common;  // the frames every estimate has
+  for (const auto& e : estimates) common.push_back({e.name, Trajectory(e.poses.begin(), e.poses.begin() + long(n))});
+  double bottom = 0;
+  const std::string view = topView(common, gt, n, bottom);
+  const std::string strip = n > 1 ? errorStrip(common, gt, bottom + 80) : "";
+  const double height = bottom + (n > 1 ? 80 + 180 + 60 : 60);
+  return svg::document(680, height, svg::text(80, 28, title, "font-size='15'") + view + strip);
 }
 
 }  // namespace fpps
