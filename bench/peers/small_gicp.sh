@@ -5,8 +5,9 @@
 # sampled to 4096 points against the whole frame i, or whole with --full, or
 # the dense case with --dense; 1 m, at most 50 iterations, small_gicp's own
 # stopping rule; per-frame latency with the tree build, median over repeats
-# and then over pairs, as the bench reports it.
-#   bench/peers/small_gicp.sh DIR [--full | --dense] [--repeats N]
+# and then over pairs, as the bench reports it. With PLOT=FILE.svg, one bar
+# chart of every engine, small_gicp beside fpps and PCL (fpps bench --from).
+#   [PLOT=FILE.svg] bench/peers/small_gicp.sh DIR [--full | --dense] [--repeats N]
 # Environment: PYTHON (with numpy and small_gicp), FPPS (default build/fpps).
 set -euo pipefail
 root="$(cd "$(dirname "$0")/../.." && pwd)"
@@ -32,12 +33,13 @@ echo "== fpps bench $dir --engines pcl,cpu $full --repeats $repeats"
 "$fpps" bench "$dir" --engines pcl,cpu $full --repeats "$repeats" --json "$work/bench.json" \
   --save-pairs "$work/pairs" | grep -E "^\|"
 echo "== small_gicp, the same pairs"
-"$python" - "$work/pairs" "$work/bench.json" "$repeats" <<'PY'
+"$python" - "$work/pairs" "$work/bench.json" "$repeats" "$work/small_gicp.json" <<'PY'
 import glob, json, os, statistics, sys, time
 import numpy as np
 import small_gicp
 
-pairs, bench, repeats = sys.argv[1], json.load(open(sys.argv[2])), int(sys.argv[3])
+pairs, bench, repeats, records_out = sys.argv[1], json.load(open(sys.argv[2])), int(sys.argv[3]), sys.argv[4]
+records = []  # in fpps bench --json's form, for fpps bench --from
 ms_of = {(r["sequence"], r["engine"]): r["median_ms"] for r in bench}
 read = lambda path: np.fromfile(path, dtype=np.float32).reshape(-1, 4)[:, :3].astype(np.float64)
 print("| sequence | pairs | engine | median | iterations | fpps cpu faster by | PCL slower by |")
@@ -60,8 +62,16 @@ for seq in sorted(os.listdir(pairs)):
             iterations[threads].append(result.iterations)
     for threads in (1, 2):
         ms = statistics.median(per_pair[threads])
+        records.append({"engine": f"small_gicp ({threads} thread{'s' if threads > 1 else ''})", "sequence": seq,
+                        "pairs": len(per_pair[threads]), "median_ms": ms, "min_ms": min(per_pair[threads]),
+                        "max_ms": max(per_pair[threads]), "iterations_mean": statistics.mean(iterations[threads])})
         cpu, pcl = ms_of.get((seq, "cpu")), ms_of.get((seq, "pcl"))
         ratio = lambda a, b: f"{a / b:.2f}x" if a and b else "n/a"
         print(f"| {seq} | {len(per_pair[threads])} | small_gicp ({threads} thread{'s' if threads > 1 else ''}) "
               f"| {ms:.2f} | {statistics.mean(iterations[threads]):.1f} | {ratio(ms, cpu)} | {ratio(pcl, ms)} |")
+json.dump(records, open(records_out, "w"), indent=2)
 PY
+if [ -n "${PLOT:-}" ]; then
+  "$fpps" bench --from "$work/bench.json,$work/small_gicp.json" --plot "$PLOT" >/dev/null
+  echo "plot written to $PLOT"
+fi
