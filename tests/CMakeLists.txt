@@ -74,6 +74,14 @@ endif()
 if(FPPS_WITH_XRT)
   fpps_test(xrt_test xrt_test.cpp)
   target_include_directories(xrt_test SYSTEM PRIVATE ${FPPS_XRT_INCLUDE_DIR})
+  # The xrt backend's host program through the HLS kernel run natively, as
+  # plain C++ and with the synthesis branch (the on-chip target copy).
+  foreach(variant xrt_hls_model_test xrt_hls_model_on_chip_test)
+    fpps_test(${variant} xrt_hls_model_test.cpp ${PROJECT_SOURCE_DIR}/kernels/hls/nn_accumulate_hls.cpp)
+    target_include_directories(${variant} PRIVATE ${PROJECT_SOURCE_DIR}/kernels/cl ${PROJECT_SOURCE_DIR}/kernels/hls)
+  endforeach()
+  target_compile_definitions(xrt_hls_model_on_chip_test PRIVATE __SYNTHESIS__)
+  target_compile_options(xrt_hls_model_on_chip_test PRIVATE -Wno-unknown-pragmas)
 endif()
 
 # -DFPPS_BUILD_XCLBIN=ON on a machine without v++ must fail, saying what is missing.

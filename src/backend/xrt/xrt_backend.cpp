@@ -1,12 +1,8 @@
 #include "backend/xrt/xrt_backend.h"
 
-#include <experimental/xrt_xclbin.h>
-#include <xrt/xrt_bo.h>
-#include <xrt/xrt_device.h>
-#include <xrt/xrt_kernel.h>
-
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -20,53 +16,18 @@ namespace {
 
 namespace arg = xrt_args;
 
-// Buffer sizes in whole 4 KiB pages: XRT allocates page-aligned host memory
-// for them, and aligned_alloc wants sizes that are multiples of the alignment.
-std::size_t pages(std::size_t bytes) {
-  return (std::max<std::size_t>(bytes, 1) + 4095) / 4096 * 4096;
+template <typename T>
+void put(xrt_card::ArgumentBytes& values, int index, const T& value) {
+  static_assert(std::is_trivially_copyable_v<T>);
+  if (sizeof(T) != arg::kArgs[index].bytes || arg::kArgs[index].buffer)
+    throw std::logic_error(std::string("fpps: xrt: argument ") + arg::kArgs[index].name + " has the wrong size");
+  values[std::size_t(index)].resize(sizeof(T));
+  std::memcpy(values[std::size_t(index)].data(), &value, sizeof(T));
 }
 
 struct Float4 {
   float x, y, z, w;
 };
-
-[[noreturn]] void fail(const std::string& what, const std::exception& e, const std::string& advice) {
-  throw std::runtime_error("fpps: xrt: " + what + " failed: " + e.what() + (advice.empty() ? "" : " (" + advice + ")"));
-}
-
-std::string kind(bool buffer, std::size_t bytes) {
-  return buffer ? "a buffer" : "a " + std::to_string(bytes) + "-byte value";
-}
-
-// The xclbin's nn_accumulate takes what this host passes, argument by
-// argument (an xclbin built from another version of the kernel would read
-// values as addresses); returns its compute units' names.
-std::vector<std::string> checkKernel(const std::string& path) {
-  const xrt::xclbin xclbin(path);
-  const xrt::xclbin::kernel k = xclbin.get_kernel("nn_accumulate");
-  if (!k) throw std::runtime_error("fpps: xrt: " + path + " holds no kernel nn_accumulate");
-  const std::vector<xrt::xclbin::arg> args = k.get_args();
-  if (args.size() != arg::count)
-    throw std::runtime_error("fpps: xrt: " + path + ": nn_accumulate takes " + std::to_string(args.size()) +
-                             " arguments, this host passes " + std::to_string(int(arg::count)));
-  for (int i = 0; i < arg::count; ++i) {
-    const xrt::xclbin::arg& a = args[std::size_t(i)];
-    const bool buffer = a.get_host_type().find('*') != std::string::npos || !a.get_mems().empty();
-    const arg::KernelArg& want = arg::kArgs[i];
-    if (buffer != want.buffer || (!buffer && a.get_size() != want.bytes))
-      throw std::runtime_error("fpps: xrt: " + path + ": nn_accumulate's argument " + std::to_string(i) + " (" +
-                               a.get_name() + ") is " + kind(buffer, a.get_size()) + ", this host passes " +
-                               kind(want.buffer, want.bytes) + " (" + want.name +
-                               "): rebuild the xclbin from this version's kernels");
-  }
-  std::vector<std::string> units;
-  for (const xrt::xclbin::ip& cu : k.get_cus()) {
-    const std::string name = cu.get_name();  // "nn_accumulate:nn_accumulate_1"
-    units.push_back(name.substr(name.find(':') + 1));
-  }
-  if (units.empty()) throw std::runtime_error("fpps: xrt: " + path + ": nn_accumulate has no compute unit");
-  return units;
-}
 
 }  // namespace
 
@@ -100,38 +61,25 @@ void checkPartials(const FixedPointSums& unit, std::size_t n_target) {
 }
 }  // namespace xrt_detail
 
-// One compute unit: its kernel handle (bound to that unit's banks), its
-// buffers, and its share of the source.
-struct Unit {
-  std::string name;
-  xrt::kernel kernel;
-  xrt::bo source, tx, ty, tz, partials, best, dist;
-  std::size_t first = 0, count = 0;
-};
-
-struct XrtBackend::Device {
-  xrt::device device;
-  xrt::uuid uuid;
-  std::vector<Unit> units;
-};
-
 XrtBackend::XrtBackend(const BackendOptions& options) : options_(options) {}
+XrtBackend::XrtBackend(const BackendOptions& options, std::unique_ptr<xrt_card::Card> card)
+    : options_(options), card_(std::move(card)) {}
 XrtBackend::~XrtBackend() = default;
 
 std::size_t XrtBackend::computeUnits() const {
-  return xrt_ ? xrt_->units.size() : 0;
+  return card_ ? card_->units() : 0;
 }
 
 std::string XrtBackend::description() const {
-  return "xrt (" + (options_.binary.empty() ? std::string("no xclbin") : options_.binary) + ", device " +
-         (options_.device.empty() ? "0" : options_.device) +
-         (xrt_ ? ", " + std::to_string(xrt_->units.size()) + " compute unit" + (xrt_->units.size() > 1 ? "s" : "")
-               : std::string()) +
+  const std::string binary = card_ ? card_->describe() : options_.binary.empty() ? "no xclbin" : options_.binary;
+  return "xrt (" + binary + ", device " + (options_.device.empty() ? "0" : options_.device) +
+         (card_ ? ", " + std::to_string(card_->units()) + " compute unit" + (card_->units() > 1 ? "s" : "")
+                : std::string()) +
          ")";
 }
 
 void XrtBackend::initialize() {
-  if (xrt_) return;
+  if (card_) return;
   if (options_.binary.empty())
     throw std::invalid_argument(
         "fpps: the xrt backend needs an .xclbin: hardwareInitialize(\"fpps.xclbin\") or fpps --xclbin FILE "
@@ -139,41 +87,7 @@ void XrtBackend::initialize() {
   if (!std::getenv("XILINX_XRT"))
     throw std::runtime_error(
         "fpps: xrt: XILINX_XRT is not set; source /opt/xilinx/xrt/setup.sh (AMD's XRT) before running");
-  unsigned index = 0;
-  try {
-    index = options_.device.empty() ? 0u : unsigned(std::stoul(options_.device));
-  } catch (const std::exception&) {
-    throw std::invalid_argument("fpps: xrt: device must be an index (0, 1, ...), got '" + options_.device + "'");
-  }
-  std::vector<std::string> names;
-  try {
-    names = checkKernel(options_.binary);
-  } catch (const std::runtime_error& e) {
-    if (std::string(e.what()).rfind("fpps: ", 0) == 0) throw;
-    fail("reading " + options_.binary, e, "is it an xclbin?");
-  }
-  auto d = std::make_unique<Device>();
-  try {
-    d->device = xrt::device(index);
-  } catch (const std::exception& e) {
-    fail("opening device " + std::to_string(index), e, "is an Alveo card installed? check with 'xbutil examine'");
-  }
-  try {
-    d->uuid = d->device.load_xclbin(options_.binary);
-  } catch (const std::exception& e) {
-    fail("loading " + options_.binary, e, "was it built for this card's platform? 'xbutil examine' names the platform");
-  }
-  for (const std::string& name : names) {
-    try {  // one handle per unit: XRT gives a shared handle the first unit's banks only
-      Unit unit;
-      unit.name = name;
-      unit.kernel = xrt::kernel(d->device, d->uuid, "nn_accumulate:{" + name + "}");
-      d->units.push_back(std::move(unit));
-    } catch (const std::exception& e) {
-      fail("opening compute unit " + name, e, "");
-    }
-  }
-  xrt_ = std::move(d);
+  card_ = xrt_card::openXrtCard(options_);
 }
 
 void XrtBackend::setTarget(const PointCloud& target) {
@@ -182,19 +96,9 @@ void XrtBackend::setTarget(const PointCloud& target) {
   bounds_.setTarget(target);
   const auto xyz = paddedTarget(target);
   const std::size_t bytes = xyz[0].size() * sizeof(float);
-  try {
-    for (Unit& u : xrt_->units) {  // each unit reads its own copy, from its own banks (the link config's sp=)
-      xrt::bo* bos[3] = {&u.tx, &u.ty, &u.tz};
-      const int args[3] = {arg::tx, arg::ty, arg::tz};
-      for (int k = 0; k < 3; ++k) {
-        *bos[k] = xrt::bo(xrt_->device, pages(bytes), u.kernel.group_id(args[k]));
-        bos[k]->write(xyz[std::size_t(k)].data(), bytes, 0);
-        bos[k]->sync(XCL_BO_SYNC_BO_TO_DEVICE);
-      }
-    }
-  } catch (const std::exception& e) {
-    fail("uploading the target", e, "HBM bank of the xclbin's connectivity too small?");
-  }
+  const int args[3] = {arg::tx, arg::ty, arg::tz};
+  for (std::size_t u = 0; u < card_->units(); ++u)  // each unit reads its own copy, from its own banks
+    for (int k = 0; k < 3; ++k) card_->upload(u, args[k], xyz[std::size_t(k)].data(), bytes);
   n_target_ = target.size();
   n_blocks_ = xyz[0].size() / kTargetBlock;
 }
@@ -204,76 +108,54 @@ void XrtBackend::setSource(const PointCloud& source) {
   initialize();
   bounds_.setSource(source);
   n_source_ = source.size();
-  const auto shares = xrt_detail::splitAcross(n_source_, xrt_->units.size());
-  try {
-    for (std::size_t i = 0; i < xrt_->units.size(); ++i) {
-      Unit& u = xrt_->units[i];
-      std::tie(u.first, u.count) = shares[i];
-      u.source = xrt::bo(xrt_->device, pages(u.count * 16), u.kernel.group_id(arg::source));
-      if (u.count) u.source.write(source.data() + 4 * u.first, u.count * 16, 0);
-      u.source.sync(XCL_BO_SYNC_BO_TO_DEVICE);
-      u.partials = xrt::bo(xrt_->device, pages(kMomentSlots * 8), u.kernel.group_id(arg::partials));
-      u.best = xrt::bo(xrt_->device, pages(u.count * sizeof(int)), u.kernel.group_id(arg::best));
-      u.dist = xrt::bo(xrt_->device, pages(u.count * sizeof(float)), u.kernel.group_id(arg::dist));
-    }
-  } catch (const std::exception& e) {
-    fail("uploading the source", e, "");
+  shares_ = xrt_detail::splitAcross(n_source_, card_->units());
+  for (std::size_t u = 0; u < card_->units(); ++u) {
+    const auto [first, count] = shares_[u];
+    card_->upload(u, arg::source, count ? source.data() + 4 * first : nullptr, count * 16);
+    card_->upload(u, arg::partials, nullptr, kMomentSlots * 8);
+    card_->upload(u, arg::best, nullptr, count * sizeof(int));
+    card_->upload(u, arg::dist, nullptr, count * sizeof(float));
   }
 }
 
+xrt_card::ArgumentBytes XrtBackend::values(const Eigen::Matrix4f& T, const FixedPointScales& k,
+                                           double max_squared_distance, std::size_t unit) const {
+  const auto row = [&](int r) { return Float4{T(r, 0), T(r, 1), T(r, 2), T(r, 3)}; };
+  xrt_card::ArgumentBytes v;
+  put(v, arg::n_source, std::uint32_t(shares_[unit].second));
+  put(v, arg::n_blocks, std::uint32_t(n_blocks_));
+  put(v, arg::row0, row(0));
+  put(v, arg::row1, row(1));
+  put(v, arg::row2, row(2));
+  put(v, arg::origin, Float4{k.origin.x(), k.origin.y(), k.origin.z(), 0});
+  put(v, arg::scales, Float4{k.linear, k.product, k.squared, floatThreshold(max_squared_distance)});
+  return v;
+}
+
 FixedPointSums XrtBackend::run(const Eigen::Matrix4f& T, double max_squared_distance, FixedPointScales& k) {
+  if (!unusable_.empty()) throw std::runtime_error(unusable_);
   if (!n_source_ || !n_target_) throw std::logic_error("fpps: xrt backend needs a source and a target");
   k = bounds_.scales(T, max_squared_distance);
-  const auto row = [&](int r) { return Float4{T(r, 0), T(r, 1), T(r, 2), T(r, 3)}; };
-  FixedPointSums total{};
-  std::vector<xrt::run> runs;
+  const std::vector<std::int64_t> zero(kMomentSlots, 0);
+  std::size_t started = 0;
   try {
-    for (Unit& u : xrt_->units) {
-      if (!u.count) continue;
+    for (std::size_t u = 0; u < card_->units(); ++u) {
+      if (!shares_[u].second) continue;
       // The card fills every slot; clearing them first keeps stale values from ever looking like results.
-      std::vector<std::int64_t> zero(kMomentSlots, 0);
-      u.partials.write(zero.data(), zero.size() * 8, 0);
-      u.partials.sync(XCL_BO_SYNC_BO_TO_DEVICE);
-      xrt::run r(u.kernel);
-      r.set_arg(arg::source, u.source);
-      r.set_arg(arg::n_source, std::uint32_t(u.count));
-      r.set_arg(arg::tx, u.tx);
-      r.set_arg(arg::ty, u.ty);
-      r.set_arg(arg::tz, u.tz);
-      r.set_arg(arg::n_blocks, std::uint32_t(n_blocks_));
-      r.set_arg(arg::row0, row(0));
-      r.set_arg(arg::row1, row(1));
-      r.set_arg(arg::row2, row(2));
-      r.set_arg(arg::origin, Float4{k.origin.x(), k.origin.y(), k.origin.z(), 0});
-      r.set_arg(arg::scales, Float4{k.linear, k.product, k.squared, floatThreshold(max_squared_distance)});
-      r.set_arg(arg::partials, u.partials);
-      r.set_arg(arg::best, u.best);
-      r.set_arg(arg::dist, u.dist);
-      r.start();  // the units run side by side
-      runs.push_back(std::move(r));
+      card_->upload(u, arg::partials, zero.data(), zero.size() * 8);
+      card_->start(u, values(T, k, max_squared_distance, u));
+      ++started;
     }
-  } catch (const std::exception& e) {
-    for (xrt::run& r : runs) r.abort();
-    fail("starting nn_accumulate", e, "");
+    card_->wait(xrt_detail::runTimeout(double(n_source_) / double(started) * double(16 * n_blocks_)));
+  } catch (const std::runtime_error& e) {
+    if (std::string(e.what()).find("xbutil reset") != std::string::npos) unusable_ = e.what();  // until reset
+    throw;
   }
-  const auto timeout = xrt_detail::runTimeout(double(n_source_) / double(runs.size()) * double(16 * n_blocks_));
-  std::size_t done = 0;
-  try {
-    for (; done < runs.size(); ++done) {
-      const auto state = runs[done].wait(timeout);
-      if (state != ERT_CMD_STATE_COMPLETED)
-        throw std::runtime_error("kernel run ended in state " + std::to_string(int(state)) + " after at most " +
-                                 std::to_string(timeout.count()) + " ms (FPPS_XRT_TIMEOUT_S sets the limit)");
-    }
-  } catch (const std::exception& e) {
-    for (std::size_t i = done; i < runs.size(); ++i) runs[i].abort();  // leave no run on the card
-    fail("running nn_accumulate", e, "");
-  }
-  for (Unit& u : xrt_->units) {
-    if (!u.count) continue;
+  FixedPointSums total{};
+  for (std::size_t u = 0; u < card_->units(); ++u) {
+    if (!shares_[u].second) continue;
     FixedPointSums sums{};
-    u.partials.sync(XCL_BO_SYNC_BO_FROM_DEVICE);
-    u.partials.read(sums.data(), sizeof sums, 0);
+    card_->download(u, arg::partials, sums.data(), sizeof sums);
     xrt_detail::checkPartials(sums, n_target_);
     for (int j = 0; j < kMomentSlots; ++j) total[std::size_t(j)] += sums[std::size_t(j)];  // integers: any order
   }
@@ -291,12 +173,11 @@ Correspondences XrtBackend::correspondences(const Eigen::Matrix4f& T, double max
   run(T, max_squared_distance, k);
   std::vector<int> index(n_source_);
   std::vector<float> dist(n_source_);
-  for (Unit& u : xrt_->units) {
-    if (!u.count) continue;
-    u.best.sync(XCL_BO_SYNC_BO_FROM_DEVICE);
-    u.dist.sync(XCL_BO_SYNC_BO_FROM_DEVICE);
-    u.best.read(index.data() + u.first, u.count * sizeof(int), 0);
-    u.dist.read(dist.data() + u.first, u.count * sizeof(float), 0);
+  for (std::size_t u = 0; u < card_->units(); ++u) {
+    const auto [first, count] = shares_[u];
+    if (!count) continue;
+    card_->download(u, arg::best, index.data() + first, count * sizeof(int));
+    card_->download(u, arg::dist, dist.data() + first, count * sizeof(float));
   }
   return inlierCorrespondences(index, dist, n_target_, floatThreshold(max_squared_distance));
 }

@@ -6,12 +6,14 @@
 // setSource; per iteration the transform and scales are kernel arguments,
 // the units run side by side and their 17 integer sums add up (so the result
 // does not depend on how many there are). Built when Debian's libxrt-dev (or
-// AMD's XRT) is found.
+// AMD's XRT) is found. This file is the host program; the card's side (XRT)
+// is behind xrt_card::Card, which tests replace by the HLS kernel run natively.
 #include <chrono>
 #include <memory>
 #include <utility>
 #include <vector>
 
+#include "backend/xrt/card.h"
 #include "fpps/backend.h"
 #include "fpps/fixed_point_moments.h"
 
@@ -20,6 +22,8 @@ namespace fpps {
 class XrtBackend : public Backend {
  public:
   explicit XrtBackend(const BackendOptions& options);
+  // On a given card (tests: the HLS kernel run natively) instead of XRT's.
+  XrtBackend(const BackendOptions& options, std::unique_ptr<xrt_card::Card> card);
   ~XrtBackend() override;
   std::string name() const override { return "xrt"; }
   std::string description() const override;
@@ -31,12 +35,15 @@ class XrtBackend : public Backend {
   std::size_t computeUnits() const;
 
  private:
-  struct Device;  // XRT objects, kept out of this header
   FixedPointSums run(const Eigen::Matrix4f& T, double max_squared_distance, FixedPointScales& k);
+  xrt_card::ArgumentBytes values(const Eigen::Matrix4f& T, const FixedPointScales& k, double max_squared_distance,
+                                 std::size_t unit) const;
 
   BackendOptions options_;
-  std::unique_ptr<Device> xrt_;
+  std::unique_ptr<xrt_card::Card> card_;
+  std::string unusable_;  // why the card must be reset first (an aborted run), else empty
   MomentBounds bounds_;
+  std::vector<std::pair<std::size_t, std::size_t>> shares_;  // each unit's {first, count} of the source
   std::size_t n_source_ = 0, n_target_ = 0, n_blocks_ = 0;
 };
 
