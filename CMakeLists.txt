@@ -57,8 +57,11 @@ endif()
 option(FPPS_WITH_XRT "Build the xrt backend when XRT is found" ON)
 option(FPPS_REQUIRE_XRT "Fail configuration when XRT's user space is missing (CI)" OFF)
 if(FPPS_WITH_XRT)
-  find_path(FPPS_XRT_INCLUDE_DIR xrt/xrt_kernel.h PATHS /usr/include/xrt /opt/xilinx/xrt/include)
-  find_library(FPPS_XRT_COREUTIL xrt_coreutil PATHS /opt/xilinx/xrt/lib)
+  # AMD's XRT ($XILINX_XRT, as its setup.sh sets it, else /opt/xilinx/xrt) before Debian's: the card needs the
+  # XRT of its Vitis release. HINTS are searched before the system's folders, PATHS after them.
+  find_path(FPPS_XRT_INCLUDE_DIR xrt/xrt_kernel.h HINTS $ENV{XILINX_XRT}/include /opt/xilinx/xrt/include
+            PATHS /usr/include/xrt)
+  find_library(FPPS_XRT_COREUTIL xrt_coreutil HINTS $ENV{XILINX_XRT}/lib /opt/xilinx/xrt/lib)
   find_library(FPPS_UUID uuid)
   if(NOT FPPS_XRT_INCLUDE_DIR OR NOT FPPS_XRT_COREUTIL OR NOT FPPS_UUID)
     message(STATUS "fpps: XRT not found (apt-get install libxrt-dev uuid-dev): no xrt backend")
@@ -68,7 +71,7 @@ endif()
 if(FPPS_REQUIRE_XRT AND NOT FPPS_WITH_XRT)
   message(FATAL_ERROR "FPPS_REQUIRE_XRT is ON but the xrt backend is not built (apt-get install libxrt-dev uuid-dev)")
 endif()
-message(STATUS "fpps: xrt backend: ${FPPS_WITH_XRT}")
+message(STATUS "fpps: xrt backend: ${FPPS_WITH_XRT} ${FPPS_XRT_INCLUDE_DIR} ${FPPS_XRT_COREUTIL}")
 
 include(cmake/xclbin.cmake)
 

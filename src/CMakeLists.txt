@@ -36,7 +36,8 @@ if(FPPS_BUILD_CLI)  # the fpps tool (in the Python wheel too, behind its fpps co
     cli/bench_command.cpp cli/bench_plot.cpp cli/bench_pairs.cpp cli/bench_profile.cpp cli/bench_sweep.cpp cli/pcl_baseline.cpp cli/fpga_model_command.cpp cli/cli_support.cpp)
   set_target_properties(fpps_cli PROPERTIES OUTPUT_NAME fpps RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   target_link_libraries(fpps_cli PRIVATE fpps CLI11::CLI11 nlohmann_json::nlohmann_json)
-  target_include_directories(fpps_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)  # the library's SVG plot pieces
+  # The library's SVG plot pieces; the default Alveo build (fpga-model).
+  target_include_directories(fpps_cli PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/kernels/hls)
   if(PCL_FOUND)  # PCL's own ICP as the bench baseline
     target_compile_definitions(fpps_cli PRIVATE FPPS_WITH_PCL_BASELINE)
     target_include_directories(fpps_cli SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})

@@ -38,7 +38,8 @@ fpps_test(ties_test ties_test.cpp)
 foreach(variant hls_wrapper_test hls_synthesis_test)
   fpps_test(${variant} hls_wrapper_test.cpp ${PROJECT_SOURCE_DIR}/kernels/hls/nn_accumulate_hls.cpp)
   target_include_directories(${variant} PRIVATE ${PROJECT_SOURCE_DIR}/kernels/cl ${PROJECT_SOURCE_DIR}/kernels/hls)
-  target_compile_definitions(${variant} PRIVATE FPPS_HLS_SOURCE="${PROJECT_SOURCE_DIR}/kernels/hls/nn_accumulate_hls.cpp")
+  target_compile_definitions(${variant} PRIVATE FPPS_HLS_SOURCE="${PROJECT_SOURCE_DIR}/kernels/hls/nn_accumulate_hls.cpp"
+    FPPS_KERNEL_DIR="${PROJECT_SOURCE_DIR}/kernels/cl")
 endforeach()
 target_compile_definitions(hls_synthesis_test PRIVATE __SYNTHESIS__ FPPS_MAX_TARGET=64)
 target_compile_options(hls_synthesis_test PRIVATE -Wno-unknown-pragmas)
@@ -103,11 +104,36 @@ add_test(NAME XclbinBuildGraphWithAStandInVpp
 ${xclbin_configure} -B '${probe}' -DFPPS_XCLBIN_PE=32 -DFPPS_XCLBIN_CU=2 >/dev/null && \
 ${CMAKE_COMMAND} --build '${probe}' --target xclbin >/dev/null && test -f '${probe}/fpps.xclbin' && \
 grep -q 'sp=nn_accumulate_2.best_dist:HBM\\[14\\]' '${probe}/xclbin/link.cfg' && grep -q 'nk=nn_accumulate:2' '${probe}/xclbin/link.cfg' && \
-grep -q 'FPPS_PE=32' /tmp/vpp.log && grep -q 'kernel_frequency 0:300' /tmp/vpp.log && \
+grep -q 'slr=nn_accumulate_1:SLR0' '${probe}/xclbin/link.cfg' && grep -q 'slr=nn_accumulate_2:SLR1' '${probe}/xclbin/link.cfg' && \
+grep -q 'FPPS_PE=32' /tmp/vpp.log && grep -q 'FPPS_MAX_TARGET=131072' /tmp/vpp.log && grep -q 'kernel_frequency 0:300' /tmp/vpp.log && \
+grep -q 'kernels/cl/nn_accumulate.cl' /tmp/vpp.log && \
 ${xclbin_configure} -B '${probe}_hls' -DFPPS_XCLBIN_HLS=ON >/dev/null && \
 ${CMAKE_COMMAND} --build '${probe}_hls' --target xclbin >/dev/null && test -f '${probe}_hls/fpps.xclbin' && \
 grep -q 'kernels/hls/nn_accumulate_hls.cpp' /tmp/vpp.log && echo graph-ok")
 set_tests_properties(XclbinBuildGraphWithAStandInVpp PROPERTIES PASS_REGULAR_EXPRESSION "graph-ok")
+# The kernel's language follows v++'s release: OpenCL C before 2023.2, HLS C++
+# from 2023.2 on (asking for OpenCL C there fails, saying why); the default
+# build is kernels/hls/fpps_build_defaults.h's; a fifth unit would need HBM[32].
+add_test(NAME XclbinKernelLanguageFollowsTheVitisRelease
+  COMMAND sh -c "rm -rf '${probe}_v' /tmp/vpp.log && cp '${PROJECT_SOURCE_DIR}/tests/fake_vpp.sh' ${fake_vpp} && \
+FPPS_FAKE_VPP_VERSION=2023.2 ${xclbin_configure} -B '${probe}_v' >/dev/null && \
+${CMAKE_COMMAND} --build '${probe}_v' --target xclbin >/dev/null && grep -q 'kernels/hls/nn_accumulate_hls.cpp' /tmp/vpp.log && \
+grep -q 'FPPS_PE=64' /tmp/vpp.log && grep -q 'nk=nn_accumulate:2' '${probe}_v/xclbin/link.cfg' && \
+rm -rf '${probe}_v' && FPPS_FAKE_VPP_VERSION=2023.2 ${xclbin_configure} -B '${probe}_v' -DFPPS_XCLBIN_HLS=OFF 2>&1 | \
+  grep -q 'no longer compiles OpenCL C' || exit 1; \
+rm -rf '${probe}_v' && FPPS_FAKE_VPP_VERSION=2023.2 ${xclbin_configure} -B '${probe}_v' -DFPPS_XCLBIN_HLS=OFF >/dev/null 2>&1 && exit 1; \
+rm -rf '${probe}_v' && ${xclbin_configure} -B '${probe}_v' -DFPPS_XCLBIN_CU=5 2>&1 | grep -q 'HBM\\[0:31\\]' || exit 1; \
+rm -rf '${probe}_v' && FPPS_FAKE_VPP_VERSION=2022.2 ${xclbin_configure} -B '${probe}_v' 2>&1 | grep -q 'OpenCL C kernel' && \
+echo language-ok")
+set_tests_properties(XclbinKernelLanguageFollowsTheVitisRelease PROPERTIES PASS_REGULAR_EXPRESSION "language-ok")
+# AMD's XRT under $XILINX_XRT is found before Debian's (configuration only).
+add_test(NAME XrtIsLookedForUnderXilinxXrtFirst
+  COMMAND sh -c "x=${CMAKE_CURRENT_BINARY_DIR}/fake_xilinx_xrt && rm -rf $x ${probe}_x && mkdir -p $x/include/xrt $x/lib && \
+touch $x/include/xrt/xrt_kernel.h && touch $x/lib/libxrt_coreutil.so && \
+XILINX_XRT=$x ${CMAKE_COMMAND} -S '${PROJECT_SOURCE_DIR}' -B '${probe}_x' -DFPPS_BUILD_TESTS=OFF -DFPPS_BUILD_BENCH=OFF \
+  -DFPPS_WITH_PCL=OFF -DFPPS_BUILD_PYTHON=OFF 2>&1 | grep 'xrt backend: ON' | grep -q \"$x/include $x/lib/libxrt_coreutil.so\" && \
+echo xrt-order-ok")
+set_tests_properties(XrtIsLookedForUnderXilinxXrtFirst PROPERTIES PASS_REGULAR_EXPRESSION "xrt-order-ok")
 # The stand-in itself refuses unknown options, kernels, platforms and config keys.
 add_test(NAME StandInVppRejectsWhatVppWouldNot
   COMMAND sh -c "export FPPS_FAKE_VPP_LOG=/dev/null; v='${PROJECT_SOURCE_DIR}/tests/fake_vpp.sh'; f='${PROJECT_SOURCE_DIR}/kernels/cl/nn_accumulate.cl'; \

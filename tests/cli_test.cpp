@@ -214,25 +214,33 @@ TEST(Cli, OdometryWithAMotionPriorFollowsASwungSensor) {
 }
 
 TEST(Cli, FpgaModelSizesABuild) {
-  const auto r = runCli("fpga-model --pe 128 --clock 300 --source 4096 --target 122000 --iterations 10");
+  const auto r = runCli("fpga-model --pe 128 --cu 1 --clock 300 --source 4096 --target 122000 --iterations 10");
   ASSERT_EQ(r.status, 0) << r.err;
   // 32 tiles x ~122k cycles at 300 MHz: ~13 ms per iteration.
   EXPECT_NE(r.out.find("time per iteration    13."), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("target                in HBM"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("on chip"), std::string::npos) << "the OpenCL C task keeps no target on chip";
   EXPECT_NE(r.out.find("assumes               II = 1"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("of ~2976 in SLR0"), std::string::npos) << r.out;
-  EXPECT_EQ(r.out.find("WARNING"), std::string::npos) << "128 x 19 + 40 DSPs fit SLR0's 2976";
-  EXPECT_NE(runCli("fpga-model --pe 160").out.find("WARNING: more DSPs than SLR0"), std::string::npos)
+  EXPECT_NE(r.out.find("SLR0 ~2472, SLR1 ~0, of ~2678 each"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("WARNING"), std::string::npos) << "128 x 19 + 40 DSPs fit SLR0's 2976 less 10 %";
+  EXPECT_NE(runCli("fpga-model --pe 160").out.find("WARNING: more DSPs than an SLR offers"), std::string::npos)
       << "160 x 19 + 40 DSPs do not";
+  // Two units of 128 PEs: one in each SLR, each fits.
+  EXPECT_NE(runCli("fpga-model --pe 128 --cu 2").out.find("SLR0 ~2472, SLR1 ~2472"), std::string::npos);
+  EXPECT_NE(runCli("fpga-model --pe 128 --cu 3").out.find("SLR0 ~4944, SLR1 ~2472"), std::string::npos);
+  // No flags: the default build (kernels/hls/fpps_build_defaults.h, which CMake reads too), and it fits.
+  const auto d = runCli("fpga-model");
+  EXPECT_NE(d.out.find("2 compute units of 64 PEs at 300 MHz"), std::string::npos) << d.out;
+  EXPECT_EQ(d.out.find("WARNING"), std::string::npos) << d.out;
   // The HLS wrapper: three arrays of FPPS_MAX_TARGET floats as declared, 32 URAMs each.
-  const auto hls = runCli("fpga-model --variant hls --target 200000");
+  const auto hls = runCli("fpga-model --variant hls --target 200000 --cu 1");
   ASSERT_EQ(hls.status, 0) << hls.err;
   EXPECT_NE(hls.out.find("3 arrays of 131072 floats (FPPS_MAX_TARGET), 1.57 MB: 96 URAM288"), std::string::npos)
       << hls.out;
   EXPECT_NE(hls.out.find("exceeds the on-chip capacity"), std::string::npos) << hls.out;
   // Two units halve the tiles each one streams.
-  const auto one = runCli("fpga-model --source 4096"), two = runCli("fpga-model --source 4096 --cu 2");
+  const auto one = runCli("fpga-model --source 4096 --pe 16 --cu 1"),
+             two = runCli("fpga-model --source 4096 --pe 16 --cu 2");
   EXPECT_NE(one.out.find("256 tiles"), std::string::npos) << one.out;
   EXPECT_NE(two.out.find("128 tiles"), std::string::npos) << two.out;
   EXPECT_EQ(runCli("fpga-model --pe 0").status, 2);

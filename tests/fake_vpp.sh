@@ -5,6 +5,11 @@
 # and rejects anything else, as v++ would; then it records its arguments and
 # creates the file named by -o.
 set -u
+if [ "${1:-}" = --version ]; then  # v++'s banner; FPPS_FAKE_VPP_VERSION picks the release
+  echo "****** v++ v${FPPS_FAKE_VPP_VERSION:-2022.2} (64-bit)"
+  echo "  **** SW Build 0000000 on 2023-10-19-02:20:26"
+  exit 0
+fi
 echo "v++ $*" >> "${FPPS_FAKE_VPP_LOG:-/tmp/vpp.log}" 2>/dev/null || true
 die() { echo "fake v++: $*" >&2; exit 1; }
 

@@ -114,6 +114,25 @@ TEST(FPPS_HLS_SUITE, EveryPointerHasItsOwnBundle) {
   EXPECT_EQ(ports, (std::set<std::string>{"source", "tx", "ty", "tz", "partials", "best_index", "best_dist"}));
 }
 
+// Under synthesis every function the PE array calls is inlined (a row of a
+// fully partitioned array passed to a function would become an array port),
+// and the record it calls takes no normals pointer (none is ever passed).
+TEST(FPPS_HLS_SUITE, WhatThePeArrayCallsIsInlinedUnderSynthesis) {
+  const auto read = [](const std::string& name) {
+    std::ifstream in(std::string(FPPS_KERNEL_DIR) + "/" + name);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string all = read("fpps_common.h") + read("fpps_moments.h") + read("fpps_pe_array.h");
+  ASSERT_NE(all.find("fpps_pe_array_nn"), std::string::npos);
+  for (const char* fn : {"fpps_move", "fpps_distance2", "fpps_add", "fpps_add_plane", "fpps_record_point"}) {
+    const std::regex body(std::string("FPPS_FN \\w+ ") + fn + "\\([^)]*\\) \\{\\s*FPPS_HLS\\(INLINE\\)");
+    EXPECT_TRUE(std::regex_search(all, body)) << fn << " is not marked FPPS_HLS(INLINE)";
+  }
+  const std::string pe = read("fpps_pe_array.h");
+  EXPECT_NE(pe.find("fpps_record_point("), std::string::npos);
+  EXPECT_EQ(pe.find("fpps_record("), std::string::npos) << "the PE array passes a null normals pointer";
+}
+
 // The scalars are values, not pointers: XRT's set_arg copies the host's 16
 // bytes into the argument, which an array parameter (an m_axi pointer in the
 // Vitis flow) would read as an address.

@@ -10,6 +10,7 @@
 
 #include <cstdlib>
 
+#include "backend/on_chip_capacity.h"
 #include "backend/xrt/xrt_backend.h"
 #include "fpps/icp.h"
 #include "fpps/synthetic.h"
@@ -126,7 +127,7 @@ TEST(Xrt, ARefusedTargetNamesTheCapacity) {
   FixedPointSums refused{};
   refused[0] = -131072;
   try {
-    xrt_detail::checkPartials(refused, 200000);
+    checkOnChipCapacity(refused[0], 200000);
     FAIL();
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("200000 points exceed the kernel's on-chip capacity of 131072"),
@@ -135,7 +136,7 @@ TEST(Xrt, ARefusedTargetNamesTheCapacity) {
   }
   FixedPointSums fine{};
   fine[0] = 5;
-  EXPECT_NO_THROW(xrt_detail::checkPartials(fine, 10));
+  EXPECT_NO_THROW(checkOnChipCapacity(fine[0], 10));
 }
 
 TEST(Xrt, RunTimeoutGrowsWithTheWorkAndUnderEmulation) {

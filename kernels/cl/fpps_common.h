@@ -89,11 +89,23 @@ inline fpps_i64 fpps_round_even(float v) {
 #define FPPS_PARTITION
 #endif
 
+/* An HLS directive where Vitis HLS synthesises this code (the C++ wrapper,
+ * kernels/hls), nothing elsewhere. The small functions below say INLINE: a
+ * call with a row of a fully partitioned array would otherwise make HLS
+ * synthesise them as functions with array ports. */
+#if defined(__SYNTHESIS__)
+#define FPPS_STR(x) #x
+#define FPPS_HLS(x) _Pragma(FPPS_STR(HLS x))
+#else
+#define FPPS_HLS(x)
+#endif
+
 #define FPPS_SLOTS 17 /* count, sum s (3), sum t (3), sum t s^T (9, row-major), sum d^2 */
 #define FPPS_NO_INDEX 0x7fffffff
 
 /* q = T p for the top three rows of T, row-major in m[12]; left-to-right sums. */
 FPPS_FN void fpps_move(const float* m, const float* p, float* q) {
+  FPPS_HLS(INLINE)
   q[0] = m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3];
   q[1] = m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7];
   q[2] = m[8] * p[0] + m[9] * p[1] + m[10] * p[2] + m[11];
@@ -101,6 +113,7 @@ FPPS_FN void fpps_move(const float* m, const float* p, float* q) {
 
 /* |a - b|^2 as FLANN's L2_Simple sums it. */
 FPPS_FN float fpps_distance2(const float* a, float bx, float by, float bz) {
+  FPPS_HLS(INLINE)
   const float dx = a[0] - bx, dy = a[1] - by, dz = a[2] - bz;
   return dx * dx + dy * dy + dz * dz;
 }

@@ -7,6 +7,7 @@
 /* Adds one correspondence to the 17 fixed-point sums. o: origin; k: scales
  * (linear, product, squared), powers of two chosen so nothing overflows. */
 FPPS_FN void fpps_add(fpps_i64* acc, const float* s, const float* t, float d2, const float* o, const float* k) {
+  FPPS_HLS(INLINE)
   const float sc[3] = {s[0] - o[0], s[1] - o[1], s[2] - o[2]};
   const float tc[3] = {t[0] - o[0], t[1] - o[1], t[2] - o[2]};
   acc[0] += 1;
@@ -33,6 +34,7 @@ FPPS_FN void fpps_add(fpps_i64* acc, const float* s, const float* t, float d2, c
  * reweighted least squares; 0: w = 1, PCL's plain least squares). */
 #define FPPS_PLANE_SLOTS 30
 FPPS_FN void fpps_add_plane(fpps_i64* acc, const float* s, const float* t, const float* n, float d2, const float* k) {
+  FPPS_HLS(INLINE)
   const float a = n[2] * s[1] - n[1] * s[2], b = n[0] * s[2] - n[2] * s[0], c = n[1] * s[0] - n[0] * s[1];
   const float d = n[0] * t[0] + n[1] * t[1] + n[2] * t[2] - n[0] * s[0] - n[1] * s[1] - n[2] * s[2];
   const float j[6] = {a, b, c, n[0], n[1], n[2]};
@@ -54,21 +56,34 @@ FPPS_FN void fpps_add_plane(fpps_i64* acc, const float* s, const float* t, const
 }
 
 /* Records the match of source point i (sorted target `at`, reported as
- * `reported`) and adds it to acc if it is an inlier: its 17 moments, or with
- * target normals (indexed by reported index, 4 floats each) its 30 plane
- * sums. */
-FPPS_FN void fpps_record(fpps_i64* acc, fpps_u32 i, const float* s, int at, int reported, float d2,
-                         FPPS_GLOBAL const float* tx, FPPS_GLOBAL const float* ty, FPPS_GLOBAL const float* tz,
-                         const float* o, const float* k, float max_d2, FPPS_GLOBAL int* best_index,
-                         FPPS_GLOBAL float* best_dist, FPPS_GLOBAL const float* normals) {
+ * `reported`) and adds it to acc if it is an inlier: its 17 moments. The PE
+ * array's record (no normals pointer reaches synthesis). */
+FPPS_FN void fpps_record_point(fpps_i64* acc, fpps_u32 i, const float* s, int at, int reported, float d2,
+                               FPPS_GLOBAL const float* tx, FPPS_GLOBAL const float* ty, FPPS_GLOBAL const float* tz,
+                               const float* o, const float* k, float max_d2, FPPS_GLOBAL int* best_index,
+                               FPPS_GLOBAL float* best_dist) {
+  FPPS_HLS(INLINE)
   best_index[i] = reported;
   best_dist[i] = d2;
   if (at == FPPS_NO_INDEX || !(d2 <= max_d2)) return;
   const float t[3] = {tx[at], ty[at], tz[at]};
+  fpps_add(acc, s, t, d2, o, k);
+}
+
+/* The same, or with target normals (indexed by reported index, 4 floats
+ * each; null: point-to-point) its 30 plane sums. */
+FPPS_FN void fpps_record(fpps_i64* acc, fpps_u32 i, const float* s, int at, int reported, float d2,
+                         FPPS_GLOBAL const float* tx, FPPS_GLOBAL const float* ty, FPPS_GLOBAL const float* tz,
+                         const float* o, const float* k, float max_d2, FPPS_GLOBAL int* best_index,
+                         FPPS_GLOBAL float* best_dist, FPPS_GLOBAL const float* normals) {
   if (!normals) {
-    fpps_add(acc, s, t, d2, o, k);
+    fpps_record_point(acc, i, s, at, reported, d2, tx, ty, tz, o, k, max_d2, best_index, best_dist);
     return;
   }
+  best_index[i] = reported;
+  best_dist[i] = d2;
+  if (at == FPPS_NO_INDEX || !(d2 <= max_d2)) return;
+  const float t[3] = {tx[at], ty[at], tz[at]};
   const float n[3] = {normals[4 * reported], normals[4 * reported + 1], normals[4 * reported + 2]};
   fpps_add_plane(acc, s, t, n, d2, k);
 }

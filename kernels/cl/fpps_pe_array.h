@@ -13,12 +13,6 @@
 #ifndef FPPS_PE
 #define FPPS_PE 16 /* the array's width: source points per pass over the target */
 #endif
-#if defined(__SYNTHESIS__) /* Vitis HLS C++ */
-#define FPPS_STR(x) #x
-#define FPPS_HLS(x) _Pragma(FPPS_STR(HLS x))
-#else
-#define FPPS_HLS(x)
-#endif
 #ifndef FPPS_MAX_TILES_HINT
 #define FPPS_MAX_TILES_HINT 8192 /* trip-count hints, for HLS's reports only */
 #endif
@@ -82,8 +76,8 @@ FPPS_FN void fpps_pe_array_nn(FPPS_GLOBAL const float* source, fpps_u32 n_source
     FPPS_PIPELINE
     for (int p = 0; p < FPPS_PE && base + (fpps_u32)p < n_source; ++p) {
       FPPS_HLS(PIPELINE)
-      fpps_record(acc, base + (fpps_u32)p, q[p], bi[p], bi[p], bd[p], tx, ty, tz, o, k, max_d2, best_index, best_dist,
-                  0);
+      fpps_record_point(acc, base + (fpps_u32)p, q[p], bi[p], bi[p], bd[p], tx, ty, tz, o, k, max_d2, best_index,
+                        best_dist);
     }
   }
   for (int j = 0; j < FPPS_SLOTS; ++j) partials[j] = acc[j];

@@ -3,8 +3,10 @@
 #pragma once
 #include <cstdint>
 
+#include "fpps_build_defaults.h"
+
 #ifndef FPPS_MAX_TARGET
-#define FPPS_MAX_TARGET 131072  // target points the wrapper keeps on chip (a multiple of 16)
+#define FPPS_MAX_TARGET FPPS_DEFAULT_MAX_TARGET  // target points the wrapper keeps on chip (a multiple of 16)
 #endif
 
 // Four floats passed by value: like OpenCL's float4, a 16-byte s_axilite

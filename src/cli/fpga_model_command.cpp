@@ -2,29 +2,33 @@
 // kernel variant, the PE array's width, the compute units, the clock and the
 // cloud sizes: cycles per iteration and per frame for the task kernel (the
 // target streams past the PEs at one point per cycle, one pass per tile of PE
-// source points), DSPs against what SLR0 offers, and the on-chip memory the
-// HLS wrapper declares, next to the paper's measured Alveo U50 figures. Every
-// assumption is printed with the numbers.
+// source points), DSPs per SLR against what each offers (units alternate SLR0
+// and SLR1, as the link config places them), and the on-chip memory the HLS
+// wrapper declares, next to the paper's measured Alveo U50 figures. Every
+// assumption is printed with the numbers. With no flags it describes the
+// default build (kernels/hls/fpps_build_defaults.h).
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include "commands.h"
+#include "fpps_build_defaults.h"
 #include "validators.h"
 
 namespace fpps::cli {
 
 namespace {
 struct ModelFlags {
-  int pe = 16, iterations = 50, dsp_per_pe = 19, pipeline_depth = 120, record_cycles = 8, cu = 1;
-  double clock_mhz = 300;
-  std::size_t source = 4096, target = 122000, max_target = 131072;
+  int pe = FPPS_DEFAULT_PE, iterations = 50, dsp_per_pe = 19, pipeline_depth = 120, record_cycles = 8,
+      cu = FPPS_DEFAULT_CU;
+  double clock_mhz = FPPS_DEFAULT_CLOCK_MHZ;
+  std::size_t source = 4096, target = 122000, max_target = FPPS_DEFAULT_MAX_TARGET;
   std::string variant = "opencl";
 };
 
-// XCU50: 5952 DSP48E2 over two SLRs; the link places every compute unit in
-// SLR0 (next to the HBM), so half of them, less the platform's share.
-constexpr int kSlr0Dsp = 5952 / 2;
+// XCU50: 5952 DSP48E2, half in each of its two SLRs, less the 10 % UG1393
+// tells to leave to the platform's infrastructure and routing.
+constexpr int kSlrDsp = 5952 / 2 * 9 / 10;
 constexpr int kUram = 640, kBram36 = 1344;
 }  // namespace
 
@@ -59,7 +63,8 @@ Verb addFpgaModel(CLI::App& app) {
                 tiles * (f->pe + padded + f->pipeline_depth + double(f->record_cycles) * f->pe) + (hls ? padded : 0.0);
             const double ms = cycles / (f->clock_mhz * 1e3);
             const double pairs = double(f->source) * double(f->target);
-            const int dsp = f->cu * (f->pe * f->dsp_per_pe + 40);  // + each accumulator's multipliers
+            const int unit_dsp = f->pe * f->dsp_per_pe + 40;  // + each accumulator's multipliers
+            const int slr_dsp[2] = {unit_dsp * ((f->cu + 1) / 2), unit_dsp * (f->cu / 2)};  // units alternate SLRs
             std::printf(
                 "fpps FPGA model: %s kernel, %d compute unit%s of %d PEs at %.0f MHz, %zu source x %zu target "
                 "points\n",
@@ -74,9 +79,9 @@ Verb addFpgaModel(CLI::App& app) {
             std::printf("  time per frame        %.1f ms at %d iterations (+ host transfers, SVD on the host)\n",
                         ms * f->iterations, f->iterations);
             std::printf(
-                "  DSPs                  ~%d of ~%d in SLR0 (where the link places every unit; the paper "
-                "used 2384)\n",
-                dsp, kSlr0Dsp);
+                "  DSPs                  SLR0 ~%d, SLR1 ~%d, of ~%d each (units alternate SLRs; the paper used "
+                "2384)\n",
+                slr_dsp[0], slr_dsp[1], kSlrDsp);
             if (hls) {
               // Three 32-bit arrays of the capacity, as declared: one URAM288 (4096 x 72 bits) per 4096 floats.
               const double arrays = 3.0 * double(f->max_target) * 4, uram = 3 * std::ceil(f->max_target / 4096.0);
@@ -96,7 +101,8 @@ Verb addFpgaModel(CLI::App& app) {
                   padded * 12 / 1e6);
             }
             std::printf("  the paper (U50, PCL baseline 1.4-8.6 s/frame): 136-537 ms per frame, 2384 DSPs, 613 BRAM\n");
-            if (dsp > kSlr0Dsp) std::printf("  WARNING: more DSPs than SLR0 has; lower --pe or --cu\n");
+            if (slr_dsp[0] > kSlrDsp || slr_dsp[1] > kSlrDsp)
+              std::printf("  WARNING: more DSPs than an SLR offers; lower --pe (FPPS_XCLBIN_PE)\n");
             return 0;
           }};
 }

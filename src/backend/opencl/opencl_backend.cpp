@@ -7,6 +7,7 @@
 
 #include "backend/inliers.h"
 #include "backend/kernel_math.h"
+#include "backend/on_chip_capacity.h"
 #include "backend/padded_target.h"
 #include "cloud/normal_grid.h"
 #include "embedded_kernels.h"
@@ -265,6 +266,9 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
     return 0;
   });
   call_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  if (!options_.binary.empty() && !plane)  // an xclbin of the HLS kernel refuses a target over its on-chip copy
+    for (std::size_t item = 0; item < items_; ++item)
+      checkOnChipCapacity(partials_host_[item * kMomentSlots], target_.size());
   return k;
 }
 

@@ -8,6 +8,7 @@
 
 #include "backend/inliers.h"
 #include "backend/kernel_math.h"
+#include "backend/on_chip_capacity.h"
 #include "backend/padded_target.h"
 #include "backend/xrt/kernel_args.h"
 
@@ -52,13 +53,6 @@ std::chrono::milliseconds runTimeout(double pairs) {
   return std::chrono::milliseconds(long(1000 * ((emulated ? 600.0 : 10.0) + pairs / rate)));
 }
 
-void checkPartials(const FixedPointSums& unit, std::size_t n_target) {
-  if (unit[0] >= 0) return;
-  throw std::runtime_error("fpps: xrt: the target's " + std::to_string(n_target) +
-                           " points exceed the kernel's on-chip capacity of " + std::to_string(-unit[0]) +
-                           " (FPPS_MAX_TARGET of the HLS wrapper): subsample the target, or rebuild the xclbin "
-                           "with a larger FPPS_MAX_TARGET or from the OpenCL C kernel, which streams from HBM");
-}
 }  // namespace xrt_detail
 
 XrtBackend::XrtBackend(const BackendOptions& options) : options_(options) {}
@@ -156,7 +150,7 @@ FixedPointSums XrtBackend::run(const Eigen::Matrix4f& T, double max_squared_dist
     if (!shares_[u].second) continue;
     FixedPointSums sums{};
     card_->download(u, arg::partials, sums.data(), sizeof sums);
-    xrt_detail::checkPartials(sums, n_target_);
+    checkOnChipCapacity(sums[0], n_target_);
     for (int j = 0; j < kMomentSlots; ++j) total[std::size_t(j)] += sums[std::size_t(j)];  // integers: any order
   }
   return total;

@@ -55,9 +55,6 @@ std::vector<std::pair<std::size_t, std::size_t>> splitAcross(std::size_t n, std:
 // for a stream far slower than 16 PEs at 300 MHz), far longer under emulation
 // (XCL_EMULATION_MODE); FPPS_XRT_TIMEOUT_S overrides.
 std::chrono::milliseconds runTimeout(double pairs);
-// The summed partials, or an error when a unit refused the target (the HLS
-// wrapper's on-chip capacity, written as minus itself into the count slot).
-void checkPartials(const FixedPointSums& unit, std::size_t n_target);
 }  // namespace xrt_detail
 
 }  // namespace fpps
