@@ -69,6 +69,7 @@ if(FPPS_WITH_OPENCL)
   fpps_test(opencl_test opencl_test.cpp)
   target_link_libraries(opencl_test PRIVATE OpenCL::OpenCL)
   target_include_directories(opencl_test PRIVATE ${PROJECT_SOURCE_DIR}/src/backend/opencl)
+  target_compile_definitions(opencl_test PRIVATE FPPS_SOURCE_KERNEL_DIR="${PROJECT_SOURCE_DIR}/kernels/cl")
   add_dependencies(opencl_test fpps_cli)
 endif()
 

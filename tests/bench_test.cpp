@@ -4,6 +4,7 @@
 
 #include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli/bench_stats.h"
 #include "cli_helpers.h"
@@ -72,8 +73,9 @@ TEST(Bench, SmokeRunOnTwoSyntheticFramesWithEveryEngine) {
 TEST(Bench, ProfileSplitsEachFrameIntoPhasesAndCountsTheQueries) {
   const std::string base = ::testing::TempDir() + "fpps_bench_profile_" + std::to_string(::getpid());
   const std::string json = base + ".json", md = base + ".md";
+  const std::string csv = base + ".csv";
   const auto r = test::runCli("bench --synthetic-frames 3 --engines cpu,flann --sample 1000 --profile --json " + json +
-                              " --markdown " + md);
+                              " --markdown " + md + " --csv " + csv);
   ASSERT_EQ(r.status, 0) << r.err;
   const auto records = nlohmann::json::parse(test::slurp(json));
   ASSERT_EQ(records.size(), 2u);
@@ -87,8 +89,20 @@ TEST(Bench, ProfileSplitsEachFrameIntoPhasesAndCountsTheQueries) {
       phases += p[k].get<double>();
     }
     EXPECT_GT(p["search_ms"].get<double>(), 0.0);
-    EXPECT_NEAR(phases + p["rest_ms"].get<double>(), p["frame_ms"].get<double>(), 1e-6);
-    EXPECT_GE(p["rest_ms"].get<double>(), 0.0);
+    // The frame is the bench's own measurement of each pair (its CSV rows, one run each), and the
+    // phases, each timed on its own inside align, fit in it: a phase counted twice would not.
+    std::istringstream rows(test::slurp(csv));
+    double csv_ms = 0;
+    int pairs = 0;
+    for (std::string line; std::getline(rows, line);) {
+      std::vector<std::string> f;
+      std::istringstream fields(line);
+      for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
+      if (f.size() > 3 && f[2] == rec["engine"].get<std::string>()) csv_ms += std::stod(f[3]), ++pairs;
+    }
+    ASSERT_EQ(pairs, 2);
+    EXPECT_NEAR(p["frame_ms"].get<double>(), csv_ms / pairs, 1e-4 * csv_ms) << rec["engine"];  // CSV: 6 digits
+    EXPECT_LE(phases, p["frame_ms"].get<double>()) << rec["engine"];
     EXPECT_EQ(p["iterations"].get<double>(), rec["iterations_mean"].get<double>());
     const double queries = p["queries"].get<double>();
     if (rec["engine"] == "cpu") {

@@ -1,9 +1,14 @@
 // The OpenCL backend against the FLANN reference, on PoCL in CI (never
 // skipped: no OpenCL device is a failure).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <Eigen/Geometry>
+#include <cctype>
+#include <filesystem>
 #include <fstream>
+#include <functional>
+#include <optional>
 #include <random>
 
 #include "backend/opencl/cl_runtime.h"
@@ -293,6 +298,114 @@ TEST(OpenCl, NoPlatformIsAClearError) {
   std::ifstream in(::testing::TempDir() + "fpps_noplat.err");
   const std::string err((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(err.find("no OpenCL platform"), std::string::npos) << err;
+}
+
+// Device selection, as a user reaches it: a keyword (cpu, gpu, accelerator),
+// any substring of "platform / device" in any case, FPPS_OPENCL_DEVICE when
+// the options name none (the options win), and a clear error listing what
+// there is. With PoCL only: "cpu" is found, "gpu" and "accelerator" are not.
+class EnvVar {  // sets a variable for one scope, then restores it
+ public:
+  EnvVar(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    value ? setenv(name, value, 1) : unsetenv(name);
+  }
+  ~EnvVar() { old_ ? setenv(name_, old_->c_str(), 1) : unsetenv(name_); }
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(OpenClDevices, KeywordsSubstringsAndClearErrors) {
+  EnvVar unset("FPPS_OPENCL_DEVICE", nullptr);
+  const auto devices = ocl::listDevices();
+  ASSERT_FALSE(devices.empty());
+  const ocl::Device cpu = ocl::selectDevice("cpu");
+  EXPECT_TRUE(cpu.type & CL_DEVICE_TYPE_CPU) << cpu.label();
+  std::string upper = cpu.label();
+  for (char& c : upper) c = char(std::toupper(static_cast<unsigned char>(c)));
+  EXPECT_EQ(ocl::selectDevice(upper.substr(upper.size() - 6)).label(), cpu.label()) << "case-insensitive substring";
+  bool has_gpu = false, has_accelerator = false;
+  for (const auto& d : devices)
+    has_gpu |= bool(d.type & CL_DEVICE_TYPE_GPU), has_accelerator |= bool(d.type & CL_DEVICE_TYPE_ACCELERATOR);
+  if (!has_gpu) {
+    const std::string e = errorOf([] { ocl::selectDevice("gpu"); });
+    EXPECT_NE(e.find("no OpenCL device matches 'gpu'"), std::string::npos) << e;
+    EXPECT_NE(e.find(cpu.label()), std::string::npos) << "the error lists the devices there are: " << e;
+  }
+  if (!has_accelerator)
+    EXPECT_NE(errorOf([] { ocl::selectDevice("accelerator"); }).find("matches 'accelerator'"), std::string::npos);
+  EXPECT_NE(errorOf([] { ocl::selectDevice("no such device anywhere"); }).find("found:"), std::string::npos);
+}
+
+TEST(OpenClDevices, TheEnvironmentChoosesWhereTheOptionsDoNot) {
+  const PointCloud target = sampleStreetScene(2000, 1, 1), source = sampleStreetScene(200, 1, 2);
+  {
+    EnvVar device("FPPS_OPENCL_DEVICE", "no such device anywhere");
+    OpenClBackend by_env{BackendOptions{}};
+    EXPECT_NE(errorOf([&] { by_env.initialize(); }).find("matches 'no such device anywhere'"), std::string::npos);
+    BackendOptions named;
+    named.device = "cpu";  // the options win over the environment
+    OpenClBackend by_option(named);
+    EXPECT_NO_THROW(by_option.initialize());
+  }
+  {
+    EnvVar search("FPPS_SEARCH", "brute");
+    OpenClBackend brute{BackendOptions{}};
+    brute.setTarget(target);
+    brute.setSource(source);
+    brute.accumulate(Eigen::Matrix4f::Identity(), 1.0);
+    EXPECT_EQ(brute.lastSearch(), "brute");
+    OpenClBackend grid(variant("", 0, 0, "grid"));  // the options win
+    grid.setTarget(target);
+    grid.setSource(source);
+    grid.accumulate(Eigen::Matrix4f::Identity(), 1.0);
+    EXPECT_EQ(grid.lastSearch(), "grid");
+  }
+  {
+    EnvVar search("FPPS_SEARCH", "octree");
+    EXPECT_THROW(OpenClBackend{BackendOptions{}}, std::invalid_argument);
+  }
+}
+
+TEST(OpenClDevices, KernelSourcesFromAFolder) {
+  const std::string empty = ::testing::TempDir() + "fpps_no_kernels_" + std::to_string(::getpid());
+  std::filesystem::create_directories(empty);
+  {
+    EnvVar dir("FPPS_KERNEL_DIR", empty.c_str());
+    OpenClBackend from_env{BackendOptions{}};
+    const std::string e = errorOf([&] { from_env.initialize(); });
+    EXPECT_NE(e.find(empty), std::string::npos) << "the error names the folder it read: " << e;
+    BackendOptions named;
+    named.kernel_dir = FPPS_SOURCE_KERNEL_DIR;  // the options win: the project's own sources build
+    OpenClBackend from_option(named);
+    EXPECT_NO_THROW(from_option.initialize());
+  }
+  // A folder whose kernel does not compile: the build log comes with the error.
+  const std::string broken = empty + "_broken";
+  std::filesystem::create_directories(broken);
+  for (const auto& f : std::filesystem::directory_iterator(FPPS_SOURCE_KERNEL_DIR))
+    std::filesystem::copy_file(f.path(), broken + "/" + f.path().filename().string(),
+                               std::filesystem::copy_options::overwrite_existing);
+  std::ofstream(broken + "/grid_accumulate.cl", std::ios::app) << "\nthis is not OpenCL C;\n";
+  BackendOptions o;
+  o.kernel_dir = broken;
+  OpenClBackend b(o);
+  const std::string e = errorOf([&] { b.initialize(); });
+  EXPECT_NE(e.find("build log"), std::string::npos) << e;
+  o.kernel_dir = "/tmp/a folder";  // build options cannot carry it: said, not a silent wrong path
+  OpenClBackend spaced(o);
+  EXPECT_NE(errorOf([&] { spaced.initialize(); }).find("has a space or quote"), std::string::npos);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 #include <fstream>
+#include <optional>
 
 #include "cli_helpers.h"
 #include "fpps/evaluation.h"
@@ -104,6 +105,7 @@ TEST(Sequence, ReadsTheRealKittiLayoutWithGroundTruth) {
   EXPECT_LT(m.block(0, 3, 3, 1).norm(), 0.2);
   EXPECT_EQ(findSequences(test::dataDir() + "/kitti").size(), 2u);
   EXPECT_THROW(readSequence("/nonexistent"), IoError);
+  EXPECT_THROW(findSequences("/nonexistent"), IoError);  // not a one-sequence answer for a folder that is not there
 }
 
 TEST(SyntheticLidar, IsDeterministicAndLooksLikeAKittiScan) {
@@ -198,6 +200,11 @@ TEST(Odometry, RealKittiSeq07RunsEndToEnd) {
   const std::string dir = test::dataDir() + "/kitti/sequences/07";
   FPPS_REQUIRE_FILE(dir);
   const Sequence seq = readSequence(dir);
+  // Measured per frame (the paper's frame-to-frame point-to-point stops 4-10 cm
+  // short of these 9-10 cm steps): each frame is held to its own error plus
+  // 3 mm and 0.01 deg, so a regression of a few millimetres in any frame fails.
+  const double measured_cm[4] = {3.787, 5.347, 7.742, 9.937}, measured_deg[4] = {0.0212, 0.0302, 0.0484, 0.2123};
+  std::optional<Trajectory> first;
   for (const std::string& backend : test::runnableBackends()) {
     IterativeClosestPoint icp(backend);
     icp.setMaximumIterations(50);
@@ -211,22 +218,19 @@ TEST(Odometry, RealKittiSeq07RunsEndToEnd) {
     const auto errors = relativePoseErrors(cam, *seq.ground_truth);
     ASSERT_EQ(errors.size(), 4u);
     ASSERT_EQ(r.frames.size(), 4u);
-    double error_sum = 0, path = 0;
     for (std::size_t i = 0; i < errors.size(); ++i) {
-      std::cout << "[seq07] " << backend << " frame " << i + 1 << ": " << errors[i].translation_m * 100 << " cm, "
-                << errors[i].rotation_deg << " deg\n";
-      // Measured: 3.8-9.9 cm and 0.02-0.21 deg per frame; point-to-point ICP
-      // stops 3-10 cm short of these 9-10 cm steps (point-to-plane: 3-8 mm).
-      EXPECT_LT(errors[i].translation_m, 0.12);
-      EXPECT_LT(errors[i].rotation_deg, 0.3);
+      EXPECT_LT(errors[i].translation_m * 100, measured_cm[i] + 0.3) << backend << " frame " << i + 1;
+      EXPECT_LT(errors[i].rotation_deg, measured_deg[i] + 0.01) << backend << " frame " << i + 1;
       const Eigen::Vector3d truth = seq.groundTruthMotion(i, i + 1).block<3, 1>(0, 3),
                             estimate = r.frames[i].motion.block<3, 1>(0, 3);
-      EXPECT_GT(estimate.dot(truth), 0.0) << "frame " << i + 1 << " moves the right way (frame 4: 5 % of its step)";
-      error_sum += errors[i].translation_m;
-      path += truth.norm();
+      EXPECT_GT(estimate.dot(truth), 0.0) << "frame " << i + 1 << " moves the right way";
     }
-    // Standing still would give errors summing to the path (38.8 cm); measured 26.8 cm.
-    EXPECT_LT(error_sum, 0.8 * path) << error_sum << " m of errors over a " << path << " m path";
+    // Every backend's trajectory is the first one's, bit for bit.
+    if (!first)
+      first = r.velodyne_poses;
+    else
+      for (std::size_t i = 0; i < first->size(); ++i)
+        EXPECT_TRUE((*first)[i] == r.velodyne_poses[i]) << backend << " pose " << i << " differs";
   }
 }
 

@@ -15,24 +15,24 @@ namespace fpps {
 namespace {
 
 struct Searcher {
-  std::string backend, search;
+  std::string backend, search, variant;  // variant: opencl's kernel structure ("" = the device's default)
 };
 
 std::vector<Searcher> searchers() {
   std::vector<Searcher> out;
   for (const std::string& b : test::runnableBackends()) {
     if (b == "opencl") {
-      out.push_back({b, "grid"});
-      out.push_back({b, "brute"});
+      for (const char* search : {"grid", "brute"})
+        for (const char* variant : {"ndrange", "task"}) out.push_back({b, search, variant});
     } else {
-      out.push_back({b, ""});
+      out.push_back({b, "", ""});
     }
   }
   return out;
 }
 
 void PrintTo(const Searcher& s, std::ostream* os) {
-  *os << s.backend << (s.search.empty() ? "" : "/" + s.search);
+  *os << s.backend << (s.search.empty() ? "" : "/" + s.search) << (s.variant.empty() ? "" : "/" + s.variant);
 }
 
 class Ties : public ::testing::TestWithParam<Searcher> {
@@ -41,6 +41,7 @@ class Ties : public ::testing::TestWithParam<Searcher> {
   std::unique_ptr<Backend> searcherFor(const PointCloud& target, const PointCloud& source) const {
     BackendOptions options;
     options.search = GetParam().search;
+    options.variant = GetParam().variant;
     auto backend = makeBackend(GetParam().backend, options);
     backend->setTarget(target);
     backend->setSource(source);
@@ -52,8 +53,9 @@ class Ties : public ::testing::TestWithParam<Searcher> {
 TEST_P(Ties, GoToTheLowestTargetIndex) {
   // Target: block A (1000 points), others, A again, the first 200 of A a
   // third time, then pairs of points 1 m apart in x on an exact 1/8 m
-  // lattice (the farther-right one first, so the nearer-left wins only by
-  // index). Coordinates are multiples of 1/8: every distance below is exact.
+  // lattice, the right one first in even pairs and the left one first in odd
+  // ones (a searcher that prefers either side, or the last one found, fails
+  // on half of them). Coordinates are multiples of 1/8: every distance below is exact.
   const PointCloud random = test::randomCloud(4000, 5, 21);
   auto lattice = [](const Eigen::Vector3f& p) { return Eigen::Vector3f((p * 8).array().round() / 8); };
   PointCloud target;
@@ -64,8 +66,9 @@ TEST_P(Ties, GoToTheLowestTargetIndex) {
   const Eigen::Vector3f far(20, 20, 20), dx(0.5f, 0, 0);
   for (int i = 0; i < 100; ++i) {
     const Eigen::Vector3f c = far + Eigen::Vector3f(2.0f * float(i), 0, 0);
-    target.push_back(c + dx);  // index halfway + 2i
-    target.push_back(c - dx);  // halfway + 2i + 1: as near, higher index
+    const Eigen::Vector3f left = c - dx, right = c + dx, first = i % 2 ? left : right, second = i % 2 ? right : left;
+    target.push_back(first);   // index halfway + 2i
+    target.push_back(second);  // halfway + 2i + 1: as near, higher index
   }
   PointCloud source;
   std::vector<std::uint32_t> expected;
@@ -165,7 +168,8 @@ TEST(Repeats, TheGridKeepsEachPositionOfACrowdedCellOnceAndGivesTheTargetBack) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllBackends, Ties, ::testing::ValuesIn(searchers()), [](const auto& info) {
-  return info.param.backend + (info.param.search.empty() ? "" : "_" + info.param.search);
+  return info.param.backend + (info.param.search.empty() ? "" : "_" + info.param.search) +
+         (info.param.variant.empty() ? "" : "_" + info.param.variant);
 });
 
 }  // namespace

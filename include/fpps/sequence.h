@@ -55,7 +55,8 @@ struct SequenceOptions {
 // the options declare Velodyne-frame poses.
 Sequence readSequence(const std::string& dir, const SequenceOptions& options = {});
 // The sequence directories under a KITTI dataset root (root/sequences/NN),
-// or {dir} itself when it is a sequence or a folder of scans.
+// or {dir} itself when it is a sequence or a folder of scans; IoError when
+// dir is no folder at all.
 std::vector<std::string> findSequences(const std::string& dir);
 
 // A ROS 1 bag (.bag), a ROS 2 bag (a folder with metadata.yaml, or its .db3

@@ -1,4 +1,6 @@
 """fpps.align and fpps.IterativeClosestPoint: results, array handling, errors."""
+import os
+
 import numpy as np
 import pytest
 
@@ -181,3 +183,39 @@ def test_fitness_is_read_lazily_and_only_for_the_latest_alignment():
     with pytest.raises(RuntimeError, match="before the next align"):
         stale.fitness
     assert first.fitness == f  # read before: kept
+
+
+def test_opencl_is_in_the_wheel_where_data_is_required():
+    """CI (FPPS_REQUIRE_DATA=1) builds the wheel with OpenCL: its opencl cases must not vanish."""
+    if os.environ.get("FPPS_REQUIRE_DATA") == "1":
+        assert "opencl" in fpps.backends(), f"the wheel was built without OpenCL: {fpps.backends()}"
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(threads=0), "threads"),
+    (dict(normal_radius=0, method="point-to-plane"), "normal radius|normal_radius"),
+    (dict(normal_radius=-0.5, method="point-to-plane"), "normal radius|normal_radius"),
+    (dict(huber=-1, method="point-to-plane"), "Huber|huber"),
+])
+def test_more_bad_settings_raise_value_error(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        fpps.align(street(), street(), **kwargs)
+
+
+def test_align_before_a_target_is_an_error():
+    icp = fpps.IterativeClosestPoint("cpu")
+    with pytest.raises((ValueError, RuntimeError), match="target"):
+        icp.align(street())
+
+
+def test_evaluate_refuses_trajectories_of_different_lengths():
+    poses = np.tile(np.eye(4), (5, 1, 1))
+    with pytest.raises(ValueError, match="same length"):
+        fpps.evaluate(poses, poses[:3])
+
+
+def test_missing_sequence_folders_are_io_errors(tmp_path):
+    with pytest.raises(fpps.IoError, match="nowhere"):
+        fpps.read_sequence(str(tmp_path / "nowhere"))
+    with pytest.raises(fpps.IoError, match="nowhere"):
+        fpps.find_sequences(str(tmp_path / "nowhere"))

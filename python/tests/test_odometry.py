@@ -133,3 +133,18 @@ def test_a_motion_prior_keeps_a_swung_sensor_on_its_path(tmp_path):
     assert run(True) < 0.1
     with pytest.raises(ValueError):
         fpps.Odometry("cpu").register(fpps.read_cloud(seq.scans[0]), prior=np.eye(3))
+
+
+@pytest.mark.parametrize("kwargs,match", [
+    (dict(voxel_size=0), "voxel"),
+    (dict(voxel_size=-1), "voxel"),
+    (dict(points_per_voxel=0), "points per voxel|points_per_voxel"),
+    (dict(map_radius=0), "radius"),
+    (dict(map_voxel=-0.1), "voxel"),
+    (dict(source_voxel=-1), "source_voxel"),
+    (dict(sample=-1), "sample"),
+])
+def test_bad_odometry_map_options_raise_value_error(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        odometry = fpps.Odometry(**kwargs)
+        odometry.register(street())

@@ -222,6 +222,7 @@ Sequence readSequence(const std::string& dir_in, const SequenceOptions& options)
 }
 
 std::vector<std::string> findSequences(const std::string& dir) {
+  if (!isDir(dir)) throw IoError(dir + ": no such folder");
   if (isDir(dir + "/sequences")) {
     std::vector<std::string> out;
     for (const auto& n : listDir(dir + "/sequences"))

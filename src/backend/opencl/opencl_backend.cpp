@@ -77,13 +77,17 @@ void OpenClBackend::initialize() {
     throw ocl::Error("fpps: work-group size " + std::to_string(work_group_) + " exceeds the maximum of " + d.label() +
                      " (" + std::to_string(d.max_work_group) + ")");
   const std::string dir = kernelDir(options_);
+  // Build options are split at spaces (PoCL passes quotes through to the compiler as part of the path).
+  if (dir.find_first_of(" \t\"'") != std::string::npos)
+    throw std::invalid_argument("fpps: kernel folder '" + dir +
+                                "' has a space or quote, which OpenCL build options cannot carry: move or link it");
   // Correctly rounded division and square root, where the device offers
   // them, make its normals the host's to the bit.
   const cl_device_fp_config fp = ocl::guarded("querying the device's float support",
                                               [&] { return d.device.getInfo<CL_DEVICE_SINGLE_FP_CONFIG>(); });
   build_options_ = "-cl-std=CL1.2 -DFPPS_ROWS=" + std::to_string(rows_) + (task_ ? " -DFPPS_TASK=1" : "") +
                    ((fp & CL_FP_CORRECTLY_ROUNDED_DIVIDE_SQRT) ? " -cl-fp32-correctly-rounded-divide-sqrt" : "") +
-                   (dir.empty() ? "" : " -I \"" + dir + "\"");
+                   (dir.empty() ? "" : " -I " + dir);
   session_ = std::move(session);
   // Build the default search's kernel now, so start-up cost and build errors come here.
   kernel(options_.search == "grid" ? "grid_accumulate.cl" : "nn_accumulate.cl",
