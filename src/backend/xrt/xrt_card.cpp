@@ -109,10 +109,13 @@ class XrtCard : public Card {
   void upload(std::size_t u, int a, const void* data, std::size_t bytes) override {
     Unit& unit = units_.at(u);
     try {
-      xrt::bo bo(device_, pages(bytes), unit.kernel.group_id(a));
-      if (data && bytes) bo.write(data, bytes, 0);
-      if (data) bo.sync(XCL_BO_SYNC_BO_TO_DEVICE);
-      unit.buffers[a] = std::move(bo);
+      // A buffer already large enough is written in place: the partials are cleared before every run, and a
+      // device allocation per iteration would cost more than the run's transfers.
+      auto it = unit.buffers.find(a);
+      if (it == unit.buffers.end() || it->second.size() < pages(bytes))
+        it = unit.buffers.insert_or_assign(a, xrt::bo(device_, pages(bytes), unit.kernel.group_id(a))).first;
+      if (data && bytes) it->second.write(data, bytes, 0);
+      if (data) it->second.sync(XCL_BO_SYNC_BO_TO_DEVICE);
     } catch (const std::exception& e) {
       fail(std::string("uploading ") + arg::kArgs[a].name + " to " + unit.name, e,
            "HBM bank of the xclbin's connectivity too small?");
