@@ -5,6 +5,7 @@
 #include <fpps/io.h>
 #include <fpps/sampling.h>
 
+#include <iomanip>
 #include <iostream>
 
 int main(int argc, char** argv) {
@@ -20,7 +21,7 @@ int main(int argc, char** argv) {
     icp.setMaxIterationCount(50);
     icp.setTransformationEpsilon(1e-5);
     const Eigen::Matrix4f T = icp.align();
-    std::cout << "backend " << icp.backend().name() << ", " << icp.getIterations() << " iterations, "
+    std::cout << std::setprecision(9) << "backend " << icp.backend().name() << ", " << icp.getIterations() << " iterations, "
               << fpps::toString(icp.getStopReason()) << ", converged " << icp.hasConverged() << "\n"
               << T << "\n";
     return icp.hasConverged() ? 0 : 1;

@@ -55,6 +55,7 @@ set_tests_properties(UpdateDocs.RegeneratesTablesAndChecksPages PROPERTIES ENVIR
 fpps_test(cli_flags_test cli_flags_test.cpp)
 add_dependencies(cli_flags_test fpps_cli)
 target_link_libraries(cli_flags_test PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_flags_test PRIVATE FPPS_KERNEL_DIR="${PROJECT_SOURCE_DIR}/kernels/cl")
 
 if(PCL_FOUND)
   fpps_test(pcl_parity_test pcl_parity_test.cpp)

@@ -3,13 +3,18 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
 
 #include "cli_helpers.h"
 #include "fpps/backend.h"
+#include "fpps/icp.h"
 #include "fpps/io.h"
+#include "fpps/sampling.h"
+#include "fpps/sequence.h"
 #include "fpps/synthetic.h"
 #include "test_data.h"
 
@@ -75,6 +80,164 @@ TEST(CliFlags, PointToPlaneRadiusAndHuberChangeTheResult) {
   EXPECT_NE(alignJson("--method point-to-plane --huber 0.02")["transformation"], plain["transformation"]);
   EXPECT_NE(alignJson("--method point-to-plane --normal-radius 1.5")["transformation"], plain["transformation"]);
   EXPECT_NE(alignJson("")["transformation"], plain["transformation"]) << "point-to-point differs";
+}
+
+// The library's own answer on alignJson's pair: the paper's settings (the
+// CLI's defaults), then what `configure` sets through the setters.
+Json libraryAlign(const std::string& backend, BackendOptions options,
+                  const std::function<void(IterativeClosestPoint&)>& configure) {
+  const std::string v = synthSequence() + "/velodyne/";
+  IterativeClosestPoint icp(backend, options);
+  icp.setMaximumIterations(50);
+  icp.setMaxCorrespondenceDistance(1.0);
+  icp.setTransformationEpsilon(1e-5);
+  configure(icp);
+  icp.setInputSource(randomSample(finitePoints(readCloud(v + "000001.bin")), 800, 1));
+  icp.setInputTarget(readCloud(v + "000000.bin"));
+  const Eigen::Matrix4f T = icp.align();
+  std::vector<double> m;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) m.push_back(T(r, c));
+  return {{"transformation", m}, {"iterations", icp.getIterations()}};
+}
+
+struct FlagCase {
+  std::string flags, backend = "cpu";
+  std::function<void(IterativeClosestPoint&)> configure = [](IterativeClosestPoint&) {};
+  std::function<void(BackendOptions&)> options = [](BackendOptions&) {};
+  bool changes_the_answer = true;  // against the defaults'
+};
+
+TEST(CliFlags, EachIcpFlagGivesWhatItsSetterGives) {
+  std::vector<FlagCase> cases = {
+      {"--max-iterations 3", "cpu", [](auto& icp) { icp.setMaximumIterations(3); }},
+      {"--max-correspondence-distance 0.3", "cpu", [](auto& icp) { icp.setMaxCorrespondenceDistance(0.3); }},
+      {"--transformation-epsilon 1e-3", "cpu", [](auto& icp) { icp.setTransformationEpsilon(1e-3); }},
+      {"--method point-to-plane", "cpu", [](auto& icp) { icp.setMethod(Method::PointToPlane); }},
+      {"--method point-to-plane --normal-radius 1.5", "cpu",
+       [](auto& icp) {
+         icp.setMethod(Method::PointToPlane);
+         NormalOptions n;
+         n.radius = 1.5;
+         icp.setNormalOptions(n);
+       }},
+      {"--method point-to-plane --huber 0.02", "cpu",
+       [](auto& icp) {
+         icp.setMethod(Method::PointToPlane);
+         icp.setHuberThreshold(0.02);
+       }},
+      {"--anderson 4", "cpu", [](auto& icp) { icp.setAndersonAcceleration(4); }},
+      {"--backend flann --threads 2", "flann", {}, [](auto& o) { o.threads = 2; }, false},
+      {"--backend cpu --threads 1", "cpu", {}, [](auto& o) { o.threads = 1; }, false}};
+  if (haveOpenCl()) {
+    cases.push_back({"--backend opencl --search brute", "opencl", {}, [](auto& o) { o.search = "brute"; }, false});
+    cases.push_back({"--backend opencl --kernel-variant task --work-group-size 8",
+                     "opencl",
+                     {},
+                     [](auto& o) {
+                       o.variant = "task";
+                       o.work_group_size = 8;
+                     },
+                     false});
+    cases.push_back({"--backend opencl --device cpu", "opencl", {}, [](auto& o) { o.device = "cpu"; }, false});
+    cases.push_back({std::string("--backend opencl --kernel-dir ") + FPPS_KERNEL_DIR,
+                     "opencl",
+                     {},
+                     [](auto& o) { o.kernel_dir = FPPS_KERNEL_DIR; },
+                     false});
+  }
+  const Json defaults = alignJson("");
+  ASSERT_EQ(defaults["transformation"], libraryAlign("cpu", {}, [](auto&) {})["transformation"]);
+  for (auto& c : cases) {
+    BackendOptions o;
+    c.options(o);
+    const auto configure = c.configure ? c.configure : [](IterativeClosestPoint&) {};
+    const Json cli = alignJson(c.flags), lib = libraryAlign(c.backend, o, configure);
+    EXPECT_EQ(cli["transformation"], lib["transformation"]) << c.flags;
+    EXPECT_EQ(cli["iterations"], lib["iterations"]) << c.flags;
+    if (c.changes_the_answer) {
+      EXPECT_NE(cli["transformation"], defaults["transformation"]) << c.flags;
+    }
+  }
+}
+
+// Flags that name a device, a folder or a file: a wrong one is named in the error.
+TEST(CliFlags, DeviceKernelDirAndXclbinReachTheBackend) {
+  const std::string v = synthSequence() + "/velodyne/";
+  auto align = [&](const std::string& flags) {
+    return runCli("align --source " + v + "000001.bin --target " + v + "000000.bin --sample 800 " + flags);
+  };
+  const auto xclbin = align("--backend xrt --xclbin /nonexistent/fpps_test.xclbin");
+  EXPECT_EQ(xclbin.status, 1);
+  EXPECT_NE(xclbin.err.find("/nonexistent/fpps_test.xclbin"), std::string::npos) << xclbin.err;
+  if (!haveOpenCl()) return;
+  const auto device = align("--backend opencl --device no-such-device-xyz");
+  EXPECT_EQ(device.status, 1);
+  EXPECT_NE(device.err.find("no OpenCL device matches 'no-such-device-xyz'"), std::string::npos) << device.err;
+  const std::string broken = ::testing::TempDir() + "fpps_flags_kernels_" + std::to_string(::getpid());
+  ASSERT_EQ(std::system(("mkdir -p " + broken).c_str()), 0);
+  std::ofstream(broken + "/nn_accumulate.cl")
+      << "__kernel void nn_accumulate(__global float* x) { x[0] = nope_xyz; }\n";
+  const auto dir = align("--backend opencl --search brute --kernel-dir " + broken);
+  EXPECT_EQ(dir.status, 1);
+  EXPECT_NE(dir.err.find("nope_xyz"), std::string::npos) << dir.err;
+}
+
+// bench --constant-velocity: each pair starts from the engine's previous
+// motion, so on a steady synthetic drive the pairs after the first need fewer iterations.
+TEST(CliFlags, BenchConstantVelocityStartsFromThePreviousMotion) {
+  const std::string base = ::testing::TempDir() + "fpps_flags_cv_" + std::to_string(::getpid());
+  auto iterations = [&](const std::string& flags, const std::string& csv) {
+    const auto r = runCli("bench " + synthSequence() + " --engines cpu --frames 0:5 --csv " + csv + " " + flags);
+    EXPECT_EQ(r.status, 0) << r.err;
+    std::istringstream lines(test::slurp(csv));
+    std::string line, header;
+    std::getline(lines, header);
+    std::size_t column = 0;
+    for (std::size_t at = 0; at < header.find("iterations"); ++at) column += header[at] == ',';
+    int total = 0;
+    for (int pair = 0; std::getline(lines, line); ++pair) {
+      std::istringstream cells(line);
+      std::string cell;
+      for (std::size_t c = 0; c <= column; ++c) std::getline(cells, cell, ',');
+      if (pair) total += std::stoi(cell);  // the first pair has no previous motion
+    }
+    return std::pair{total, r.out};
+  };
+  const auto [identity, identity_out] = iterations("", base + "_id.csv");
+  const auto [velocity, velocity_out] = iterations("--constant-velocity", base + "_cv.csv");
+  EXPECT_NE(identity_out.find("identity initial guess"), std::string::npos) << identity_out;
+  EXPECT_NE(velocity_out.find("constant-velocity initial guess"), std::string::npos) << velocity_out;
+  EXPECT_LT(velocity, identity);
+}
+
+TEST(CliFlags, SynthSequenceNamesTheFolder) {
+  const std::string dir = ::testing::TempDir() + "fpps_flags_synth_" + std::to_string(::getpid());
+  ASSERT_EQ(runCli("synth --out " + dir + " --frames 2 --sequence 05").status, 0);
+  EXPECT_EQ(readSequence(dir + "/sequences/05").scans.size(), 2u);
+  EXPECT_FALSE(test::slurp(dir + "/poses/05.txt").empty());
+}
+
+// fpga-model's sizing knobs, against the model's arithmetic written out here.
+TEST(CliFlags, FpgaModelKnobsEnterItsArithmetic) {
+  auto number = [](const std::string& out, const std::string& after) {
+    const std::size_t at = out.find(after);
+    return at == std::string::npos ? -1.0 : std::stod(out.substr(at + after.size()));
+  };
+  // 64 PEs, 1 unit, 4096 x 122000: 64 tiles of (64 + 122000 + 120 + record x 64) cycles.
+  for (int record : {1, 8, 40}) {
+    const auto r = runCli("fpga-model --pe 64 --cu 1 --record-cycles " + std::to_string(record));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NEAR(number(r.out, "cycles per iteration  "), 64.0 * (64 + 122000 + 120 + record * 64), 0.001 * 7.8e6)
+        << r.out;
+  }
+  EXPECT_NE(runCli("fpga-model --pe 64 --cu 1 --dsp-per-pe 9").out.find("SLR0 ~616, SLR1 ~0"), std::string::npos);
+  const auto small = runCli("fpga-model --variant hls --cu 1 --max-target 8192 --target 9000");
+  EXPECT_NE(small.out.find("3 arrays of 8192 floats (FPPS_MAX_TARGET), 0.10 MB: 6 URAM288"), std::string::npos)
+      << small.out;
+  EXPECT_NE(small.out.find("exceeds the on-chip capacity"), std::string::npos) << small.out;
+  EXPECT_EQ(runCli("fpga-model --variant hls --cu 1 --max-target 9000 --target 9000").out.find("exceeds"),
+            std::string::npos);
 }
 
 // The odometry summary: its settings line and the mean target size.

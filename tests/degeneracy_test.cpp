@@ -12,6 +12,7 @@
 #include "fpps/fixed_point_moments.h"
 #include "fpps/icp.h"
 #include "fpps/io.h"
+#include "fpps/plane_system.h"
 #include "fpps/synthetic.h"
 #include "test_data.h"
 
@@ -105,6 +106,57 @@ TEST_P(Degeneracy, RepeatedPointAgainstARealKittiScan) {
   EXPECT_EQ(icp.getStopReason(), StopReason::Degenerate) << toString(icp.getStopReason());
 }
 
+// A corridor: two walls 3 m apart and the floor between them, 39 m long.
+// Sliding along it moves no point off its plane. (Its 0.3 m spacing keeps
+// neighbours off the normals' 0.5 m radius: a neighbour on the boundary,
+// in on one side and out on the other after rounding, would tilt the
+// normals where floor meets wall along the corridor.)
+PointCloud corridor() {
+  PointCloud c;
+  for (int i = 0; i < 130; ++i) {
+    const float y = 0.3f * float(i);
+    for (int k = 0; k < 10; ++k) {
+      c.push_back(0.0f, y, -1.7f + 0.3f * float(k + 1));
+      c.push_back(3.0f, y, -1.7f + 0.3f * float(k + 1));
+    }
+    for (int j = 0; j <= 10; ++j) c.push_back(0.3f * float(j), y, -1.7f);
+  }
+  return c;
+}
+
+TEST_P(Degeneracy, ACorridorIsDegenerateForPointToPlaneOnly) {
+  PointCloud middle;  // 20 m of it, away from its ends
+  const PointCloud all = corridor();
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (all.point(i).y() > 10 && all.point(i).y() < 30) middle.push_back(all.point(i));
+  if (pointToPlane()) return expectDegenerate(middle, tilted(all));
+  IterativeClosestPoint icp = make();  // point-to-point: three spread axes fix every motion
+  icp.setInputSource(tilted(middle));
+  icp.setInputTarget(tilted(all));
+  const Eigen::Matrix4f T = icp.align();
+  EXPECT_TRUE(icp.hasConverged()) << toString(icp.getStopReason());
+  EXPECT_LT((T - Eigen::Matrix4f::Identity()).cwiseAbs().maxCoeff(), 1e-4f);
+}
+
+// The room's far corner only: two rows of floor, its wall and a 0.5 m strip of
+// the other wall. Thin, but every motion moves some point off its plane: a
+// rank test that fires too eagerly calls it degenerate.
+TEST_P(Degeneracy, AThinButCompleteCornerIsSolved) {
+  const PointCloud room = transformed(roomCorner(), kTilt.inverse());
+  PointCloud strip;
+  for (std::size_t i = 0; i < room.size(); ++i)
+    if (room.point(i).y() > 29.4f) strip.push_back(room.point(i));
+  const Eigen::Matrix4f motion =
+      rigidMotion(0.001, -0.0008, 0.0012, {0.03, -0.02, 0.015});  // < 0.1 m anywhere: half the spacing
+  IterativeClosestPoint icp = make();
+  icp.setInputSource(tilted(transformed(strip, motion.inverse())));
+  icp.setInputTarget(roomCorner());
+  const Eigen::Matrix4f T = icp.align();
+  EXPECT_TRUE(icp.hasConverged()) << toString(icp.getStopReason());
+  const Eigen::Matrix4f truth = kTilt * motion * kTilt.inverse();
+  EXPECT_LT((T - truth).cwiseAbs().maxCoeff(), 2e-3f) << T << "\n" << truth;
+}
+
 INSTANTIATE_TEST_SUITE_P(AllBackends, Degeneracy,
                          ::testing::Combine(::testing::ValuesIn(test::runnableBackends()),
                                             ::testing::Values(Method::PointToPoint, Method::PointToPlane)),
@@ -143,6 +195,55 @@ TEST(RankTest, ThresholdFollowsTheScale) {
         estimateRigidTransform(fixedPointMoments(cloud, shifted, Eigen::Vector3f::Zero(), 3 * scale));
     EXPECT_FALSE(e.degenerate) << "scale " << scale;
     EXPECT_NEAR(e.transform(0, 3), 1e-3 * scale, 1e-5 * scale);
+  }
+}
+
+// Point-to-plane's rank test is scale-free: at a millimetre, a metre or a
+// kilometre a plane and a corridor are rank deficient and a corner is not.
+PlaneSystem planeSystem(const PointCloud& points, const std::vector<Eigen::Vector3f>& normals, float scale,
+                        const Eigen::Vector3f& shift) {
+  const PlaneScales k = PlaneScales::choose(60.0 * scale, 4.0 * (scale * shift).squaredNorm(), points.size());
+  PlaneSums sums{};
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3f s = scale * points.point(i), t = s + scale * shift;
+    addPlane(sums, k, s.data(), t.data(), normals[i].data(), (t - s).squaredNorm());
+  }
+  return toPlaneSystem(sums, k);
+}
+
+TEST(RankTest, PointToPlaneThresholdFollowsTheScale) {
+  const PointCloud room = roomCorner(), hall = tilted(corridor());
+  const Eigen::Matrix3f R = kTilt.topLeftCorner<3, 3>();
+  auto normalsOf = [&](const PointCloud& c, bool is_hall) {
+    std::vector<Eigen::Vector3f> n;
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      const Eigen::Vector3f p =
+          transformed(PointCloud(std::vector<Eigen::Vector3f>{c.point(i)}), kTilt.inverse()).point(0);
+      const bool floor = std::abs(p.z() + 1.7f) < 1e-3f;
+      const bool x_wall =
+          is_hall ? (std::abs(p.x()) < 1e-3f || std::abs(p.x() - 3) < 1e-3f) : std::abs(p.x() - 30) < 1e-3f;
+      n.push_back(R * (floor    ? Eigen::Vector3f::UnitZ()
+                       : x_wall ? Eigen::Vector3f::UnitX()
+                                : Eigen::Vector3f::UnitY()));
+    }
+    return n;
+  };
+  const auto room_normals = normalsOf(room, false), hall_normals = normalsOf(hall, true);
+  PointCloud floor;
+  std::vector<Eigen::Vector3f> floor_normals;
+  for (std::size_t i = 0; i < room.size(); ++i)
+    if (room_normals[i].isApprox(R * Eigen::Vector3f::UnitZ())) {
+      floor.push_back(room.point(i));
+      floor_normals.push_back(room_normals[i]);
+    }
+  const Eigen::Vector3f shift(0.01f, -0.02f, 0.005f);
+  for (const float scale : {1e-3f, 1.0f, 1e3f}) {
+    EXPECT_TRUE(solvePointToPlane(planeSystem(floor, floor_normals, scale, shift)).degenerate) << scale;
+    EXPECT_TRUE(solvePointToPlane(planeSystem(hall, hall_normals, scale, shift)).degenerate) << scale;
+    const PlaneEstimate e = solvePointToPlane(planeSystem(room, room_normals, scale, shift));
+    EXPECT_FALSE(e.degenerate) << scale;
+    const double moved = e.transform.block<3, 1>(0, 3).norm();
+    EXPECT_NEAR(moved, scale * shift.norm(), 1e-3 * scale * shift.norm()) << scale;
   }
 }
 

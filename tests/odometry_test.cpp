@@ -17,6 +17,7 @@
 #include "fpps/local_map.h"
 #include "fpps/sampling.h"
 #include "fpps/synthetic.h"
+#include "fpps/synthetic_lidar.h"
 #include "test_data.h"
 
 namespace fpps {
@@ -254,6 +255,10 @@ TEST(Odometry, LocalMapOnTheSharedRawDriveStaysWithinMeasuredBounds) {
 // frame within a centimetre (measured 0.63, 0.86, 0.19, 0.78 cm; the former
 // 1 m voxels of 10 points 0.5-1.3 cm), and so does the map with the previous
 // scan whole.
+//
+// What the map adds, frame by frame: it grows with every scan entered (a
+// working map, not the previous scan alone), and with_last_scan's target is
+// the map plus exactly the previous scan.
 TEST(Odometry, DefaultLocalMapIsWithinACentimetreOnKittiSeq07) {
   const std::string dir = test::dataDir() + "/kitti/sequences/07";
   FPPS_REQUIRE_FILE(dir);
@@ -262,16 +267,55 @@ TEST(Odometry, DefaultLocalMapIsWithinACentimetreOnKittiSeq07) {
     OdometryOptions o;
     o.with_last_scan = with_last_scan;
     IterativeClosestPoint icp = paperIcp("cpu", Method::PointToPlane);
-    const OdometryResult r = runOdometry(seq, icp, o);
-    ASSERT_EQ(r.frames.size(), 4u);
-    for (std::size_t i = 0; i < r.frames.size(); ++i) {
-      const Pose err = seq.groundTruthMotion(i, i + 1).inverse() * r.frames[i].motion;
-      std::cout << "[seq07 map" << (with_last_scan ? "+scan" : "") << "] pair " << i << "-" << i + 1 << ": "
-                << err.block(0, 3, 3, 1).norm() * 100 << " cm, " << rotationAngleDeg(err) << " deg\n";
-      EXPECT_LT(err.block(0, 3, 3, 1).norm(), 0.01);
-      EXPECT_LT(rotationAngleDeg(err), 0.1);
+    Odometry odometry(icp, o);
+    std::size_t map_before = 0, previous_scan = 0;
+    for (std::size_t i = 0; i < seq.scans.size(); ++i) {
+      const PointCloud scan = seq.readScan(i).points;
+      const std::size_t map = i ? odometry.localMap().size() : 0;  // the map frame i registers against
+      odometry.registerFrame(scan);
+      if (i) {
+        const FrameResult& f = odometry.frames().back();
+        EXPECT_LT(map, scan.size()) << "the map holds thinned scans";
+        EXPECT_EQ(f.target_points, map + (with_last_scan ? previous_scan : 0)) << "frame " << i;
+        const Pose err = seq.groundTruthMotion(i - 1, i).inverse() * f.motion;
+        std::cout << "[seq07 map" << (with_last_scan ? "+scan" : "") << "] pair " << i - 1 << "-" << i << ": "
+                  << err.block(0, 3, 3, 1).norm() * 100 << " cm, " << rotationAngleDeg(err) << " deg, map " << map
+                  << " points\n";
+        EXPECT_LT(err.block(0, 3, 3, 1).norm(), 0.01);
+        EXPECT_LT(rotationAngleDeg(err), 0.1);
+      }
+      if (i > 1) {
+        EXPECT_GT(map, map_before) << "frame " << i << ": the last scan entered the map";
+      }
+      map_before = map;
+      previous_scan = scan.size();
     }
+    EXPECT_EQ(odometry.frames().size(), 4u);
   }
+}
+
+// On the synthetic drive (30 frames, ~25 m of street with a turn),
+// registering against the map ends closer to the truth than registering scan
+// to scan. (On the raw drive's 20 frames the two are within OXTS's noise of
+// each other, and over its 154 frames frame to frame has the lower drift:
+// docs/odometry.md.)
+TEST(Odometry, LocalMapBeatsFrameToFrameOnTheSyntheticDrive) {
+  SyntheticLidarOptions sim;
+  sim.frames = 30;
+  sim.seed = 4;
+  const SyntheticSequence drive = simulateLidarSequence(sim);
+  auto ate = [&](MapMode mode) {
+    OdometryOptions o;
+    o.map = mode;
+    IterativeClosestPoint icp = paperIcp("cpu", Method::PointToPlane);
+    Odometry odometry(icp, o);
+    for (const PointCloud& scan : drive.scans) odometry.registerFrame(scan);
+    return absoluteTrajectoryError(odometry.poses(), drive.velodyne_poses);
+  };
+  const double map = ate(MapMode::Local), frame = ate(MapMode::Frame);
+  std::cout << "[synthetic drive, 30 frames] ATE: local map " << map * 100 << " cm, frame to frame " << frame * 100
+            << " cm\n";
+  EXPECT_LT(map, 0.5 * frame);
 }
 
 }  // namespace

@@ -343,8 +343,9 @@ TEST(OpenClDevices, KeywordsSubstringsAndClearErrors) {
     EXPECT_NE(e.find("no OpenCL device matches 'gpu'"), std::string::npos) << e;
     EXPECT_NE(e.find(cpu.label()), std::string::npos) << "the error lists the devices there are: " << e;
   }
-  if (!has_accelerator)
+  if (!has_accelerator) {
     EXPECT_NE(errorOf([] { ocl::selectDevice("accelerator"); }).find("matches 'accelerator'"), std::string::npos);
+  }
   EXPECT_NE(errorOf([] { ocl::selectDevice("no such device anywhere"); }).find("found:"), std::string::npos);
 }
 

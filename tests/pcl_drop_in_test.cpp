@@ -125,6 +125,61 @@ TEST_P(PclDropIn, WithNormalsReadsTheTargetsNormalFields) {
   expectSame(reference.getFinalTransformation(), icp.getFinalTransformation());
 }
 
+// Different source and target point types, PCL's other stops and the last
+// step: each as PCL's own class gives it. (PCL 1.13's ICP does not compile
+// for two point types, its correspondence search takes the target's: its
+// answer is the one for the same coordinates as PointXYZ both.)
+
+template <typename Icp, typename Src, typename Tgt>
+void runWithStops(Icp& icp, const typename ::pcl::PointCloud<Src>::Ptr& src,
+                  const typename ::pcl::PointCloud<Tgt>::Ptr& tgt, double transformation_epsilon,
+                  double fitness_epsilon, double rotation_epsilon) {
+  icp.setInputSource(src);
+  icp.setInputTarget(tgt);
+  icp.setMaximumIterations(50);
+  icp.setMaxCorrespondenceDistance(1.0);
+  icp.setTransformationEpsilon(transformation_epsilon);
+  icp.setEuclideanFitnessEpsilon(fitness_epsilon);
+  icp.setTransformationRotationEpsilon(rotation_epsilon);
+  ::pcl::PointCloud<Src> out;
+  icp.align(out);
+}
+
+TEST_P(PclDropIn, MixedPointTypesOtherStopsAndTheLastStepAsPcl) {
+  const std::string t = test::kittiScan("07", 0), s = test::kittiScan("07", 1);
+  FPPS_REQUIRE_FILE(t);
+  FPPS_REQUIRE_FILE(s);
+  const PointCloud source = randomSample(readCloud(s), 4096, 1), target = readCloud(t);
+  const auto src = toPcl<::pcl::PointXYZI>(source);
+  const auto pcl_src = toPcl<::pcl::PointXYZ>(source);
+  const auto tgt = toPcl<::pcl::PointXYZ>(target);
+  struct Stops {
+    double transformation, fitness, rotation;
+  };
+  std::vector<int> seen;
+  // The last: PCL sums the rotation's cosine in float, which reads 1 for the
+  // last steps' rotations, so a cosine threshold of 1 - 1e-12 stops it as 0 would.
+  for (const Stops stops : {Stops{0, 1e-4, 0}, Stops{0, 1e-5, 0}, Stops{1e-5, 0, 1 - 1e-12}}) {
+    CountingPclIcp<::pcl::PointXYZ> reference;
+    runWithStops<decltype(reference), ::pcl::PointXYZ, ::pcl::PointXYZ>(reference, pcl_src, tgt, stops.transformation,
+                                                                        stops.fitness, stops.rotation);
+    fpps::pcl::IterativeClosestPoint<::pcl::PointXYZI, ::pcl::PointXYZ> icp(GetParam());
+    runWithStops<decltype(icp), ::pcl::PointXYZI, ::pcl::PointXYZ>(icp, src, tgt, stops.transformation, stops.fitness,
+                                                                   stops.rotation);
+    std::cout << "[drop-in stops] epsilons: transformation " << stops.transformation << ", fitness " << stops.fitness
+              << ", rotation 1 - " << 1 - stops.rotation << ": PCL " << reference.iterations() << " iterations, fpps "
+              << icp.getIterations() << " (" << toString(icp.getStopReason()) << ")\n";
+    EXPECT_EQ(icp.getIterations(), reference.iterations());
+    EXPECT_EQ(icp.hasConverged(), reference.hasConverged());
+    EXPECT_NEAR(icp.getFitnessScore(), reference.getFitnessScore(), 1e-4 * std::max(1.0, reference.getFitnessScore()));
+    expectSame(reference.getFinalTransformation(), icp.getFinalTransformation());
+    expectSame(reference.getLastIncrementalTransformation(), icp.getLastIncrementalTransformation());
+    EXPECT_NE(icp.getLastIncrementalTransformation(), Eigen::Matrix4f::Identity());
+    seen.push_back(icp.getIterations());
+  }
+  EXPECT_LT(seen[0], seen[1]) << "a looser fitness epsilon stops sooner";
+}
+
 TEST(PclDropInErrors, EmptyAndMissingCloudsThrowNamingTheProblem) {
   fpps::pcl::IterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> icp("cpu");
   ::pcl::PointCloud<::pcl::PointXYZ> out;

@@ -69,8 +69,12 @@ TEST(SyntheticSensors, EachScanHasItsSensorsBeamsFieldOfViewAndLayout) {
   // Rows by beam: the first row is the highest beam, the last the lowest.
   for (std::size_t a = 0; a < 1024; ++a) {
     const Eigen::Vector3f top = os.point(a), bottom = os.point(127 * 1024 + a);
-    if (!top.isZero()) EXPECT_GT(top.z() / top.head<2>().norm(), 0.35f) << a;
-    if (!bottom.isZero()) EXPECT_LT(bottom.z() / bottom.head<2>().norm(), -0.35f) << a;
+    if (!top.isZero()) {
+      EXPECT_GT(top.z() / top.head<2>().norm(), 0.35f) << a;
+    }
+    if (!bottom.isZero()) {
+      EXPECT_LT(bottom.z() / bottom.head<2>().norm(), -0.35f) << a;
+    }
   }
 }
 
@@ -191,7 +195,9 @@ TEST(SyntheticOdometry, CaptureTimesDeskewAMovingSweepAtLeastAsWellAsAzimuth) {
       EXPECT_GT(raw, 0.05) << "the sweep moves: " << start;
       EXPECT_LT(by_time, 1e-3) << start << ", frame " << f;
       EXPECT_LE(by_time, by_azimuth + 1e-4) << start << ", frame " << f;
-      if (start == 90) EXPECT_GT(by_azimuth, 0.05) << "azimuth's seam in the wrong place, frame " << f;
+      if (start == 90) {
+        EXPECT_GT(by_azimuth, 0.05) << "azimuth's seam in the wrong place, frame " << f;
+      }
       // The times are the rays' own: a quarter turn later than KITTI's sweep when it starts to the left.
       const std::vector<float> azimuth = azimuthTimes(scan);
       std::size_t off = 0;

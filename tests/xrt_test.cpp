@@ -57,6 +57,14 @@ TEST(Xrt, NeedsAnXclbin) {
   expectError(b, ".xclbin");
 }
 
+TEST(Xrt, NamesAMissingXclbinBeforeTheEnvironment) {
+  unsetenv("XILINX_XRT");
+  BackendOptions o;
+  o.binary = "/nonexistent/fpps.xclbin";
+  XrtBackend b(o);
+  expectError(b, "cannot read the xclbin '/nonexistent/fpps.xclbin': No such file or directory");
+}
+
 TEST(Xrt, SaysWhenXilinxXrtIsUnset) {
   unsetenv("XILINX_XRT");
   XrtBackend b(withXclbin());

@@ -26,6 +26,10 @@ namespace py = pybind11;
 namespace fpps::python {
 namespace {
 
+// How many arrays toCloud had NumPy convert (not float32 C-contiguous): the
+// tests read it to see that such arrays are taken as they are.
+std::size_t numpy_conversions = 0;
+
 // An (N, 3) or (N, 4) float32/float64 array. float32 C-contiguous arrays are
 // read in place; anything else is converted by NumPy first.
 PointCloud toCloud(const py::handle& obj, const char* what) {
@@ -41,6 +45,7 @@ PointCloud toCloud(const py::handle& obj, const char* what) {
                                 std::string(py::str(dt)));
   using F32 = py::array_t<float, py::array::c_style | py::array::forcecast>;
   const F32 f = F32::ensure(a);  // the same object when already float32 and C-contiguous
+  if (f.ptr() != a.ptr()) ++numpy_conversions;
   return PointCloud::fromBuffer(f.data(), std::size_t(f.shape(0)), std::size_t(f.shape(1)));
 }
 
@@ -365,11 +370,7 @@ PYBIND11_MODULE(_fpps, m) {
   m.def("random_sample", [](const py::handle& points, std::size_t n, std::uint64_t seed) {
     return toArray(randomSample(finitePoints(toCloud(points, "points")), n, seed));
   });
-  // Whether toCloud reads `points` in place (float32, C-contiguous): for the tests.
-  m.def("_reads_in_place", [](const py::array& a) {
-    const auto f = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(a);
-    return f.ptr() == a.ptr();
-  });
+  m.def("_numpy_conversions", [] { return numpy_conversions; });  // for the tests
   m.def("backends", &availableBackends);
   m.def("default_backend", &defaultBackendName);
   m.def("devices", []() -> std::string {

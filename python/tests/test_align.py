@@ -74,13 +74,15 @@ def test_layouts_and_dtypes_give_identical_results(convert):
 
 
 def test_float32_c_contiguous_input_is_not_copied():
-    """The module reads such arrays in place: the same buffer, no NumPy conversion."""
+    """The module reads such arrays as they are; any other array is converted by NumPy, once per cloud."""
     a = street(seed=4)
-    assert a.flags.c_contiguous and a.dtype == np.float32
-    base = a.__array_interface__["data"][0]
-    fpps.align(moved(a, np.linalg.inv(motion())), a)
-    assert a.__array_interface__["data"][0] == base  # untouched
-    assert fpps._fpps._reads_in_place(a) and not fpps._fpps._reads_in_place(a.astype(np.float64))
+    b = moved(a, np.linalg.inv(motion()))
+    assert a.flags.c_contiguous and a.dtype == np.float32 and b.dtype == np.float32
+    before = fpps._fpps._numpy_conversions()
+    fpps.align(b, a)
+    assert fpps._fpps._numpy_conversions() == before
+    fpps.align(b.astype(np.float64), np.asfortranarray(a))  # a float64 source, a column-major target
+    assert fpps._fpps._numpy_conversions() == before + 2
 
 
 def test_point_to_plane():

@@ -5,8 +5,10 @@ import pathlib
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
+import fpps
 from conftest import data_dir, require
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[2] / "examples"
@@ -43,5 +45,8 @@ def test_ray_odometry_over_two_sequences():
     out = run(EXAMPLES / "ray_odometry.py", a, b, "--frames", 5)
     rows = [l for l in out.splitlines() if l.rstrip().endswith(tuple("0123456789"))]
     assert len(rows) == 2, out
-    for row in rows:
-        assert float(row.split()[-1]) < 0.5  # ATE over 5 frames, metres
+    for row, path in zip(rows, (a, b)):
+        # Standing still (identity poses) scores 0.14-0.23 m over these 5 frames: the bound is relative to it.
+        gt = fpps.read_sequence(str(path)).ground_truth[:5]
+        standing_still = fpps.evaluate(np.repeat(np.eye(4)[None], 5, axis=0), gt)["ate_m"]
+        assert float(row.split()[-1]) < 0.1 * standing_still, (row, standing_still)

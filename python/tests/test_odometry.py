@@ -52,34 +52,46 @@ def test_odometry_errors():
         odo.register(np.zeros((5, 5), np.float32))
 
 
-def test_align_releases_the_gil():
-    """Two Python threads aligning at once overlap in time: neither waits for the other's C++ call."""
-    target = street(20000, seed=12)
-    source = moved(target[::2], np.linalg.inv(motion(0.03, (0.5, 0.2, 0))))
-    spans = {}
+def main_thread_gaps_during(call):
+    """Runs `call` in a thread while this thread counts Python loop iterations.
 
-    def work(name):
-        t0 = time.perf_counter()
-        for _ in range(3):
-            fpps.align(source, target, backend="flann", threads=1)
-        spans[name] = (t0, time.perf_counter())
+    Returns the call's duration, the iterations counted while it ran and the
+    longest pause between two of them: a call that holds the GIL pauses this
+    loop for as long as it runs; one that releases it lets the loop run on."""
+    span = {}
 
-    t0 = time.perf_counter()
-    work("alone")
-    one = time.perf_counter() - t0
-    threads = [threading.Thread(target=work, args=(n,)) for n in ("a", "b")]
-    t0 = time.perf_counter()
-    for t in threads:
-        t.start()
-    for t in threads:
-        t.join()
-    both = time.perf_counter() - t0
-    (a0, a1), (b0, b1) = spans["a"], spans["b"]
-    overlap = min(a1, b1) - max(a0, b0)
-    print(f"one thread {one * 1e3:.0f} ms, two threads {both * 1e3:.0f} ms ({both / one:.2f}x)")
-    # Holding the GIL would serialise the calls: no overlap, twice the time.
-    assert overlap > 0.5 * min(a1 - a0, b1 - b0)
-    assert both < 2.0 * one
+    def work():
+        span["start"] = time.perf_counter()
+        call()
+        span["end"] = time.perf_counter()
+
+    thread = threading.Thread(target=work)
+    stamps = []
+    thread.start()
+    while thread.is_alive():
+        stamps.append(time.perf_counter())
+    thread.join()
+    inside = [s for s in stamps if span["start"] <= s <= span["end"]]
+    edges = [span["start"]] + inside + [span["end"]]
+    return span["end"] - span["start"], len(inside), max(b - a for a, b in zip(edges, edges[1:]))
+
+
+@pytest.mark.parametrize("verb", ["align", "register"])
+def test_the_gil_is_released_while_icp_runs(verb):
+    target = street(30000, seed=12)
+    source = moved(target[::3], np.linalg.inv(motion(0.03, (0.5, 0.2, 0))))
+    if verb == "align":
+        call = lambda: fpps.align(source, target, backend="flann", threads=1)
+    else:
+        odo = fpps.Odometry(backend="flann", threads=1, map="frame", sample=0)
+        odo.register(target)
+        call = lambda: odo.register(source)
+    duration, iterations, longest_pause = main_thread_gaps_during(call)
+    print(f"{verb}: {duration * 1e3:.0f} ms, {iterations} loop iterations beside it, "
+          f"longest pause {longest_pause * 1e3:.1f} ms")
+    assert duration > 0.05, "too short a call to tell"
+    assert iterations > 2000
+    assert longest_pause < 0.25 * duration
 
 
 def test_read_sequence_sets_aside_ground_truth_without_tr(tmp_path):

@@ -45,8 +45,11 @@ ConvergenceCriteria ConvergenceCriteria::fromIcpParameters(int max_iterations, d
 StopReason ConvergenceCheck::update(int iteration, const Eigen::Matrix4d& delta, double mse) {
   if (iteration >= c_.max_iterations) return StopReason::MaxIterations;
 
-  const double cos_angle = 0.5 * (delta(0, 0) + delta(1, 1) + delta(2, 2) - 1.0);
-  const double translation_sq = delta.topRightCorner<3, 1>().squaredNorm();
+  // In float, as PCL 1.13's DefaultConvergenceCriteria<float> sums them: its
+  // cosine reads 1 for any rotation below ~0.02 degrees (float's resolution).
+  const Eigen::Matrix4f d = delta.cast<float>();
+  const double cos_angle = 0.5 * (d(0, 0) + d(1, 1) + d(2, 2) - 1.0f);
+  const double translation_sq = d(0, 3) * d(0, 3) + d(1, 3) * d(1, 3) + d(2, 3) * d(2, 3);
   if (cos_angle >= c_.rotation_threshold && translation_sq <= c_.translation_threshold)
     return StopReason::Transformation;
 

@@ -1,8 +1,10 @@
 #include "backend/xrt/xrt_backend.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <stdexcept>
 
@@ -78,6 +80,8 @@ void XrtBackend::initialize() {
     throw std::invalid_argument(
         "fpps: the xrt backend needs an .xclbin: hardwareInitialize(\"fpps.xclbin\") or fpps --xclbin FILE "
         "(build one with -DFPPS_BUILD_XCLBIN=ON, see docs/alveo-u50.md)");
+  if (!std::ifstream(options_.binary, std::ios::binary))  // named before the environment: the user's own mistake
+    throw std::runtime_error("fpps: xrt: cannot read the xclbin '" + options_.binary + "': " + std::strerror(errno));
   if (!std::getenv("XILINX_XRT"))
     throw std::runtime_error(
         "fpps: xrt: XILINX_XRT is not set; source /opt/xilinx/xrt/setup.sh (AMD's XRT) before running");
