@@ -33,7 +33,7 @@ endif()
 if(FPPS_BUILD_CLI)  # the fpps tool (in the Python wheel too, behind its fpps command)
   add_executable(fpps_cli cli/main.cpp cli/icp_flags.cpp cli/align_command.cpp cli/devices_command.cpp
     cli/synth_command.cpp cli/odometry_command.cpp cli/eval_command.cpp
-    cli/bench_command.cpp cli/bench_plot.cpp cli/bench_pairs.cpp cli/bench_profile.cpp cli/bench_sweep.cpp cli/pcl_baseline.cpp cli/fpga_model_command.cpp cli/cli_support.cpp)
+    cli/bench_command.cpp cli/bench_decisions.cpp cli/bench_plot.cpp cli/bench_pairs.cpp cli/bench_profile.cpp cli/bench_sweep.cpp cli/pcl_baseline.cpp cli/fpga_model_command.cpp cli/cli_support.cpp)
   set_target_properties(fpps_cli PROPERTIES OUTPUT_NAME fpps RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   target_link_libraries(fpps_cli PRIVATE fpps CLI11::CLI11 nlohmann_json::nlohmann_json)
   # The library's SVG plot pieces; the default Alveo build (fpga-model).

@@ -67,6 +67,32 @@ TEST(Bench, SmokeRunOnTwoSyntheticFramesWithEveryEngine) {
   EXPECT_EQ(test::runCli("bench --engines nosuch --synthetic-frames 2").status, 1);
 }
 
+#ifdef FPPS_TEST_HAVE_PCL
+// PCL's ICP in double beside PCL's own (float): on this synthetic pair they
+// stop at different counts (27 and 28), and the stop decision is reported
+// with each side's criterion at the earlier count: <= 1 for the side that
+// stopped there, > 1 for the other.
+TEST(Bench, PclInDoubleAndTheStopDecisionsApartFromPcls) {
+  const auto r = test::runCli("bench --engines pcl,pcl-double,cpu --synthetic-frames 12 --frames 6:7");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("PCL 1.13 IterativeClosestPoint in double (Scalar = double)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("## Against PCL in double"), std::string::npos) << r.out;
+  const std::string head = "| 00 | 6 | pcl-double | ";
+  const std::size_t at = r.out.find(head);
+  ASSERT_NE(at, std::string::npos) << r.out;
+  std::istringstream row(r.out.substr(at + head.size(), r.out.find('\n', at) - at - head.size()));
+  int pcl_iterations = 0, double_iterations = 0;
+  double pcl_criterion = 0, double_criterion = 0;
+  char bar = 0;
+  row >> pcl_iterations >> bar >> double_iterations >> bar >> pcl_criterion >> bar >> double_criterion;
+  ASSERT_NE(pcl_iterations, double_iterations) << r.out;
+  const bool pcl_stopped_first = pcl_iterations < double_iterations;
+  EXPECT_LE(pcl_stopped_first ? pcl_criterion : double_criterion, 1.0) << r.out;
+  EXPECT_GT(pcl_stopped_first ? double_criterion : pcl_criterion, 1.0) << r.out;
+  EXPECT_EQ(r.out.find("| 00 | 6 | cpu | "), r.out.rfind("| 00 | 6 | cpu | ")) << "cpu takes PCL's count: no row";
+}
+#endif
+
 // --profile: each fpps engine's phases add up to no more than its frame
 // time, the cpu backend counts every query of every iteration, flann counts
 // none; without the flag there is no profile.

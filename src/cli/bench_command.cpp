@@ -15,6 +15,7 @@
 #include <sstream>
 #include <thread>
 
+#include "bench_decisions.h"
 #include "bench_pairs.h"
 #include "bench_plot.h"
 #include "bench_profile.h"
@@ -57,7 +58,10 @@ class Engine {
   // `label` names it in the tables (default: `name`).
   Engine(const std::string& name, const IcpFlags& flags, const std::string& label = "")
       : name_(label.empty() ? name : label), flags_(flags) {
-    if (name == "pcl") return;
+    if (name == "pcl" || name == "pcl-double") {
+      pcl_in_double_ = name == "pcl-double";
+      return;
+    }
     BackendOptions o = flags.options;
     std::string backend = name;
     if (name == "opencl-brute") {
@@ -71,11 +75,24 @@ class Engine {
     icp_->hardwareInitialize();
   }
   const std::string& name() const { return name_; }
+  // The k-th step of a run capped at k iterations (the same run up to there).
+  Eigen::Matrix4f stepAt(const std::shared_ptr<const PointCloud>& source,
+                         const std::shared_ptr<const PointCloud>& target, const Eigen::Matrix4f& guess, int k) {
+    if (!icp_)
+      return runPclIcp(*source, *target, guess, k, flags_.max_distance, flags_.transformation_epsilon,
+                       plane() ? flags_.normal_radius : 0.0, pcl_in_double_)
+          .last_step;
+    icp_->setMaximumIterations(k);
+    run(source, target, guess);
+    icp_->setMaximumIterations(flags_.max_iterations);
+    return icp_->getLastIncrementalTransformation();
+  }
   std::string description() const {
     if (icp_) return icp_->backend().description();
+    const std::string scalar = pcl_in_double_ ? " in double (Scalar = double)" : "";
     return plane() ? "PCL 1.13 NormalEstimation (radius " + std::to_string(flags_.normal_radius) +
-                         " m) + IterativeClosestPointWithNormals (point-to-plane LLS)"
-                   : "PCL 1.13 IterativeClosestPoint";
+                         " m) + IterativeClosestPointWithNormals (point-to-plane LLS)" + scalar
+                   : "PCL 1.13 IterativeClosestPoint" + scalar;
   }
 
   // Both libraries get the clouds as a PCL user hands them over: shared,
@@ -84,7 +101,7 @@ class Engine {
           const Eigen::Matrix4f& guess) {
     if (!icp_) {
       const PclRun p = runPclIcp(*source, *target, guess, flags_.max_iterations, flags_.max_distance,
-                                 flags_.transformation_epsilon, plane() ? flags_.normal_radius : 0.0);
+                                 flags_.transformation_epsilon, plane() ? flags_.normal_radius : 0.0, pcl_in_double_);
       return {p.align_ms, p.prep_ms, p.iterations, p.rmse, p.transform, NAN, {}};
     }
     const auto t0 = std::chrono::steady_clock::now();
@@ -108,6 +125,7 @@ class Engine {
   bool plane() const { return flags_.method == "point-to-plane"; }
   std::string name_;
   IcpFlags flags_;
+  bool pcl_in_double_ = false;
   std::unique_ptr<IterativeClosestPoint> icp_;
 };
 
@@ -127,7 +145,8 @@ std::vector<std::string> engineNames(const std::string& list) {
   }
   std::stringstream in(list);
   for (std::string n; std::getline(in, n, ',');) {
-    if (n == "pcl" && !pclAvailable()) throw std::invalid_argument("fpps: engine 'pcl' needs a build with PCL");
+    if ((n == "pcl" || n == "pcl-double") && !pclAvailable())
+      throw std::invalid_argument("fpps: engine '" + n + "' needs a build with PCL");
     names.push_back(n);
   }
   return names;
@@ -202,8 +221,29 @@ void record(Series& s, const std::vector<Run>& rs, const Sequence& seq, std::siz
 }
 
 // Every engine on every pair of every sequence, interleaved pair by pair.
+// Where an engine's count differs from PCL's on a pair: both decisions at the earlier count.
+void compareStops(const std::string& sequence, std::size_t i, std::vector<Engine>& engines,
+                  std::map<std::string, std::vector<Run>>& runs, const std::shared_ptr<const PointCloud>& source,
+                  const std::shared_ptr<const PointCloud>& target,
+                  const std::map<std::string, Eigen::Matrix4f>& guesses, double epsilon,
+                  std::vector<StopDecision>& decisions) {
+  auto pcl = std::find_if(engines.begin(), engines.end(), [](const Engine& e) { return e.name() == "pcl"; });
+  if (pcl == engines.end()) return;
+  const int pcl_iterations = runs[pcl->name()].back().iterations;
+  for (auto& e : engines) {
+    const int iterations = runs[e.name()].back().iterations;
+    if (&e == &*pcl || iterations == pcl_iterations || !guesses.count(e.name())) continue;
+    const int k = std::min(iterations, pcl_iterations);
+    const Eigen::Matrix4f pcl_step = pcl->stepAt(source, target, guesses.at(pcl->name()), k),
+                          step = e.stepAt(source, target, guesses.at(e.name()), k);
+    decisions.push_back({sequence, e.name(), i, pcl_iterations, iterations, stopCriterion(pcl_step, epsilon),
+                         stopCriterion(step, epsilon),
+                         double((pcl_step.topRightCorner<3, 1>() - step.topRightCorner<3, 1>()).norm())});
+  }
+}
+
 Results measure(const BenchFlags& f, std::vector<Engine>& engines, const std::string& repeated,
-                std::vector<std::string>& sequences) {
+                std::vector<std::string>& sequences, std::vector<StopDecision>& decisions) {
   std::size_t first = 0, last = std::numeric_limits<std::size_t>::max();
   parseFrameRange(f.frames, first, last);
   Results results;
@@ -226,14 +266,17 @@ Results measure(const BenchFlags& f, std::vector<Engine>& engines, const std::st
       const auto target = std::make_shared<const PointCloud>(std::move(pair.target)),
                  source = std::make_shared<const PointCloud>(std::move(pair.source));
       std::map<std::string, std::vector<Run>> runs;
-      for (int r = 0; r < f.repeats; ++r)  // interleaved: A B C, A B C, ...
+      std::map<std::string, Eigen::Matrix4f> guesses;  // of the engines on the pair as it is
+      for (int r = 0; r < f.repeats; ++r)              // interleaved: A B C, A B C, ...
         for (auto& e : engines) {
           const Eigen::Matrix4f guess =
               f.constant_velocity && previous.count(e.name()) ? previous[e.name()] : Eigen::Matrix4f::Identity();
           const bool with_repeats = f.repeats_at_origin && endsWith(e.name(), repeated);
+          if (!with_repeats) guesses[e.name()] = guess;
           runs[e.name()].push_back(with_repeats ? e.run(source_repeated, target_repeated, guess)
                                                 : e.run(source, target, guess));
         }
+      compareStops(seq.name, i, engines, runs, source, target, guesses, f.icp.transformation_epsilon, decisions);
       for (auto& e : engines) {
         record(results[{seq.name, e.name()}], runs[e.name()], seq, i, e.name(), csv);
         previous[e.name()] = runs[e.name()].back().T;
@@ -266,6 +309,25 @@ std::string sameIterationsAsPcl(const Series& s, const Series* pcl) {
   return std::to_string(same) + "/" + std::to_string(s.iterations.size());
 }
 
+// With pcl-double beside pcl: how often each engine takes the count of PCL
+// computing in double, beside how often PCL in float does.
+std::string againstPclInDouble(const std::vector<Engine>& engines, Results& results,
+                               const std::vector<std::string>& sequences) {
+  std::ostringstream md;
+  for (const auto& seq : sequences) {
+    if (!results.count({seq, "pcl-double"})) continue;
+    if (md.tellp() == 0)
+      md << "\n## Against PCL in double\n\n| sequence | engine | pairs with PCL-in-double's iterations "
+            "|\n|---|---|---|\n";
+    const Series& reference = results[{seq, "pcl-double"}];
+    for (const auto& e : engines)
+      if (e.name() != "pcl-double" && !results[{seq, e.name()}].ms.empty())
+        md << "| " << seq << " | " << e.name() << " | " << sameIterationsAsPcl(results[{seq, e.name()}], &reference)
+           << " |\n";
+  }
+  return md.str();
+}
+
 // The Markdown tables (printed, --markdown) and one JSON record per engine and sequence (--json, --plot).
 struct Report {
   std::string markdown;
@@ -273,7 +335,7 @@ struct Report {
 };
 
 Report report(const BenchFlags& f, const std::vector<Engine>& engines, Results& results,
-              const std::vector<std::string>& sequences) {
+              const std::vector<std::string>& sequences, const std::vector<StopDecision>& decisions) {
   std::ostringstream md, accuracy, profile;
   Report out;
   md << "# fpps bench\n\nmachine: " << machine() << "\n\nengines:\n";
@@ -338,7 +400,14 @@ Report report(const BenchFlags& f, const std::vector<Engine>& engines, Results& 
       out.records.push_back(j);
     }
   }
-  md << accuracy.str();
+  md << accuracy.str() << againstPclInDouble(engines, results, sequences);
+  std::size_t compared = 0;  // engine-pair runs beside PCL's on the same clouds
+  for (const auto& seq : sequences)
+    for (const auto& e : engines)
+      if (e.name() != "pcl" && results.count({seq, "pcl"}) &&
+          !(f.repeats_at_origin && endsWith(e.name(), " at (0,0,0)")))
+        compared += results[{seq, e.name()}].iterations.size();
+  md << stopDecisionsMarkdown(decisions, compared);
   if (f.profile) md << profile.str();
   out.markdown = md.str();
   return out;
@@ -389,8 +458,9 @@ int run(BenchFlags& f) {
   const std::string repeated = " + " + std::to_string(f.repeats_at_origin) + " at (0,0,0)";
   std::vector<Engine> engines = makeEngines(f, repeated);
   std::vector<std::string> sequences;
-  Results results = measure(f, engines, repeated, sequences);
-  const Report r = report(f, engines, results, sequences);
+  std::vector<StopDecision> decisions;
+  Results results = measure(f, engines, repeated, sequences, decisions);
+  const Report r = report(f, engines, results, sequences, decisions);
   std::cout << r.markdown;
   writeOutput(f.markdown, r.markdown);
   writeOutput(f.json, r.records.dump(2) + "\n");
@@ -404,7 +474,10 @@ Verb addBench(CLI::App& app) {
   auto f = std::make_shared<BenchFlags>();
   CLI::App* cmd = app.add_subcommand("bench", "the paper's evaluation: latency and RMSE of every engine vs PCL");
   cmd->add_option("sequence", f->dir, "KITTI dataset root, sequence directory or scan folder (none: synthetic)");
-  cmd->add_option("--engines", f->engines, "comma-separated: pcl, flann, cpu, opencl, opencl-brute (default: all)");
+  cmd->add_option(
+      "--engines", f->engines,
+      "comma-separated: pcl, pcl-double (PCL's ICP in double), flann, cpu, opencl, opencl-brute (default: all but "
+      "pcl-double)");
   cmd->add_option("--frames", f->frames, "A:B, the first and last frame");
   cmd->add_option("--repeats", f->repeats, "runs per pair and engine (median)")->check(Positive);
   cmd->add_option("--sample", f->sample, "source points per frame")->check(Positive);

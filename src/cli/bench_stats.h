@@ -23,12 +23,12 @@ inline double quantile(std::vector<double> v, double q) {
 // Fewer samples than this have no 99th percentile worth the name (it would be the maximum).
 constexpr std::size_t kP99Samples = 100;
 
-// v with `digits` decimals, for the tables.
+// v with `digits` decimals, for the tables ("0.000", not "-0.000", for what rounds to zero).
 inline std::string fixed(double v, int digits) {
   std::ostringstream s;
   s.setf(std::ios::fixed);
   s.precision(digits);
-  s << v;
+  s << (std::abs(v) < 0.5 * std::pow(10.0, -digits) ? 0.0 : v);
   return s.str();
 }
 

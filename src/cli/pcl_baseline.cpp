@@ -36,27 +36,25 @@ template <typename Point, typename Icp>
 void runAndReport(Icp& icp, const typename pcl::PointCloud<Point>::Ptr& src,
                   const typename pcl::PointCloud<Point>::Ptr& tgt, const Eigen::Matrix4f& guess, int max_iterations,
                   double max_distance, double epsilon, std::chrono::steady_clock::time_point start, PclRun& r) {
+  using Matrix = typename Icp::Matrix4;
   icp.setInputSource(src);
   icp.setInputTarget(tgt);
   icp.setMaximumIterations(max_iterations);
   icp.setMaxCorrespondenceDistance(max_distance);
   icp.setTransformationEpsilon(epsilon);
   pcl::PointCloud<Point> out;
-  icp.align(out, guess);   // builds its own tree, as every PCL user's align does
+  icp.align(out, Matrix(guess.cast<typename Matrix::Scalar>()));  // builds its own tree, as every PCL user's align does
   r.align_ms = ms(start);  // the fitness score below is not part of the frame's latency
   r.iterations = icp.iterations();
   r.converged = icp.hasConverged();
   r.rmse = std::sqrt(icp.getFitnessScore(max_distance * max_distance));
-  r.transform = icp.getFinalTransformation();
-}
-}  // namespace
-
-bool pclAvailable() {
-  return true;
+  r.transform = icp.getFinalTransformation().template cast<float>();
+  r.last_step = icp.getLastIncrementalTransformation().template cast<float>();
 }
 
-PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess, int max_iterations,
-                 double max_distance, double epsilon, double normal_radius) {
+template <typename Scalar>
+PclRun runIn(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess, int max_iterations,
+             double max_distance, double epsilon, double normal_radius) {
   const auto src = toPcl(source), tgt = toPcl(target);
   PclRun r;
   auto t0 = std::chrono::steady_clock::now();
@@ -64,7 +62,7 @@ PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen
   tree->setInputCloud(tgt);
   r.prep_ms = ms(t0);
   if (!(normal_radius > 0)) {
-    Counting<pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ>> icp;
+    Counting<pcl::IterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ, Scalar>> icp;
     t0 = std::chrono::steady_clock::now();
     runAndReport<pcl::PointXYZ>(icp, src, tgt, guess, max_iterations, max_distance, epsilon, t0, r);
     return r;
@@ -82,15 +80,26 @@ PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen
   pcl::concatenateFields(*tgt, normals, *tn);
   pcl::copyPointCloud(*src, *sn);
   r.prep_ms = ms(t0);  // the normals: the preparation point-to-plane adds
-  Counting<pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal>> icp;
+  Counting<pcl::IterativeClosestPointWithNormals<pcl::PointNormal, pcl::PointNormal, Scalar>> icp;
   runAndReport<pcl::PointNormal>(icp, sn, tn, guess, max_iterations, max_distance, epsilon, t0, r);
   return r;
+}
+}  // namespace
+
+bool pclAvailable() {
+  return true;
+}
+
+PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess, int max_iterations,
+                 double max_distance, double epsilon, double normal_radius, bool in_double) {
+  return in_double ? runIn<double>(source, target, guess, max_iterations, max_distance, epsilon, normal_radius)
+                   : runIn<float>(source, target, guess, max_iterations, max_distance, epsilon, normal_radius);
 }
 #else
 bool pclAvailable() {
   return false;
 }
-PclRun runPclIcp(const PointCloud&, const PointCloud&, const Eigen::Matrix4f&, int, double, double, double) {
+PclRun runPclIcp(const PointCloud&, const PointCloud&, const Eigen::Matrix4f&, int, double, double, double, bool) {
   throw std::runtime_error("fpps: this build has no PCL (install libpcl-dev and reconfigure)");
 }
 #endif

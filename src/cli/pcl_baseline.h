@@ -12,6 +12,7 @@ struct PclRun {
   bool converged;
   double rmse;  // sqrt(getFitnessScore(max_distance^2)): inliers only
   Eigen::Matrix4f transform;
+  Eigen::Matrix4f last_step;  // getLastIncrementalTransformation()
 };
 
 bool pclAvailable();
@@ -20,7 +21,9 @@ bool pclAvailable();
 // target (radius search, viewpoint at the origin; inside align_ms, as fpps
 // estimates its normals inside align) and IterativeClosestPointWithNormals
 // (TransformationEstimationPointToPlaneLLS).
+// `in_double`: PCL's classes with Scalar = double (its estimates, transforms
+// and convergence tests in double), to tell PCL's own float rounding apart.
 PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess, int max_iterations,
-                 double max_distance, double epsilon, double normal_radius = 0);
+                 double max_distance, double epsilon, double normal_radius = 0, bool in_double = false);
 
 }  // namespace fpps::cli
