@@ -6,7 +6,7 @@ add_library(fpps
   backend/moments.cpp backend/fixed_point_moments.cpp backend/registry.cpp backend/flann_backend.cpp backend/target_grid.cpp backend/cpu_grid_backend.cpp
   estimation/umeyama.cpp estimation/point_to_plane.cpp
   convergence/convergence.cpp
-  registration/icp.cpp registration/anderson.cpp registration/odometry.cpp registration/deskew.cpp registration/adaptive_threshold.cpp registration/motion_prior.cpp
+  registration/icp.cpp registration/anderson.cpp registration/odometry.cpp registration/deskew.cpp registration/adaptive_threshold.cpp registration/motion_prior.cpp localization/localizer.cpp
   map/local_map.cpp
   evaluation/trajectory_metrics.cpp evaluation/svg_plot.cpp)
 add_library(fpps::fpps ALIAS fpps)
@@ -33,7 +33,7 @@ endif()
 if(FPPS_BUILD_CLI)  # the fpps tool (in the Python wheel too, behind its fpps command)
   add_executable(fpps_cli cli/main.cpp cli/icp_flags.cpp cli/align_command.cpp cli/devices_command.cpp
     cli/synth_command.cpp cli/odometry_command.cpp cli/eval_command.cpp
-    cli/bench_command.cpp cli/bench_decisions.cpp cli/bench_plot.cpp cli/bench_pairs.cpp cli/bench_profile.cpp cli/bench_sweep.cpp cli/pcl_baseline.cpp cli/fpga_model_command.cpp cli/cli_support.cpp)
+    cli/bench_command.cpp cli/bench_decisions.cpp cli/bench_plot.cpp cli/bench_pairs.cpp cli/bench_profile.cpp cli/bench_sweep.cpp cli/pcl_baseline.cpp cli/fpga_model_command.cpp cli/map_command.cpp cli/localize_command.cpp cli/cli_support.cpp)
   set_target_properties(fpps_cli PROPERTIES OUTPUT_NAME fpps RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
   target_link_libraries(fpps_cli PRIVATE fpps CLI11::CLI11 nlohmann_json::nlohmann_json)
   # The library's SVG plot pieces; the default Alveo build (fpga-model).

@@ -145,14 +145,7 @@ TEST(AdaptiveThreshold, IsTheRmsOfTheModelDeviationAboveTheMinimumMotion) {
   EXPECT_NEAR(r.sigma(), 2 * 100 * std::sin(0.05 * M_PI / 180), 1e-5);
 }
 
-IterativeClosestPoint paperIcp(const std::string& backend, Method m = Method::PointToPoint) {
-  IterativeClosestPoint icp(backend);
-  icp.setMethod(m);
-  icp.setMaximumIterations(50);
-  icp.setMaxCorrespondenceDistance(1.0);
-  icp.setTransformationEpsilon(1e-5);
-  return icp;
-}
+using test::paperIcp;
 
 TEST(Odometry, FrameToFrameEqualsThePlainIcpLoop) {
   const std::string dir = test::dataDir() + "/kitti_raw_0005/sequences/00";

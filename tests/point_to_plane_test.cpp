@@ -21,12 +21,7 @@ namespace fpps {
 namespace {
 
 IterativeClosestPoint planeIcp(const std::string& backend) {
-  IterativeClosestPoint icp(backend);
-  icp.setMethod(Method::PointToPlane);
-  icp.setMaximumIterations(50);
-  icp.setMaxCorrespondenceDistance(1.0);
-  icp.setTransformationEpsilon(1e-5);
-  return icp;
+  return test::paperIcp(backend, Method::PointToPlane);
 }
 
 TEST(Normals, PlanesSpheresAndDegenerateNeighbourhoods) {

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "fpps/backend.h"
+#include "fpps/icp.h"
 #include "fpps/io.h"
 #include "fpps/point_cloud.h"
 
@@ -62,6 +63,16 @@ inline PointCloud nearTargets(const PointCloud& target, std::size_t count, std::
   const PointCloud noise = randomCloud(count, jitter, seed);
   for (std::size_t i = 0; i < count; ++i) near.push_back(target.point(i * every) + noise.point(i));
   return near;
+}
+
+// The paper's settings (50 iterations, 1.0 m, 1e-5; the C++ defaults are PCL's).
+inline IterativeClosestPoint paperIcp(const std::string& backend, Method method = Method::PointToPoint) {
+  IterativeClosestPoint icp(backend);
+  icp.setMethod(method);
+  icp.setMaximumIterations(50);
+  icp.setMaxCorrespondenceDistance(1.0);
+  icp.setTransformationEpsilon(1e-5);
+  return icp;
 }
 
 }  // namespace fpps::test

@@ -17,7 +17,7 @@ from ._fpps import IoError, Result, Sequence, backends, devices, find_sequences,
 from .pointcloud2 import Scan, decode_pointcloud2
 from .recording import Recording, read_recording
 
-__all__ = ["align", "IterativeClosestPoint", "Odometry", "Result", "Sequence", "IoError", "read_cloud",
+__all__ = ["align", "IterativeClosestPoint", "Odometry", "Localizer", "Result", "Sequence", "IoError", "read_cloud",
            "read_sequence", "find_sequences", "read_recording", "Recording", "Scan", "decode_pointcloud2",
            "random_sample", "evaluate", "to_camera_poses", "devices", "backends", "__version__"]
 
@@ -44,6 +44,13 @@ def _settings(max_correspondence_distance, max_iterations, transformation_epsilo
     s.huber = float(huber)
     s.anderson = int(anderson)
     return s
+
+
+def _set_given(options, convert, **values):
+    """Sets each of `values` that is not None on `options`, converted: None keeps the C++ default."""
+    for name, value in values.items():
+        if value is not None:
+            setattr(options, name, convert(value))
 
 
 def _backend_options(device, search, threads, kernel_dir=None):
@@ -157,12 +164,8 @@ class Odometry:
         o.deskew = bool(deskew)
         o.local_map = map == "local"
         m = _fpps.LocalMapOptions()  # None: the C++ defaults, as `fpps odometry` has them
-        if voxel_size is not None:
-            m.voxel_size = float(voxel_size)
-        if points_per_voxel is not None:
-            m.points_per_voxel = int(points_per_voxel)
-        if map_radius is not None:
-            m.radius = float(map_radius)
+        _set_given(m, float, voxel_size=voxel_size, radius=map_radius)
+        _set_given(m, int, points_per_voxel=points_per_voxel)
         o.map = m
         if map_voxel is not None:
             o.map_voxel = float(map_voxel)
@@ -190,6 +193,44 @@ class Odometry:
     def latencies_ms(self) -> List[float]:
         """Milliseconds each registered frame took (all but the first scan)."""
         return self._odometry.latencies_ms
+
+
+class Localizer:
+    """Localization in a prior map: localize(points) registers each scan against the map (prepared once).
+
+    map: the map's points ((N, 3) or (N, 4) array, e.g. read_cloud of what `fpps map` writes);
+    initial: the first scan's pose in the map (4 x 4, map <- sensor), a guess. Point-to-plane,
+    1.0 m, constant-velocity prediction. localize returns a dict: lost (the scan did not land: too
+    few of its points near the map or too large an RMSE; pose is then the prediction), recovered
+    (found by the search around the last good pose), pose, inlier_share, rmse, iterations,
+    latency_ms. Releases the GIL while it registers.
+    """
+
+    def __init__(self, map, initial, backend: Optional[str] = None, *, method: str = "point-to-plane",
+                 max_correspondence_distance: float = 1.0, max_iterations: int = 50,
+                 transformation_epsilon: float = 1e-5, normal_radius: float = 0.5,
+                 min_inlier_share: Optional[float] = None, max_rmse: Optional[float] = None,
+                 sample: Optional[int] = None, device: Optional[str] = None, threads: Optional[int] = None):
+        o = _fpps.LocalizerOptions()  # None: the C++ defaults, as `fpps localize` has them
+        _set_given(o, float, min_inlier_share=min_inlier_share, max_rmse=max_rmse)
+        if sample is not None:
+            if int(sample) < 0:
+                raise ValueError("fpps: sample must be >= 0 (0: all points)")
+            o.sample = int(sample)
+        self._localizer = _fpps.Localizer(
+            map, initial, backend,
+            _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method, normal_radius,
+                      0.0),
+            _backend_options(device, None, threads), o)
+
+    def localize(self, points, prior=None) -> dict:
+        """Registers the next scan against the map; prior: the motion since the previous scan (4 x 4)."""
+        return self._localizer.localize(points, prior)
+
+    @property
+    def map_points(self) -> int:
+        """Points in the map."""
+        return self._localizer.map_points
 
 
 def read_cloud(path: str):

@@ -1,5 +1,5 @@
 # Type stubs of fpps's compiled core (the public API, with docstrings, is fpps/__init__.py).
-from typing import List, Optional
+from typing import Any, Dict, List, Optional
 
 import numpy as np
 import numpy.typing as npt
@@ -72,6 +72,21 @@ class Odometry:
     def poses(self) -> npt.NDArray[np.float64]: ...
     @property
     def latencies_ms(self) -> List[float]: ...
+    @property
+    def map_points(self) -> int: ...
+
+class LocalizerOptions:
+    sample: int
+    source_voxel: float
+    constant_velocity: bool
+    min_inlier_share: float
+    max_rmse: float
+    def __init__(self) -> None: ...
+
+class Localizer:
+    def __init__(self, map: npt.ArrayLike, initial: npt.ArrayLike, backend: Optional[str], settings: Settings,
+                 options: BackendOptions, localizer: LocalizerOptions) -> None: ...
+    def localize(self, points: npt.ArrayLike, prior: Optional[npt.ArrayLike] = None) -> Dict[str, Any]: ...
     @property
     def map_points(self) -> int: ...
 

@@ -14,6 +14,7 @@
 #include "fpps/evaluation.h"
 #include "fpps/icp.h"
 #include "fpps/io.h"
+#include "fpps/localizer.h"
 #include "fpps/odometry.h"
 #include "fpps/sampling.h"
 #include "fpps/sequence.h"
@@ -248,6 +249,40 @@ class PyOdometry {
   Odometry odometry_;
 };
 
+// Localizer owns its ICP too; the map is read once, kept as the target.
+class PyLocalizer {
+ public:
+  PyLocalizer(const py::handle& map, const py::handle& initial, const std::optional<std::string>& backend,
+              const Settings& s, const BackendOptions& b, const LocalizerOptions& o)
+      : icp_(backend, s, b),
+        localizer_(icp_.engine(), std::make_shared<const PointCloud>(toCloud(map, "map")), toMatrix(initial, "initial"),
+                   o) {}
+  py::dict localize(const py::handle& points, const py::handle& prior_motion) {
+    PointCloud c = toCloud(points, "points");
+    std::optional<Pose> prior;
+    if (!prior_motion.is_none()) prior = toMatrix(prior_motion, "prior");
+    LocalizedFrame f;
+    {
+      py::gil_scoped_release release;
+      f = localizer_.localize(c, prior);
+    }
+    py::dict d;
+    d["lost"] = f.lost;
+    d["recovered"] = f.recovered;
+    d["pose"] = toArray(f.pose);
+    d["inlier_share"] = f.inlier_share;
+    d["rmse"] = f.rmse;
+    d["iterations"] = f.iterations;
+    d["latency_ms"] = f.latency_ms;
+    return d;
+  }
+  std::size_t mapPoints() const { return localizer_.mapPoints(); }
+
+ private:
+  Icp icp_;
+  Localizer localizer_;
+};
+
 }  // namespace
 }  // namespace fpps::python
 
@@ -322,6 +357,18 @@ PYBIND11_MODULE(_fpps, m) {
       .def_property_readonly("poses", &PyOdometry::poses)
       .def_property_readonly("latencies_ms", &PyOdometry::latencies)
       .def_property_readonly("map_points", &PyOdometry::mapPoints);
+
+  py::class_<LocalizerOptions>(m, "LocalizerOptions")
+      .def(py::init<>())
+      .def_readwrite("sample", &LocalizerOptions::sample)
+      .def_readwrite("source_voxel", &LocalizerOptions::source_voxel)
+      .def_readwrite("constant_velocity", &LocalizerOptions::constant_velocity)
+      .def_readwrite("min_inlier_share", &LocalizerOptions::min_inlier_share)
+      .def_readwrite("max_rmse", &LocalizerOptions::max_rmse);
+  py::class_<PyLocalizer>(m, "Localizer")
+      .def(py::init<py::handle, py::handle, std::optional<std::string>, Settings, BackendOptions, LocalizerOptions>())
+      .def("localize", &PyLocalizer::localize, py::arg("points"), py::arg("prior") = py::none())
+      .def_property_readonly("map_points", &PyLocalizer::mapPoints);
 
   m.def("read_cloud", [](const std::string& path) {
     PointCloud c;

@@ -160,3 +160,21 @@ def test_bad_odometry_map_options_raise_value_error(kwargs, match):
     with pytest.raises(ValueError, match=match):
         odometry = fpps.Odometry(**kwargs)
         odometry.register(street())
+
+
+def test_localizer_lands_scans_on_a_prior_map_and_reports_a_lost_one():
+    world = street(20000, seed=30)
+    truth = [motion(0.01 * k, (0.5 * k, 0.1 * k, 0)) for k in range(4)]  # map <- sensor
+    scans = [moved(street(6000, seed=40 + k), np.linalg.inv(T)) for k, T in enumerate(truth)]
+    loc = fpps.Localizer(world, truth[0] @ motion(0.03, (0.4, -0.3, 0)), sample=0)
+    assert loc.map_points == len(world)
+    for T, scan in zip(truth, scans):
+        r = loc.localize(scan)
+        assert not r["lost"] and r["inlier_share"] > 0.95, r
+        assert np.abs(r["pose"][:3, 3] - T[:3, 3]).max() < 0.01, (r["pose"], T)
+    elsewhere = moved(scans[0], motion(0, (300, 0, 0)))  # beyond the search around the last pose
+    r = loc.localize(elsewhere)
+    assert r["lost"] and not r["recovered"], r
+    assert not loc.localize(scans[3])["lost"]
+    with pytest.raises(ValueError, match="map"):
+        fpps.Localizer(np.zeros((0, 3), np.float32), np.eye(4))

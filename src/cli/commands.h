@@ -38,6 +38,8 @@ Verb addOdometry(CLI::App& app);
 Verb addEval(CLI::App& app);
 Verb addBench(CLI::App& app);
 Verb addFpgaModel(CLI::App& app);
+Verb addMap(CLI::App& app);
+Verb addLocalize(CLI::App& app);
 
 // fpps bench --sweep (bench_sweep.cpp).
 int runSweep(const IcpFlags& flags, const std::vector<std::string>& engines, const std::string& csv_path,

@@ -8,8 +8,9 @@ int main(int argc, char** argv) {
   CLI::App app{"fpps: ICP point-cloud registration (PCL-compatible) on OpenCL devices and the CPU"};
   app.require_subcommand(0, 1);
   const std::vector<fpps::cli::Verb> verbs = {
-      fpps::cli::addOdometry(app), fpps::cli::addAlign(app), fpps::cli::addDevices(app),  fpps::cli::addSynth(app),
-      fpps::cli::addEval(app),     fpps::cli::addBench(app), fpps::cli::addFpgaModel(app)};
+      fpps::cli::addOdometry(app),  fpps::cli::addAlign(app), fpps::cli::addDevices(app),
+      fpps::cli::addSynth(app),     fpps::cli::addEval(app),  fpps::cli::addBench(app),
+      fpps::cli::addFpgaModel(app), fpps::cli::addMap(app),   fpps::cli::addLocalize(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,100 @@
+// fpps localize: every scan of a sequence registered against a prior map
+// (prepared once), from the last good pose; lost frames reported, not written.
+#include <fstream>
+#include <iostream>
+
+#include "bench_stats.h"
+#include "cli_support.h"
+#include "commands.h"
+#include "fpps/io.h"
+#include "fpps/localizer.h"
+#include "validators.h"
+
+namespace fpps::cli {
+namespace {
+
+struct LocalizeFlags {
+  std::string map, dir, init, poses, csv, frames;
+  std::size_t every = 1;
+  LocalizerOptions options;
+  SequenceOptions sequence;
+  IcpFlags icp;
+};
+
+void writeCsv(const std::string& path, const std::vector<LocalizedFrame>& frames,
+              const std::vector<std::size_t>& indices) {
+  std::ofstream csv(path);
+  csv << "frame,lost,recovered,inlier_share,rmse,iterations,latency_ms,x,y,z\n";
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const auto& f = frames[k];
+    csv << indices[k] << "," << f.lost << "," << f.recovered << "," << f.inlier_share << "," << f.rmse << ","
+        << f.iterations << "," << f.latency_ms << "," << f.pose(0, 3) << "," << f.pose(1, 3) << "," << f.pose(2, 3)
+        << "\n";
+  }
+  if (!csv) throw std::runtime_error("fpps: cannot write " + path);
+}
+
+int run(LocalizeFlags& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto map = std::make_shared<const PointCloud>(readCloud(f.map));
+  const Sequence seq = readSequence(f.dir, f.sequence);
+  IterativeClosestPoint icp(f.icp.backend, f.icp.options);
+  f.icp.apply(icp);
+  icp.hardwareInitialize();
+  Localizer localizer(icp, map, readMatrix(f.init).cast<double>(), f.options);
+  const double load_ms = millisecondsSince(t0);
+  std::size_t first = 0, last = seq.scans.size() - 1;
+  parseFrameRange(f.frames, first, last);
+  last = std::min(last, seq.scans.size() - 1);
+  std::vector<std::size_t> indices;
+  Trajectory written;
+  std::size_t lost = 0, recovered = 0;
+  std::vector<double> latency;
+  for (std::size_t i = first; i <= last; i += f.every) {
+    const LocalizedFrame r = localizer.localize(seq.readScan(i).points);
+    indices.push_back(i);
+    latency.push_back(r.latency_ms);
+    if (r.lost) {
+      ++lost;
+      std::cerr << "fpps: frame " << i << " lost: " << fixed(100 * r.inlier_share, 1)
+                << " % of its points near the map, RMSE " << fixed(r.rmse, 3) << " m\n";
+    } else {
+      recovered += r.recovered;
+      if (r.recovered) std::cerr << "fpps: frame " << i << " found again by the search\n";
+      written.push_back(r.pose);
+    }
+  }
+  if (!f.poses.empty()) writeKittiPoses(f.poses, written);
+  if (!f.csv.empty()) writeCsv(f.csv, localizer.frames(), indices);
+  std::cout << "localize: " << indices.size() << " frames of " << seq.name << " against " << map->size()
+            << " map points (" << f.map << "), " << lost << " lost, " << recovered << " found by the search\n"
+            << "map loaded in " << fixed(load_ms, 1) << " ms; time per frame: median "
+            << fixed(quantile(latency, 0.5), 2) << " ms, max "
+            << fixed(*std::max_element(latency.begin(), latency.end()), 2)
+            << " ms (the first frame prepares the map)\n";
+  return lost ? 1 : 0;
+}
+
+}  // namespace
+
+Verb addLocalize(CLI::App& app) {
+  auto f = std::make_shared<LocalizeFlags>();
+  f->icp.method = "point-to-plane";
+  CLI::App* cmd = app.add_subcommand("localize", "register every scan of a sequence against a prior map");
+  cmd->add_option("sequence", f->dir, "KITTI sequence directory or folder of scans")->required();
+  cmd->add_option("--map", f->map, "the map (.pcd, .ply or .bin), as fpps map writes it")->required();
+  cmd->add_option("--init", f->init, "the first scan's pose in the map: a file with a 4x4 or 3x4 matrix")->required();
+  cmd->add_option("--poses", f->poses, "write the landed frames' poses, map <- Velodyne (KITTI format)");
+  cmd->add_option("--csv", f->csv, "write one row per frame: lost, found by the search, inlier share, RMSE, time");
+  cmd->add_option("--frames", f->frames, "A:B, the first and last frame");
+  cmd->add_option("--every", f->every, "every Nth frame from the first")->check(Positive);
+  cmd->add_option("--min-inlier-share", f->options.min_inlier_share,
+                  "a frame lands with at least this share of its points near the map")
+      ->check(CLI::Range(0.01, 1.0));
+  cmd->add_option("--max-rmse", f->options.max_rmse, "... and their RMSE at most this (m)")->check(Positive);
+  cmd->add_flag("--velodyne-poses", f->sequence.velodyne_poses, "poses/NN.txt are Velodyne-frame poses (ignore Tr)");
+  f->icp.add(*cmd);
+  return {cmd, [f]() { return run(*f); }};
+}
+
+}  // namespace fpps::cli

@@ -1,0 +1,62 @@
+// fpps map: scans placed by given poses (odometry's or the ground truth's),
+// merged and voxel-thinned into one map cloud for fpps localize.
+#include <Eigen/LU>
+#include <iostream>
+
+#include "cli_support.h"
+#include "commands.h"
+#include "fpps/io.h"
+#include "fpps/localizer.h"
+#include "validators.h"
+
+namespace fpps::cli {
+namespace {
+
+struct MapFlags {
+  std::string dir, poses, out, frames;
+  double voxel = 0.2;  // measured: as accurate as 0.1 m on the raw drive, at half the time per frame
+  std::size_t every = 1;
+  SequenceOptions sequence;
+};
+
+// KITTI camera-frame poses (as fpps odometry and KITTI's ground truth write
+// them) as map <- Velodyne poses, the map's frame the first pose's Velodyne.
+Trajectory velodynePoses(const Trajectory& camera, const Eigen::Matrix4d& velo_to_cam) {
+  Trajectory v;
+  for (const Pose& P : camera) v.push_back(velo_to_cam.inverse() * camera.front().inverse() * P * velo_to_cam);
+  return v;
+}
+
+int run(const MapFlags& f) {
+  const Sequence seq = readSequence(f.dir, f.sequence);
+  const Trajectory poses = velodynePoses(readKittiPoses(f.poses), seq.velo_to_cam);
+  std::size_t first = 0, last = seq.scans.size() - 1;
+  parseFrameRange(f.frames, first, last);
+  last = std::min(last, seq.scans.size() - 1);
+  std::vector<std::size_t> frames;
+  for (std::size_t i = first; i <= last; i += f.every) frames.push_back(i);
+  const PointCloud map = buildMap(seq, poses, frames, f.voxel);
+  writeCloud(f.out, map);
+  std::cout << "map: " << frames.size() << " scans of " << seq.name << " (frames " << first << " to " << last
+            << (f.every > 1 ? ", every " + std::to_string(f.every) : "") << "), " << map.size() << " points in "
+            << f.voxel << " m voxels, written to " << f.out << "\n";
+  return 0;
+}
+
+}  // namespace
+
+Verb addMap(CLI::App& app) {
+  auto f = std::make_shared<MapFlags>();
+  CLI::App* cmd = app.add_subcommand("map", "merge scans placed by their poses into a map for fpps localize");
+  cmd->add_option("sequence", f->dir, "KITTI sequence directory or folder of scans")->required();
+  cmd->add_option("--poses", f->poses, "poses of the scans (KITTI format, camera frame, as odometry writes)")
+      ->required();
+  cmd->add_option("--out", f->out, "the map (.pcd, .ply or .bin), in the first pose's Velodyne frame")->required();
+  cmd->add_option("--voxel", f->voxel, "keep one point per voxel of this size (m; 0: all)")->check(NonNegative);
+  cmd->add_option("--frames", f->frames, "A:B, the first and last frame");
+  cmd->add_option("--every", f->every, "every Nth frame from the first")->check(Positive);
+  cmd->add_flag("--velodyne-poses", f->sequence.velodyne_poses, "poses/NN.txt are Velodyne-frame poses (ignore Tr)");
+  return {cmd, [f]() { return run(*f); }};
+}
+
+}  // namespace fpps::cli

@@ -1,0 +1,118 @@
+#include "fpps/localizer.h"
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "fpps/local_map.h"
+#include "fpps/sampling.h"
+
+namespace fpps {
+
+Localizer::Localizer(IterativeClosestPoint& icp, std::shared_ptr<const PointCloud> map, const Pose& initial,
+                     const LocalizerOptions& options)
+    : icp_(icp), map_(std::move(map)), o_(options), last_good_(initial) {
+  if (!map_ || map_->empty()) throw std::invalid_argument("fpps: localizer: the map is empty");
+  if (!(o_.min_inlier_share > 0 && o_.min_inlier_share <= 1))
+    throw std::invalid_argument("fpps: localizer: min_inlier_share must be in (0, 1]");
+  icp_.setInputTarget(map_);  // prepared at the first align, kept for every frame after
+}
+
+Localizer::Attempt Localizer::attempt(const Pose& from, std::size_t source_points) {
+  icp_.setTransformationMatrix(from.cast<float>());
+  const Pose pose = icp_.align().cast<double>();
+  const StopReason why = icp_.getStopReason();
+  if (why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate) return {from, 0, INFINITY, false};
+  const double d = icp_.getMaxCorrespondenceDistance();
+  const double share = double(icp_.getCorrespondences().size()) / double(source_points);
+  return {pose, share, std::sqrt(icp_.getFitnessScore(d * d)), icp_.hasConverged()};
+}
+
+bool Localizer::lands(const Attempt& a) const {
+  return a.converged && a.inlier_share >= o_.min_inlier_share && a.rmse <= o_.max_rmse;
+}
+
+namespace {
+// Seeds about `centre`: every offset in x and y and in yaw, the sensor's own axes.
+std::vector<Pose> searchSeeds(const Pose& centre, const LocalizerOptions& o) {
+  std::vector<Pose> seeds;
+  for (double dx : o.search_offsets_m)
+    for (double dy : o.search_offsets_m)
+      for (double yaw : o.search_yaw_deg) {
+        Pose step = Pose::Identity();
+        step.topLeftCorner<3, 3>() = Eigen::AngleAxisd(yaw * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+        step.topRightCorner<3, 1>() = Eigen::Vector3d(dx, dy, 0);
+        seeds.push_back(centre * step);
+      }
+  return seeds;
+}
+}  // namespace
+
+// Every seed briefly (a few iterations each), then the best refined with the
+// full iteration count.
+Localizer::Attempt Localizer::search(const Pose& centre, std::size_t source_points) {
+  const int iterations = icp_.getMaximumIterations();
+  icp_.setMaximumIterations(o_.search_iterations);
+  Attempt best{centre, -1, INFINITY, false};
+  auto better = [&](const Attempt& a) {  // near enough of the map, then the closest fit
+    const bool near = a.inlier_share >= o_.min_inlier_share, best_near = best.inlier_share >= o_.min_inlier_share;
+    return near != best_near ? near : near ? a.rmse < best.rmse : a.inlier_share > best.inlier_share;
+  };
+  for (const Pose& seed : searchSeeds(centre, o_)) {
+    const Attempt a = attempt(seed, source_points);
+    if (better(a)) best = a;
+  }
+  icp_.setMaximumIterations(iterations);
+  return attempt(best.pose, source_points);
+}
+
+LocalizedFrame Localizer::localize(const PointCloud& scan, const std::optional<Pose>& prior) {
+  const auto start = std::chrono::steady_clock::now();
+  const PointCloud spread = o_.source_voxel > 0 ? voxelDownsample(finitePoints(scan), o_.source_voxel) : scan;
+  PointCloud source = o_.sample ? randomSample(spread, o_.sample, frames_.size()) : spread;
+  const std::size_t n = source.size();
+  if (n < 3) throw std::invalid_argument("fpps: localizer: the scan has fewer than 3 points");
+  icp_.setInputSource(std::move(source));
+  // Predict: the last good pose moved by the prior or the last motion (none after a lost frame).
+  const Pose motion = prior ? *prior : (o_.constant_velocity && !lost_ ? velocity_ : Pose(Pose::Identity()));
+  const Pose prediction = last_good_ * motion;
+  Attempt best = attempt(prediction, n);
+  bool recovered = false;
+  if (!lands(best)) best = search(prediction, n), recovered = lands(best);
+  LocalizedFrame f;
+  f.frame = frames_.size();
+  f.lost = !lands(best);
+  f.recovered = recovered;
+  f.pose = f.lost ? prediction : best.pose;
+  f.inlier_share = best.inlier_share;
+  f.rmse = best.rmse;
+  f.fitness = best.rmse * best.rmse;
+  f.iterations = icp_.getIterations();
+  f.conditioning = icp_.getConditioning();
+  if (!f.lost) {
+    velocity_ = lost_ || frames_.empty() ? Pose(Pose::Identity()) : Pose(last_good_.inverse() * best.pose);
+    last_good_ = best.pose;
+  }
+  lost_ = f.lost;
+  f.latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  frames_.push_back(f);
+  return f;
+}
+
+PointCloud buildMap(const Sequence& sequence, const Trajectory& velodyne_poses, const std::vector<std::size_t>& frames,
+                    double voxel) {
+  if (frames.empty()) throw std::invalid_argument("fpps: map: no frames to build it from");
+  PointCloud merged;
+  for (std::size_t i : frames) {
+    if (i >= velodyne_poses.size())
+      throw std::invalid_argument("fpps: map: no pose for frame " + std::to_string(i) + " (" +
+                                  std::to_string(velodyne_poses.size()) + " poses)");
+    const PointCloud scan = transformed(finitePoints(sequence.readScan(i).points), velodyne_poses[i].cast<float>());
+    for (std::size_t k = 0; k < scan.size(); ++k) merged.push_back(scan.point(k));
+    if (voxel > 0 && merged.size() > 8'000'000) merged = voxelDownsample(merged, voxel);  // bounded while merging
+  }
+  return voxel > 0 ? voxelDownsample(merged, voxel) : merged;
+}
+
+}  // namespace fpps

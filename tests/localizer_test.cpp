@@ -1,0 +1,157 @@
+// Localization in a prior map: a synthetic drive's odd frames against a map
+// of its even frames at their true poses (known to the millimetre), a frame
+// that does not land reported lost, a wrong first pose found by the search or
+// reported, and the same poses from every backend.
+#include "fpps/localizer.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <memory>
+
+#include "cli_helpers.h"
+#include "fpps/evaluation.h"
+#include "fpps/io.h"
+#include "fpps/synthetic_lidar.h"
+#include "test_data.h"
+
+namespace fpps {
+namespace {
+
+struct Drive {
+  Sequence seq;
+  Trajectory truth;  // map <- Velodyne, frame 0 the identity
+};
+
+// Written once per process: 16 frames of the simulated street.
+const Drive& drive() {
+  static const Drive d = [] {
+    SyntheticLidarOptions o;
+    o.frames = 16;
+    o.seed = 3;
+    const std::string root = ::testing::TempDir() + "fpps_localizer_" + std::to_string(::getpid());
+    Drive out{readSequence(writeSyntheticKitti(root, "00", o)), simulateLidarSequence(o).velodyne_poses};
+    return out;
+  }();
+  return d;
+}
+
+std::shared_ptr<const PointCloud> evenFramesMap() {
+  std::vector<std::size_t> even;
+  for (std::size_t i = 0; i < drive().truth.size(); i += 2) even.push_back(i);
+  return std::make_shared<const PointCloud>(buildMap(drive().seq, drive().truth, even, 0.1));
+}
+
+IterativeClosestPoint planeIcp(const std::string& backend) {
+  return test::paperIcp(backend, Method::PointToPlane);
+}
+
+Pose offset(double dx, double dy, double yaw_deg) {
+  Pose p = Pose::Identity();
+  p.topLeftCorner<3, 3>() = Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  p.topRightCorner<3, 1>() = Eigen::Vector3d(dx, dy, 0);
+  return p;
+}
+
+double translationError(const Pose& a, const Pose& b) {
+  return (a.topRightCorner<3, 1>() - b.topRightCorner<3, 1>()).norm();
+}
+
+// The odd frames from their first pose 1 m and 5 degrees off; returns each frame's result.
+std::vector<LocalizedFrame> localizeOddFrames(const std::string& backend, const Pose& first_offset) {
+  IterativeClosestPoint icp = planeIcp(backend);
+  Localizer localizer(icp, evenFramesMap(), drive().truth[1] * first_offset);
+  for (std::size_t i = 1; i < drive().truth.size(); i += 2) localizer.localize(drive().seq.readScan(i).points);
+  return localizer.frames();
+}
+
+TEST(Localizer, OddFramesLandWithinMillimetresOfTheirKnownPoses) {
+  const auto frames = localizeOddFrames("cpu", offset(0.7, 0.7, 5));
+  ASSERT_EQ(frames.size(), 8u);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const Pose& truth = drive().truth[2 * k + 1];
+    const double t = translationError(frames[k].pose, truth);
+    const double r = rotationAngleDeg(truth.inverse() * frames[k].pose);
+    std::cout << "[localize] frame " << 2 * k + 1 << ": " << t * 1000 << " mm, " << r << " deg, inliers "
+              << frames[k].inlier_share << ", RMSE " << frames[k].rmse << " m\n";
+    EXPECT_FALSE(frames[k].lost);
+    EXPECT_LT(t, 0.01) << "frame " << 2 * k + 1;  // measured 0.5-7 mm
+    EXPECT_LT(r, 0.05) << "frame " << 2 * k + 1;
+  }
+}
+
+TEST(Localizer, EveryBackendGivesTheSamePoses) {
+  const auto cpu = localizeOddFrames("cpu", offset(0.7, 0.7, 5));
+  for (const std::string& backend : test::runnableBackends()) {
+    const auto other = localizeOddFrames(backend, offset(0.7, 0.7, 5));
+    ASSERT_EQ(other.size(), cpu.size());
+    for (std::size_t k = 0; k < cpu.size(); ++k) EXPECT_EQ(other[k].pose, cpu[k].pose) << backend << " frame " << k;
+  }
+}
+
+// A scan turned 90 degrees about the sensor (as a street seen crosswise:
+// its ground and some facades still near the map) does not land: lost, its
+// pose the prediction; the next real scan lands again from the last good pose.
+TEST(Localizer, AFrameThatDoesNotLandIsReportedLost) {
+  IterativeClosestPoint icp = planeIcp("cpu");
+  Localizer localizer(icp, evenFramesMap(), drive().truth[1]);
+  EXPECT_FALSE(localizer.localize(drive().seq.readScan(1).points).lost);
+  const PointCloud elsewhere = transformed(drive().seq.readScan(3).points, offset(0, 0, 90).cast<float>());
+  const LocalizedFrame lost = localizer.localize(elsewhere);
+  EXPECT_TRUE(lost.lost);
+  std::cout << "[localize] crosswise scan: inliers " << lost.inlier_share << ", RMSE " << lost.rmse << " m\n";
+  EXPECT_LT(lost.inlier_share, 0.95);
+  const LocalizedFrame back = localizer.localize(drive().seq.readScan(5).points);
+  EXPECT_FALSE(back.lost);
+  EXPECT_LT(translationError(back.pose, drive().truth[5]), 0.01);
+}
+
+// 5 m and 30 degrees off: the prediction does not land, the search finds it.
+// 60 m off, beyond the search: reported lost, never a wrong pose.
+TEST(Localizer, AWrongFirstPoseIsFoundOrReported) {
+  const auto far = localizeOddFrames("cpu", offset(3.5, 3.5, 30));
+  EXPECT_TRUE(far[0].recovered);
+  for (std::size_t k = 0; k < far.size(); ++k) {
+    EXPECT_FALSE(far[k].lost) << k;
+    EXPECT_LT(translationError(far[k].pose, drive().truth[2 * k + 1]), 0.01) << k;
+  }
+  IterativeClosestPoint icp = planeIcp("cpu");
+  Localizer localizer(icp, evenFramesMap(), drive().truth[1] * offset(60, 0, 0));
+  const LocalizedFrame r = localizer.localize(drive().seq.readScan(1).points);
+  EXPECT_TRUE(r.lost);
+  EXPECT_FALSE(r.recovered);
+}
+
+TEST(Localizer, BadInputIsNamed) {
+  IterativeClosestPoint icp = planeIcp("cpu");
+  EXPECT_THROW(Localizer(icp, std::make_shared<const PointCloud>(), Pose::Identity()), std::invalid_argument);
+  Localizer localizer(icp, evenFramesMap(), Pose::Identity());
+  EXPECT_THROW(localizer.localize(PointCloud()), std::invalid_argument);
+  EXPECT_THROW(buildMap(drive().seq, Trajectory(2, Pose::Identity()), {0, 5}, 0.1), std::invalid_argument);
+}
+
+// The verbs: fpps map, then fpps localize, as a user runs them.
+TEST(Localizer, MapAndLocalizeCommands) {
+  const std::string base = ::testing::TempDir() + "fpps_localize_cli_" + std::to_string(::getpid());
+  const std::string seq = drive().seq.scans.front().substr(0, drive().seq.scans.front().rfind("/velodyne"));
+  const auto map = test::runCli("map " + seq + " --poses " + seq + "/../../poses/00.txt --out " + base +
+                                ".pcd --every 2 --voxel 0.1");
+  ASSERT_EQ(map.status, 0) << map.err;
+  EXPECT_NE(map.out.find("8 scans of 00"), std::string::npos) << map.out;
+  writeKittiPoses(base + "_init.txt", {drive().truth[1] * offset(0.7, 0.7, 5)});
+  const auto loc =
+      test::runCli("localize " + seq + " --map " + base + ".pcd --init " + base +
+                   "_init.txt --frames 1:15 --every 2 --poses " + base + "_poses.txt --csv " + base + ".csv");
+  ASSERT_EQ(loc.status, 0) << loc.err;
+  EXPECT_NE(loc.out.find("8 frames of 00"), std::string::npos) << loc.out;
+  EXPECT_NE(loc.out.find("0 lost"), std::string::npos) << loc.out;
+  const Trajectory poses = readKittiPoses(base + "_poses.txt");
+  ASSERT_EQ(poses.size(), 8u);
+  EXPECT_LT(translationError(poses.back(), drive().truth[15]), 0.005);
+  const auto missing = test::runCli("localize " + seq + " --map " + base + "_none.pcd --init " + base + "_init.txt");
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.err.find("_none.pcd"), std::string::npos) << missing.err;
+}
+
+}  // namespace
+}  // namespace fpps
