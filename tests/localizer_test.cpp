@@ -148,6 +148,12 @@ TEST(Localizer, MapAndLocalizeCommands) {
   const Trajectory poses = readKittiPoses(base + "_poses.txt");
   ASSERT_EQ(poses.size(), 8u);
   EXPECT_LT(translationError(poses.back(), drive().truth[15]), 0.005);
+  for (const std::string verb : {"localize " + seq + " --map " + base + ".pcd --init " + base + "_init.txt",
+                                 "map " + seq + " --poses " + seq + "/../../poses/00.txt --out " + base + "_x.pcd"}) {
+    const auto beyond = test::runCli(verb + " --frames 200:300");  // the sequence has 16 frames
+    EXPECT_EQ(beyond.status, 1) << verb;
+    EXPECT_NE(beyond.err.find("frames 200 to 300 asked, sequence 00 has 16"), std::string::npos) << beyond.err;
+  }
   const auto missing = test::runCli("localize " + seq + " --map " + base + "_none.pcd --init " + base + "_init.txt");
   EXPECT_EQ(missing.status, 1);
   EXPECT_NE(missing.err.find("_none.pcd"), std::string::npos) << missing.err;

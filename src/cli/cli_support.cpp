@@ -3,6 +3,7 @@
 #include <stdlib.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <stdexcept>
 
@@ -21,6 +22,19 @@ void parseFrameRange(const std::string& spec, std::size_t& first, std::size_t& l
     throw CLI::ValidationError("--frames", "expected A:B (first and last frame), got '" + spec + "'");
   }
   if (first > last) throw CLI::ValidationError("--frames", "A:B needs A <= B, got '" + spec + "'");
+}
+
+std::vector<std::size_t> chosenFrames(const std::string& spec, std::size_t every, const Sequence& seq,
+                                      const std::string& who) {
+  std::size_t first = 0, last = seq.scans.empty() ? 0 : seq.scans.size() - 1;
+  parseFrameRange(spec, first, last);
+  std::vector<std::size_t> frames;
+  for (std::size_t i = first; i < seq.scans.size() && i <= last; i += std::max<std::size_t>(every, 1))
+    frames.push_back(i);
+  if (frames.empty())
+    throw std::invalid_argument("fpps: " + who + ": frames " + std::to_string(first) + " to " + std::to_string(last) +
+                                " asked, sequence " + seq.name + " has " + std::to_string(seq.scans.size()));
+  return frames;
 }
 
 SyntheticDataset::SyntheticDataset(std::size_t frames) {

@@ -2,12 +2,21 @@
 // Pieces the sequence verbs (odometry, bench) share.
 #include <string>
 #include <utility>
+#include <vector>
+
+#include "fpps/sequence.h"
 
 namespace fpps::cli {
 
 // "A:B" (or "A:") as first and last frame; CLI::ValidationError otherwise.
 // Leaves first/last untouched for an empty spec.
 void parseFrameRange(const std::string& spec, std::size_t& first, std::size_t& last);
+
+// The frames of `seq` that --frames A:B and --every N choose (a range past
+// the end ends at the last frame); std::invalid_argument naming the range
+// and the sequence's frames when none is left.
+std::vector<std::size_t> chosenFrames(const std::string& spec, std::size_t every, const Sequence& seq,
+                                      const std::string& who);
 
 // A synthetic KITTI-layout dataset in a fresh temporary folder, removed when
 // this object goes away.

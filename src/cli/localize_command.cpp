@@ -43,14 +43,12 @@ int run(LocalizeFlags& f) {
   icp.hardwareInitialize();
   Localizer localizer(icp, map, readMatrix(f.init).cast<double>(), f.options);
   const double load_ms = millisecondsSince(t0);
-  std::size_t first = 0, last = seq.scans.size() - 1;
-  parseFrameRange(f.frames, first, last);
-  last = std::min(last, seq.scans.size() - 1);
+  const std::vector<std::size_t> chosen = chosenFrames(f.frames, f.every, seq, "localize");
   std::vector<std::size_t> indices;
   Trajectory written;
   std::size_t lost = 0, recovered = 0;
   std::vector<double> latency;
-  for (std::size_t i = first; i <= last; i += f.every) {
+  for (std::size_t i : chosen) {
     const LocalizedFrame r = localizer.localize(seq.readScan(i).points);
     indices.push_back(i);
     latency.push_back(r.latency_ms);

@@ -30,16 +30,12 @@ Trajectory velodynePoses(const Trajectory& camera, const Eigen::Matrix4d& velo_t
 int run(const MapFlags& f) {
   const Sequence seq = readSequence(f.dir, f.sequence);
   const Trajectory poses = velodynePoses(readKittiPoses(f.poses), seq.velo_to_cam);
-  std::size_t first = 0, last = seq.scans.size() - 1;
-  parseFrameRange(f.frames, first, last);
-  last = std::min(last, seq.scans.size() - 1);
-  std::vector<std::size_t> frames;
-  for (std::size_t i = first; i <= last; i += f.every) frames.push_back(i);
+  const std::vector<std::size_t> frames = chosenFrames(f.frames, f.every, seq, "map");
   const PointCloud map = buildMap(seq, poses, frames, f.voxel);
   writeCloud(f.out, map);
-  std::cout << "map: " << frames.size() << " scans of " << seq.name << " (frames " << first << " to " << last
-            << (f.every > 1 ? ", every " + std::to_string(f.every) : "") << "), " << map.size() << " points in "
-            << f.voxel << " m voxels, written to " << f.out << "\n";
+  std::cout << "map: " << frames.size() << " scans of " << seq.name << " (frames " << frames.front() << " to "
+            << frames.back() << (f.every > 1 ? ", every " + std::to_string(f.every) : "") << "), " << map.size()
+            << " points in " << f.voxel << " m voxels, written to " << f.out << "\n";
   return 0;
 }
 
