@@ -69,25 +69,6 @@ done
 echo "installed headers compiled alone: $headers${skipped:+ (no PCL here for:$skipped)}"
 if [ -n "$skipped" ] && [ "${FPPS_REQUIRE_PCL:-0}" = "1" ]; then echo "PCL's headers missing"; exit 1; fi
 
-# Relocatable: the prefix moved, the consumers configured and run again.
-mv "$prefix" "$work/moved"
-prefix="$work/moved"
-cmake -S "$root/examples" -B "$work/cmake-moved" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \
-  >"$work/configure-moved.log" || { cat "$work/configure-moved.log"; exit 1; }
-cmake --build "$work/cmake-moved" -j2 --target align_files >"$work/build-moved.log" ||
-  { cat "$work/build-moved.log"; exit 1; }
-for b in $backends; do  # opencl: the kernel sources found where the package now is
-  "$work/cmake-moved/align_files" "$kitti/000001.bin" "$kitti/000000.bin" "$b" >"$work/moved.$b.out"
-  cmp "$work/cmake.$b.out" "$work/moved.$b.out"
-done
-mkdir -p "$work/pc-moved"
-PKG_CONFIG_PATH="$prefix/lib/pkgconfig" make -s -C "$work/pc-moved" -f "$root/examples/pkg-config/Makefile" \
-  EXAMPLES="$root/examples"
-LD_LIBRARY_PATH="$prefix/lib" "$work/pc-moved/align_files" "$kitti/000001.bin" "$kitti/000000.bin" cpu \
-  >"$work/pc-moved.out"
-cmp "$work/cmake.cpu.out" "$work/pc-moved.out"
-"$prefix/bin/fpps" align --json >/dev/null
-echo "prefix moved: the same answers"
 
 if [ -x "$work/cmake/register_fpps" ]; then
   b0="$data/pcl/bun0.pcd" b4="$data/pcl/bun4.pcd"
@@ -107,4 +88,25 @@ if [ -x "$work/cmake/register_fpps" ]; then
 elif [ "${FPPS_REQUIRE_PCL:-0}" = "1" ]; then
   echo "PCL drop-in example not built (PCL missing)"; exit 1
 fi
+
+# Relocatable: the prefix moved, the consumers configured and run again (last:
+# the programs built above, linked to a shared libfpps, point at the old prefix).
+mv "$prefix" "$work/moved"
+prefix="$work/moved"
+cmake -S "$root/examples" -B "$work/cmake-moved" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \
+  >"$work/configure-moved.log" || { cat "$work/configure-moved.log"; exit 1; }
+cmake --build "$work/cmake-moved" -j2 --target align_files >"$work/build-moved.log" ||
+  { cat "$work/build-moved.log"; exit 1; }
+for b in $backends; do  # opencl: the kernel sources found where the package now is
+  "$work/cmake-moved/align_files" "$kitti/000001.bin" "$kitti/000000.bin" "$b" >"$work/moved.$b.out"
+  cmp "$work/cmake.$b.out" "$work/moved.$b.out"
+done
+mkdir -p "$work/pc-moved"
+PKG_CONFIG_PATH="$prefix/lib/pkgconfig" make -s -C "$work/pc-moved" -f "$root/examples/pkg-config/Makefile" \
+  EXAMPLES="$root/examples"
+LD_LIBRARY_PATH="$prefix/lib" "$work/pc-moved/align_files" "$kitti/000001.bin" "$kitti/000000.bin" cpu \
+  >"$work/pc-moved.out"
+cmp "$work/cmake.cpu.out" "$work/pc-moved.out"
+"$prefix/bin/fpps" align --json >/dev/null
+echo "prefix moved: the same answers"
 echo install-ok
