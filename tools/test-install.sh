@@ -40,7 +40,9 @@ bad = [(g, w) for g, w in zip(got, want) if abs(g - w) > 1e-7 * max(1.0, abs(w))
 assert not bad, f"{sys.argv[2]}: differs from the library's answer: {bad}"
 PY
 }
-backends="cpu flann $("$build/fpps" devices | head -1 | grep -qw opencl && echo opencl)"
+"$build/fpps" devices >"$work/devices.txt"  # its first line lists the backends built
+backends="cpu flann"
+if head -1 "$work/devices.txt" | grep -qw opencl; then backends="$backends opencl"; fi
 for b in $backends; do
   "$work/cmake/align_files" "$kitti/000001.bin" "$kitti/000000.bin" "$b" >"$work/cmake.$b.out"
   head -1 "$work/cmake.$b.out"
