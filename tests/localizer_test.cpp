@@ -122,6 +122,36 @@ TEST(Localizer, AWrongFirstPoseIsFoundOrReported) {
   EXPECT_FALSE(r.recovered);
 }
 
+// An organized sensor's scan: as many (0, 0, 0) no-returns as points, and a
+// NaN row. Neither the map nor the source may take them for points: a map
+// built from such scans holds none at a sensor position, and the odd frames
+// land where the dense scans do, with the source taken as it is (no voxel
+// grid to collapse the zeros into one point).
+StampedScan withNoReturns(StampedScan scan) {
+  const std::size_t n = scan.points.size();
+  for (std::size_t i = 0; i < n; ++i) scan.points.push_back({0.0f, 0.0f, 0.0f});
+  scan.points.push_back({NAN, NAN, NAN});
+  return scan;
+}
+
+TEST(Localizer, AnOrganizedSensorsNoReturnsAreNotPoints) {
+  Sequence organized = drive().seq;
+  organized.reader = [](std::size_t i) { return withNoReturns(drive().seq.readScan(i)); };
+  std::vector<std::size_t> even;
+  for (std::size_t i = 0; i < drive().truth.size(); i += 2) even.push_back(i);
+  auto map = std::make_shared<const PointCloud>(buildMap(organized, drive().truth, even, 0.1));
+  EXPECT_EQ(map->size(), evenFramesMap()->size());
+  IterativeClosestPoint icp = planeIcp("cpu");
+  LocalizerOptions o;
+  o.source_voxel = 0;
+  Localizer localizer(icp, map, drive().truth[1] * offset(0.7, 0.7, 5), o);
+  for (std::size_t i = 1; i < drive().truth.size(); i += 2) {
+    const LocalizedFrame f = localizer.localize(organized.readScan(i).points);
+    EXPECT_FALSE(f.lost) << "frame " << i << ": inliers " << f.inlier_share;
+    EXPECT_LT(translationError(f.pose, drive().truth[i]), 0.01) << "frame " << i;
+  }
+}
+
 TEST(Localizer, BadInputIsNamed) {
   IterativeClosestPoint icp = planeIcp("cpu");
   EXPECT_THROW(Localizer(icp, std::make_shared<const PointCloud>(), Pose::Identity()), std::invalid_argument);
@@ -148,8 +178,8 @@ TEST(Localizer, MapAndLocalizeCommands) {
   const Trajectory poses = readKittiPoses(base + "_poses.txt");
   ASSERT_EQ(poses.size(), 8u);
   EXPECT_LT(translationError(poses.back(), drive().truth[15]), 0.005);
-  for (const std::string verb : {"localize " + seq + " --map " + base + ".pcd --init " + base + "_init.txt",
-                                 "map " + seq + " --poses " + seq + "/../../poses/00.txt --out " + base + "_x.pcd"}) {
+  for (const std::string& verb : {"localize " + seq + " --map " + base + ".pcd --init " + base + "_init.txt",
+                                  "map " + seq + " --poses " + seq + "/../../poses/00.txt --out " + base + "_x.pcd"}) {
     const auto beyond = test::runCli(verb + " --frames 200:300");  // the sequence has 16 frames
     EXPECT_EQ(beyond.status, 1) << verb;
     EXPECT_NE(beyond.err.find("frames 200 to 300 asked, sequence 00 has 16"), std::string::npos) << beyond.err;

@@ -44,6 +44,12 @@ class PointCloud {
 // The finite points of `cloud`; `kept`, if given, receives their indices in `cloud`.
 PointCloud finitePoints(const PointCloud& cloud, std::vector<std::size_t>* kept = nullptr);
 
+// A sensor's returns: organized drivers (Ouster, Livox, ROS PointCloud2 with
+// is_dense false) mark a missing return with NaN or (0, 0, 0), and neither
+// is a point. `kept`, if given, receives the returns' indices in `scan`.
+bool hasMissingReturns(const PointCloud& scan);
+PointCloud sensorReturns(const PointCloud& scan, std::vector<std::size_t>* kept = nullptr);
+
 // Every point moved by T (computed in float, as PCL's transformPointCloud).
 // Non-finite points are copied unchanged.
 PointCloud transformed(const PointCloud& cloud, const Eigen::Matrix4f& T);

@@ -1,6 +1,7 @@
 """The `fpps` command of the Python package: the C++ tool, built into the wheel, with every verb and
-flag it has. A recording (ROS 1/2 bag, MCAP) given to `fpps odometry` is decoded here and handed to
-the tool as a frame stream on its standard input; everything else goes to the tool unchanged."""
+flag it has. A recording (ROS 1/2 bag, MCAP) given to `fpps odometry`, `fpps map` or `fpps localize`
+is decoded here and handed to the tool as a frame stream on its standard input; everything else goes
+to the tool unchanged."""
 import os
 import pathlib
 import subprocess
@@ -11,7 +12,9 @@ from ._fpps import IoError
 from .frame_stream import write_frame, write_header
 from .recording import Recording, is_recording
 
-_OUTPUTS = ("--poses", "--tum", "--csv")  # flags whose value is a file written, never the input
+_SEQUENCE_VERBS = ("odometry", "map", "localize")  # the verbs whose input is a sequence of scans
+# Flags whose value is a file beside the input (written, or a map, pose or prior read), never the input.
+_FILE_FLAGS = ("--poses", "--tum", "--csv", "--out", "--map", "--init", "--prior")
 
 
 def engine() -> str:
@@ -21,7 +24,7 @@ def engine() -> str:
 
 def _recording_argument(args: List[str]) -> Optional[int]:
     for i, a in enumerate(args[1:], start=1):
-        if not a.startswith("-") and args[i - 1] not in _OUTPUTS and is_recording(a):
+        if not a.startswith("-") and args[i - 1] not in _FILE_FLAGS and is_recording(a):
             return i
     return None
 
@@ -59,7 +62,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     if not os.access(tool, os.X_OK):
         print(f"fpps: the C++ tool is missing from this installation ({tool})", file=sys.stderr)
         return 1
-    at = _recording_argument(args) if args and args[0] == "odometry" else None
+    at = _recording_argument(args) if args and args[0] in _SEQUENCE_VERBS else None
     if at is None:
         os.execv(tool, ["fpps", *args])  # argv[0] names the command in usage lines
     try:

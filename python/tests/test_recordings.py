@@ -104,15 +104,37 @@ def test_recording_times_drive_the_deskew(recordings, bin_folder, tmp_path):
 
 def test_the_command_has_the_tools_verbs():
     out = run("--help").stdout
-    for verb in ("align", "odometry", "eval", "synth", "bench", "devices"):
+    for verb in ("align", "odometry", "eval", "synth", "bench", "devices", "map", "localize"):
         assert verb in out
-    assert "frame stream" in run("odometry", "--help").stdout
+    for verb in ("odometry", "map", "localize"):
+        assert "frame stream" in run(verb, "--help").stdout
 
 
 def test_a_frame_range_of_a_recording(recordings, bin_folder, tmp_path):
     run("odometry", bin_folder, "--frames", "2:4", "--poses", tmp_path / "a.txt")
     run("odometry", recordings["ros1"], "--frames", "2:4", "--poses", tmp_path / "b.txt")
     assert (tmp_path / "a.txt").read_bytes() == (tmp_path / "b.txt").read_bytes()
+
+
+@pytest.mark.parametrize("kind", ["ros1", "mcap"])
+def test_map_and_localize_of_a_recording_equal_the_bin_folders(kind, recordings, bin_folder, tmp_path):
+    """A map from the even frames at odometry's poses, the odd frames localized in it: the same bytes
+    from the recording (with its NaN and (0, 0, 0) returns; MCAP organized) as from the .bin folder."""
+    poses = tmp_path / "odometry.txt"
+    run("odometry", bin_folder, "--poses", poses)
+    (tmp_path / "init.txt").write_text(poses.read_text().splitlines()[1] + "\n")
+    out = {}
+    for name, source in (("bin", bin_folder), ("rec", recordings[kind])):
+        m = run("map", source, "--poses", poses, "--every", "2", "--out", tmp_path / f"{name}.pcd")
+        assert f"{FRAMES // 2} scans" in m.stdout, m.stdout
+        loc = run("localize", source, "--map", tmp_path / "bin.pcd", "--init", tmp_path / "init.txt",
+                  "--frames", f"1:{FRAMES - 1}", "--every", "2", "--poses", tmp_path / f"{name}_poses.txt")
+        assert f"{FRAMES // 2} frames" in loc.stdout and " 0 lost" in loc.stdout, loc.stdout
+        out[name] = [(tmp_path / f"{name}.pcd").read_bytes(), (tmp_path / f"{name}_poses.txt").read_bytes()]
+    assert out["rec"] == out["bin"]
+    landed = np.loadtxt(tmp_path / "rec_poses.txt").reshape(-1, 3, 4)
+    odometry = np.loadtxt(poses).reshape(-1, 3, 4)[1::2]
+    assert np.abs(landed[:, :, 3] - odometry[:, :, 3]).max() < 0.05  # the odd frames where odometry put them
 
 
 def one_line_error(r, *words):

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "fpps/frame_stream.h"
+#include "fpps/io.h"
 #include "fpps/synthetic_lidar.h"
 
 namespace fpps::cli {
@@ -35,6 +37,27 @@ std::vector<std::size_t> chosenFrames(const std::string& spec, std::size_t every
     throw std::invalid_argument("fpps: " + who + ": frames " + std::to_string(first) + " to " + std::to_string(last) +
                                 " asked, sequence " + seq.name + " has " + std::to_string(seq.scans.size()));
   return frames;
+}
+
+Sequence openSequence(const std::string& dir, const std::string& topic, const std::string& verb,
+                      const SequenceOptions& options) {
+  if (dir == "-") return readFrameStream(stdin, "standard input");
+  if (!topic.empty())
+    throw CLI::ValidationError("--topic", "names a recording's topic, but " + dir + " is not a recording");
+  if (isRosRecording(dir))
+    throw IoError(dir +
+                  " is a ROS recording: the Python package's fpps command reads recordings (pip install . in "
+                  "fpps's checkout, then fpps " +
+                  verb + " " + dir + " --topic TOPIC ...); this build's tool reads folders of scans");
+  return readSequence(dir, options);
+}
+
+void addSequenceArgument(CLI::App& cmd, std::string& dir, std::string& topic, bool required) {
+  cmd.add_option("sequence", dir,
+                 "KITTI sequence directory (with velodyne/), a folder of scans, or - (a frame stream on standard "
+                 "input); the pip-installed fpps also reads ROS 1/2 bags and MCAP")
+      ->required(required);
+  cmd.add_option("--topic", topic, "recordings: the PointCloud2 topic (default: the only one)");
 }
 
 SyntheticDataset::SyntheticDataset(std::size_t frames) {

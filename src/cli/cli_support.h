@@ -1,5 +1,6 @@
 #pragma once
-// Pieces the sequence verbs (odometry, bench) share.
+// Pieces the sequence verbs (odometry, bench, map, localize) share.
+#include <CLI/CLI.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -17,6 +18,15 @@ void parseFrameRange(const std::string& spec, std::size_t& first, std::size_t& l
 // and the sequence's frames when none is left.
 std::vector<std::size_t> chosenFrames(const std::string& spec, std::size_t every, const Sequence& seq,
                                       const std::string& who);
+
+// The scans a sequence verb (odometry, map, localize) reads: a folder, or
+// "-", a frame stream on standard input, which the Python package's fpps
+// command writes from a ROS bag or MCAP recording (`topic` is its flag; a
+// recording named here, or a topic without one, is an error that says so).
+Sequence openSequence(const std::string& dir, const std::string& topic, const std::string& verb,
+                      const SequenceOptions& options);
+// Adds the sequence argument and --topic, as every sequence verb names them.
+void addSequenceArgument(CLI::App& cmd, std::string& dir, std::string& topic, bool required);
 
 // A synthetic KITTI-layout dataset in a fresh temporary folder, removed when
 // this object goes away.

@@ -14,7 +14,7 @@ namespace fpps::cli {
 namespace {
 
 struct LocalizeFlags {
-  std::string map, dir, init, poses, csv, frames;
+  std::string map, dir, topic, init, poses, csv, frames;
   std::size_t every = 1;
   LocalizerOptions options;
   SequenceOptions sequence;
@@ -37,7 +37,7 @@ void writeCsv(const std::string& path, const std::vector<LocalizedFrame>& frames
 int run(LocalizeFlags& f) {
   const auto t0 = std::chrono::steady_clock::now();
   auto map = std::make_shared<const PointCloud>(readCloud(f.map));
-  const Sequence seq = readSequence(f.dir, f.sequence);
+  const Sequence seq = openSequence(f.dir, f.topic, "localize", f.sequence);
   IterativeClosestPoint icp(f.icp.backend, f.icp.options);
   f.icp.apply(icp);
   icp.hardwareInitialize();
@@ -79,7 +79,7 @@ Verb addLocalize(CLI::App& app) {
   auto f = std::make_shared<LocalizeFlags>();
   f->icp.method = "point-to-plane";
   CLI::App* cmd = app.add_subcommand("localize", "register every scan of a sequence against a prior map");
-  cmd->add_option("sequence", f->dir, "KITTI sequence directory or folder of scans")->required();
+  addSequenceArgument(*cmd, f->dir, f->topic, true);
   cmd->add_option("--map", f->map, "the map (.pcd, .ply or .bin), as fpps map writes it")->required();
   cmd->add_option("--init", f->init, "the first scan's pose in the map: a file with a 4x4 or 3x4 matrix")->required();
   cmd->add_option("--poses", f->poses, "write the landed frames' poses, map <- Velodyne (KITTI format)");

@@ -13,7 +13,7 @@ namespace fpps::cli {
 namespace {
 
 struct MapFlags {
-  std::string dir, poses, out, frames;
+  std::string dir, topic, poses, out, frames;
   double voxel = 0.2;  // measured: as accurate as 0.1 m on the raw drive, at half the time per frame
   std::size_t every = 1;
   SequenceOptions sequence;
@@ -28,7 +28,7 @@ Trajectory velodynePoses(const Trajectory& camera, const Eigen::Matrix4d& velo_t
 }
 
 int run(const MapFlags& f) {
-  const Sequence seq = readSequence(f.dir, f.sequence);
+  const Sequence seq = openSequence(f.dir, f.topic, "map", f.sequence);
   const Trajectory poses = velodynePoses(readKittiPoses(f.poses), seq.velo_to_cam);
   const std::vector<std::size_t> frames = chosenFrames(f.frames, f.every, seq, "map");
   const PointCloud map = buildMap(seq, poses, frames, f.voxel);
@@ -44,7 +44,7 @@ int run(const MapFlags& f) {
 Verb addMap(CLI::App& app) {
   auto f = std::make_shared<MapFlags>();
   CLI::App* cmd = app.add_subcommand("map", "merge scans placed by their poses into a map for fpps localize");
-  cmd->add_option("sequence", f->dir, "KITTI sequence directory or folder of scans")->required();
+  addSequenceArgument(*cmd, f->dir, f->topic, true);
   cmd->add_option("--poses", f->poses, "poses of the scans (KITTI format, camera frame, as odometry writes)")
       ->required();
   cmd->add_option("--out", f->out, "the map (.pcd, .ply or .bin), in the first pose's Velodyne frame")->required();

@@ -66,20 +66,6 @@ void warnOfWeakFrames(const std::vector<FrameResult>& frames) {
             << "; the poses along it rest on the prediction (a corridor, a tunnel?): see --csv's conditioning\n";
 }
 
-// A folder, or "-": a frame stream on standard input, which the Python
-// package's fpps command writes from a recording (--topic is its flag).
-Sequence openSequence(const OdometryFlags& f) {
-  if (f.dir == "-") return readFrameStream(stdin, "standard input");
-  if (!f.topic.empty())
-    throw CLI::ValidationError("--topic", "names a recording's topic, but " + f.dir + " is not a recording");
-  if (isRosRecording(f.dir))
-    throw IoError(f.dir +
-                  " is a ROS recording: the Python package's fpps command reads recordings (pip install . in "
-                  "fpps's checkout, then fpps odometry " +
-                  f.dir + " --topic TOPIC); this build's tool reads folders of scans");
-  return readSequence(f.dir, f.sequence);
-}
-
 int run(OdometryFlags& f) {
   std::unique_ptr<SyntheticDataset> synthetic;
   if (f.dir.empty()) {
@@ -94,7 +80,7 @@ int run(OdometryFlags& f) {
   f.options.deskew = f.deskew == "on";
   f.options.adaptive_threshold = f.threshold == "adaptive";
   f.options.fitness = !f.csv.empty();  // only the CSV reports it
-  const Sequence seq = openSequence(f);
+  const Sequence seq = openSequence(f.dir, f.topic, "odometry", f.sequence);
   if (!f.prior.empty()) f.options.prior = std::make_shared<MotionPrior>(MotionPrior::read(f.prior, seq.velo_to_cam));
   if (!seq.ground_truth_warning.empty()) std::cerr << "fpps: warning: " << seq.ground_truth_warning << "\n";
   IterativeClosestPoint icp(f.icp.backend, f.icp.options);
@@ -169,10 +155,7 @@ int run(OdometryFlags& f) {
 Verb addOdometry(CLI::App& app) {
   auto f = std::make_shared<OdometryFlags>();
   CLI::App* cmd = app.add_subcommand("odometry", "LiDAR odometry along a sequence (none given: a synthetic one)");
-  cmd->add_option("sequence", f->dir,
-                  "KITTI sequence directory (with velodyne/), a folder of scans, or - (a frame stream on standard "
-                  "input); the pip-installed fpps also reads ROS 1/2 bags and MCAP");
-  cmd->add_option("--topic", f->topic, "recordings: the PointCloud2 topic (default: the only one)");
+  addSequenceArgument(*cmd, f->dir, f->topic, false);
   cmd->add_option("--sample", f->options.sample, "source points per frame (0: all)");
   cmd->add_option(
          "--source-voxel", f->options.source_voxel,

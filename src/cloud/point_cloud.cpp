@@ -55,6 +55,31 @@ PointCloud finitePoints(const PointCloud& cloud, std::vector<std::size_t>* kept)
   return out;
 }
 
+namespace {
+bool isReturn(const float* p) {
+  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) &&
+         (p[0] != 0.0f || p[1] != 0.0f || p[2] != 0.0f);
+}
+}  // namespace
+
+bool hasMissingReturns(const PointCloud& scan) {
+  for (std::size_t i = 0; i < scan.size(); ++i)
+    if (!isReturn(scan.data() + 4 * i)) return true;
+  return false;
+}
+
+PointCloud sensorReturns(const PointCloud& scan, std::vector<std::size_t>* kept) {
+  PointCloud out;
+  out.reserve(scan.size());
+  if (kept) kept->clear(), kept->reserve(scan.size());
+  for (std::size_t i = 0; i < scan.size(); ++i)
+    if (isReturn(scan.data() + 4 * i)) {
+      out.push_back(scan.point(i));
+      if (kept) kept->push_back(i);
+    }
+  return out;
+}
+
 PointCloud transformed(const PointCloud& cloud, const Eigen::Matrix4f& T) {
   const kernel::RowMajorTransform m = kernel::toRowMajor(T);
   PointCloud out;

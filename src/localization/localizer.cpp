@@ -69,7 +69,8 @@ Localizer::Attempt Localizer::search(const Pose& centre, std::size_t source_poin
 
 LocalizedFrame Localizer::localize(const PointCloud& scan, const std::optional<Pose>& prior) {
   const auto start = std::chrono::steady_clock::now();
-  const PointCloud spread = o_.source_voxel > 0 ? voxelDownsample(finitePoints(scan), o_.source_voxel) : scan;
+  const PointCloud returns = sensorReturns(scan);
+  const PointCloud spread = o_.source_voxel > 0 ? voxelDownsample(returns, o_.source_voxel) : returns;
   PointCloud source = o_.sample ? randomSample(spread, o_.sample, frames_.size()) : spread;
   const std::size_t n = source.size();
   if (n < 3) throw std::invalid_argument("fpps: localizer: the scan has fewer than 3 points");
@@ -108,7 +109,7 @@ PointCloud buildMap(const Sequence& sequence, const Trajectory& velodyne_poses, 
     if (i >= velodyne_poses.size())
       throw std::invalid_argument("fpps: map: no pose for frame " + std::to_string(i) + " (" +
                                   std::to_string(velodyne_poses.size()) + " poses)");
-    const PointCloud scan = transformed(finitePoints(sequence.readScan(i).points), velodyne_poses[i].cast<float>());
+    const PointCloud scan = transformed(sensorReturns(sequence.readScan(i).points), velodyne_poses[i].cast<float>());
     for (std::size_t k = 0; k < scan.size(); ++k) merged.push_back(scan.point(k));
     if (voxel > 0 && merged.size() > 8'000'000) merged = voxelDownsample(merged, voxel);  // bounded while merging
   }

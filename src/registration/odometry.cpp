@@ -43,30 +43,6 @@ void bothAtOnce(A&& a, B&& b) {
   for (const std::exception_ptr& e : failed)
     if (e) std::rethrow_exception(e);
 }
-// Organized drivers mark a missing return with NaN or (0, 0, 0): neither is a point.
-bool isReturn(const float* p) {
-  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) &&
-         (p[0] != 0.0f || p[1] != 0.0f || p[2] != 0.0f);
-}
-
-bool hasMissingReturns(const PointCloud& scan) {
-  for (std::size_t i = 0; i < scan.size(); ++i)
-    if (!isReturn(scan.data() + 4 * i)) return true;
-  return false;
-}
-
-// The returns of `scan`, and their indices in `kept`.
-PointCloud returnsOf(const PointCloud& scan, std::vector<std::size_t>& kept) {
-  PointCloud out;
-  out.reserve(scan.size());
-  kept.clear();
-  for (std::size_t i = 0; i < scan.size(); ++i)
-    if (isReturn(scan.data() + 4 * i)) {
-      out.push_back(scan.point(i));
-      kept.push_back(i);
-    }
-  return out;
-}
 }  // namespace
 
 Odometry::Odometry(IterativeClosestPoint& icp, const OdometryOptions& o)
@@ -93,7 +69,7 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   const bool local = o_.map == MapMode::Local;
   PointCloud finite_points, deskewed, thinned;  // thinned: the scan in map voxels, its share of the map
   std::vector<std::size_t> kept;
-  const PointCloud& finite = hasMissingReturns(raw) ? (finite_points = returnsOf(raw, kept)) : raw;
+  const PointCloud& finite = hasMissingReturns(raw) ? (finite_points = sensorReturns(raw, &kept)) : raw;
   const PointCloud& scan = o_.deskew ? (deskewed = deskew(finite, captureTimes(finite, times, kept), guess)) : finite;
   if (poses_.empty()) {  // the first scan: the world's origin and the first target
     if (local) thinned = voxelDownsample(scan, o_.map_voxel);
