@@ -7,7 +7,7 @@ add_library(fpps
   estimation/umeyama.cpp estimation/point_to_plane.cpp
   convergence/convergence.cpp
   registration/icp.cpp registration/anderson.cpp registration/odometry.cpp registration/deskew.cpp registration/adaptive_threshold.cpp registration/motion_prior.cpp localization/localizer.cpp
-  map/local_map.cpp
+  map/local_map.cpp map/map_tiles.cpp map/tile_cache.cpp
   evaluation/trajectory_metrics.cpp evaluation/svg_plot.cpp)
 add_library(fpps::fpps ALIAS fpps)
 target_include_directories(fpps PUBLIC

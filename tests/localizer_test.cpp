@@ -80,6 +80,37 @@ TEST(Localizer, OddFramesLandWithinMillimetresOfTheirKnownPoses) {
   }
 }
 
+// The even frames' map in 10 m tiles, those within 40 m resident: the odd
+// frames land within millimetres, as against the whole map, with a part of
+// it prepared (more as the drive goes on), and the same poses from every backend.
+std::vector<LocalizedFrame> localizeOddFramesInTiles(const std::string& backend) {
+  IterativeClosestPoint icp = planeIcp(backend);
+  LocalizerOptions o;
+  o.tile_range = 40;
+  Localizer localizer(icp, std::make_shared<TiledCloud>(*evenFramesMap(), 10), drive().truth[1] * offset(0.7, 0.7, 5),
+                      o);
+  for (std::size_t i = 1; i < drive().truth.size(); i += 2) localizer.localize(drive().seq.readScan(i).points);
+  return localizer.frames();
+}
+
+TEST(Localizer, ATiledMapLandsTheFramesWithPartOfItPrepared) {
+  const auto frames = localizeOddFramesInTiles("cpu");
+  ASSERT_EQ(frames.size(), 8u);
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const Pose& truth = drive().truth[2 * k + 1];
+    std::cout << "[localize] tiled, frame " << 2 * k + 1 << ": " << translationError(frames[k].pose, truth) * 1000
+              << " mm, " << frames[k].map_points << " of " << evenFramesMap()->size() << " map points resident\n";
+    EXPECT_FALSE(frames[k].lost);
+    EXPECT_LT(translationError(frames[k].pose, truth), 0.01) << "frame " << 2 * k + 1;
+    EXPECT_LT(frames[k].map_points, evenFramesMap()->size());
+  }
+  EXPECT_GT(frames.back().map_points, frames.front().map_points);  // tiles loaded as it moved
+  for (const std::string& backend : test::runnableBackends()) {
+    const auto other = localizeOddFramesInTiles(backend);
+    for (std::size_t k = 0; k < frames.size(); ++k) EXPECT_EQ(other[k].pose, frames[k].pose) << backend << " " << k;
+  }
+}
+
 TEST(Localizer, EveryBackendGivesTheSamePoses) {
   const auto cpu = localizeOddFrames("cpu", offset(0.7, 0.7, 5));
   for (const std::string& backend : test::runnableBackends()) {
@@ -178,6 +209,18 @@ TEST(Localizer, MapAndLocalizeCommands) {
   const Trajectory poses = readKittiPoses(base + "_poses.txt");
   ASSERT_EQ(poses.size(), 8u);
   EXPECT_LT(translationError(poses.back(), drive().truth[15]), 0.005);
+  const auto tiles = test::runCli("map " + seq + " --poses " + seq + "/../../poses/00.txt --out " + base +
+                                  "_tiles --every 2 --voxel 0.1 --tile-size 10");
+  ASSERT_EQ(tiles.status, 0) << tiles.err;
+  EXPECT_NE(tiles.out.find(" tiles"), std::string::npos) << tiles.out;
+  const auto tiled = test::runCli("localize " + seq + " --map " + base + "_tiles --tile-range 40 --init " + base +
+                                  "_init.txt --frames 1:15 --every 2 --poses " + base + "_tiled.txt");
+  ASSERT_EQ(tiled.status, 0) << tiled.err;
+  EXPECT_NE(tiled.out.find("0 lost"), std::string::npos) << tiled.out;
+  EXPECT_NE(tiled.out.find("resident at most"), std::string::npos) << tiled.out;
+  const Trajectory tiled_poses = readKittiPoses(base + "_tiled.txt");
+  ASSERT_EQ(tiled_poses.size(), 8u);
+  EXPECT_LT(translationError(tiled_poses.back(), drive().truth[15]), 0.005);
   for (const std::string& verb : {"localize " + seq + " --map " + base + ".pcd --init " + base + "_init.txt",
                                   "map " + seq + " --poses " + seq + "/../../poses/00.txt --out " + base + "_x.pcd"}) {
     const auto beyond = test::runCli(verb + " --frames 200:300");  // the sequence has 16 frames

@@ -5,12 +5,14 @@
 // is reported lost, not written as a pose; the localizer then searches around
 // the last good pose (seeds in translation and yaw) and says when it is found.
 #include <cstddef>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "fpps/icp.h"
 #include "fpps/point_cloud.h"
 #include "fpps/sequence.h"
+#include "fpps/tile_cache.h"
 
 namespace fpps {
 
@@ -31,6 +33,11 @@ struct LocalizerOptions {
   std::vector<double> search_offsets_m = {-4, -2, 0, 2, 4};
   std::vector<double> search_yaw_deg = {-30, -15, 0, 15, 30};
   int search_iterations = 8;  // per seed; the best seed is then refined with the full count
+  // A tiled map: the tiles within this range (m) of the predicted pose, and
+  // of the pose `lookahead_frames` further along the motion, are resident;
+  // the scan's points beyond it are not used (the map there is not loaded).
+  double tile_range = 100;
+  double lookahead_frames = 10;
 };
 
 struct LocalizedFrame {
@@ -41,7 +48,9 @@ struct LocalizedFrame {
   double inlier_share = 0, rmse = 0, fitness = 0;
   int iterations = 0;
   double latency_ms = 0;
-  Conditioning conditioning;  // point-to-plane only
+  std::size_t map_points = 0;  // the target's: the whole map, or the resident tiles'
+  double tiles_ms = 0;         // loading and merging tiles (in latency_ms; the new target's preparation is in align)
+  Conditioning conditioning;   // point-to-plane only
 };
 
 class Localizer {
@@ -53,9 +62,15 @@ class Localizer {
             const LocalizerOptions& options = {});
   // `prior`, where given, is the motion since the previous scan (it maps
   // this scan's points into the previous scan's frame), in place of constant velocity.
+  // A tiled map: only the tiles about the vehicle are read and prepared,
+  // and dropped behind it (see TileCache); the first scan's tiles are
+  // loaded around `initial`.
+  Localizer(IterativeClosestPoint& icp, std::shared_ptr<const TileSource> tiles, const Pose& initial,
+            const LocalizerOptions& options = {});
   LocalizedFrame localize(const PointCloud& scan, const std::optional<Pose>& prior = std::nullopt);
   const std::vector<LocalizedFrame>& frames() const { return frames_; }
-  std::size_t mapPoints() const { return map_->size(); }
+  std::size_t mapPoints() const { return tiles_ ? tiles_->points()->size() : map_->size(); }
+  const TileCache* tiles() const { return tiles_.get(); }  // null for a whole map
 
  private:
   struct Attempt {
@@ -66,8 +81,11 @@ class Localizer {
   Attempt attempt(const Pose& from, std::size_t source_points);
   bool lands(const Attempt& a) const;
   Attempt search(const Pose& centre, std::size_t source_points);
+  void checkOptions() const;
+  double loadTiles(const Pose& prediction);
   IterativeClosestPoint& icp_;
   std::shared_ptr<const PointCloud> map_;
+  std::unique_ptr<TileCache> tiles_;
   LocalizerOptions o_;
   Pose last_good_, velocity_ = Pose::Identity();
   bool lost_ = false;

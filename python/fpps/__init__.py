@@ -8,6 +8,7 @@ Transformations are 4 x 4 float64 arrays mapping source points onto the target.
     result = fpps.align(source, target)        # the paper's settings
     print(result.transformation, result.converged, result.rmse)
 """
+import os
 from typing import List, Optional
 
 import numpy as np
@@ -198,21 +199,27 @@ class Odometry:
 class Localizer:
     """Localization in a prior map: localize(points) registers each scan against the map (prepared once).
 
-    map: the map's points ((N, 3) or (N, 4) array, e.g. read_cloud of what `fpps map` writes);
+    map: the map's points ((N, 3) or (N, 4) array), or the path of what `fpps map` wrote: a map
+    file (read whole) or a tile directory (`--tile-size`: only the tiles within tile_range m of the
+    vehicle are read and prepared, loaded ahead along the motion and dropped behind);
     initial: the first scan's pose in the map (4 x 4, map <- sensor), a guess. Point-to-plane,
     1.0 m, constant-velocity prediction. localize returns a dict: lost (the scan did not land: too
     few of its points near the map or too large an RMSE; pose is then the prediction), recovered
     (found by the search around the last good pose), pose, inlier_share, rmse, iterations,
-    latency_ms. Releases the GIL while it registers.
+    latency_ms, map_points (the target's: resident tiles' for a tile directory), tiles_ms.
+    Releases the GIL while it registers.
     """
 
     def __init__(self, map, initial, backend: Optional[str] = None, *, method: str = "point-to-plane",
                  max_correspondence_distance: float = 1.0, max_iterations: int = 50,
                  transformation_epsilon: float = 1e-5, normal_radius: float = 0.5,
                  min_inlier_share: Optional[float] = None, max_rmse: Optional[float] = None,
-                 sample: Optional[int] = None, device: Optional[str] = None, threads: Optional[int] = None):
+                 sample: Optional[int] = None, tile_range: Optional[float] = None,
+                 device: Optional[str] = None, threads: Optional[int] = None):
         o = _fpps.LocalizerOptions()  # None: the C++ defaults, as `fpps localize` has them
-        _set_given(o, float, min_inlier_share=min_inlier_share, max_rmse=max_rmse)
+        _set_given(o, float, min_inlier_share=min_inlier_share, max_rmse=max_rmse, tile_range=tile_range)
+        if isinstance(map, (str, os.PathLike)):  # what `fpps map` wrote: a tile directory, or a map file
+            map = str(map) if os.path.isdir(map) else read_cloud(map)
         if sample is not None:
             if int(sample) < 0:
                 raise ValueError("fpps: sample must be >= 0 (0: all points)")
@@ -229,8 +236,18 @@ class Localizer:
 
     @property
     def map_points(self) -> int:
-        """Points in the map."""
+        """Points in the map (a tile directory: in its resident tiles)."""
         return self._localizer.map_points
+
+    @property
+    def tile_loads(self) -> int:
+        """Tiles read so far (0 for a map given whole)."""
+        return self._localizer.tile_loads
+
+    @property
+    def tile_drops(self) -> int:
+        """Tiles dropped so far, behind the vehicle."""
+        return self._localizer.tile_drops
 
 
 def read_cloud(path: str):

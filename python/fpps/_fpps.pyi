@@ -1,5 +1,5 @@
 # Type stubs of fpps's compiled core (the public API, with docstrings, is fpps/__init__.py).
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -81,14 +81,20 @@ class LocalizerOptions:
     constant_velocity: bool
     min_inlier_share: float
     max_rmse: float
+    tile_range: float
+    lookahead_frames: float
     def __init__(self) -> None: ...
 
 class Localizer:
-    def __init__(self, map: npt.ArrayLike, initial: npt.ArrayLike, backend: Optional[str], settings: Settings,
+    def __init__(self, map: Union[npt.ArrayLike, str], initial: npt.ArrayLike, backend: Optional[str], settings: Settings,
                  options: BackendOptions, localizer: LocalizerOptions) -> None: ...
     def localize(self, points: npt.ArrayLike, prior: Optional[npt.ArrayLike] = None) -> Dict[str, Any]: ...
     @property
     def map_points(self) -> int: ...
+    @property
+    def tile_loads(self) -> int: ...
+    @property
+    def tile_drops(self) -> int: ...
 
 class Sequence:
     name: str

@@ -15,6 +15,7 @@
 #include "fpps/icp.h"
 #include "fpps/io.h"
 #include "fpps/localizer.h"
+#include "fpps/map_tiles.h"
 #include "fpps/odometry.h"
 #include "fpps/sampling.h"
 #include "fpps/sequence.h"
@@ -249,14 +250,20 @@ class PyOdometry {
   Odometry odometry_;
 };
 
-// Localizer owns its ICP too; the map is read once, kept as the target.
+// Localizer owns its ICP too; the map is read once, kept as the target, or
+// (a str: a tile directory) read tile by tile about the vehicle.
+Localizer makeLocalizer(IterativeClosestPoint& icp, const py::handle& map, const Pose& initial,
+                        const LocalizerOptions& o) {
+  if (py::isinstance<py::str>(map))
+    return Localizer(icp, std::make_shared<const TileDirectory>(map.cast<std::string>()), initial, o);
+  return Localizer(icp, std::make_shared<const PointCloud>(toCloud(map, "map")), initial, o);
+}
+
 class PyLocalizer {
  public:
   PyLocalizer(const py::handle& map, const py::handle& initial, const std::optional<std::string>& backend,
               const Settings& s, const BackendOptions& b, const LocalizerOptions& o)
-      : icp_(backend, s, b),
-        localizer_(icp_.engine(), std::make_shared<const PointCloud>(toCloud(map, "map")), toMatrix(initial, "initial"),
-                   o) {}
+      : icp_(backend, s, b), localizer_(makeLocalizer(icp_.engine(), map, toMatrix(initial, "initial"), o)) {}
   py::dict localize(const py::handle& points, const py::handle& prior_motion) {
     PointCloud c = toCloud(points, "points");
     std::optional<Pose> prior;
@@ -274,9 +281,13 @@ class PyLocalizer {
     d["rmse"] = f.rmse;
     d["iterations"] = f.iterations;
     d["latency_ms"] = f.latency_ms;
+    d["map_points"] = f.map_points;
+    d["tiles_ms"] = f.tiles_ms;
     return d;
   }
   std::size_t mapPoints() const { return localizer_.mapPoints(); }
+  std::size_t tileLoads() const { return localizer_.tiles() ? localizer_.tiles()->loads() : 0; }
+  std::size_t tileDrops() const { return localizer_.tiles() ? localizer_.tiles()->drops() : 0; }
 
  private:
   Icp icp_;
@@ -364,11 +375,15 @@ PYBIND11_MODULE(_fpps, m) {
       .def_readwrite("source_voxel", &LocalizerOptions::source_voxel)
       .def_readwrite("constant_velocity", &LocalizerOptions::constant_velocity)
       .def_readwrite("min_inlier_share", &LocalizerOptions::min_inlier_share)
-      .def_readwrite("max_rmse", &LocalizerOptions::max_rmse);
+      .def_readwrite("max_rmse", &LocalizerOptions::max_rmse)
+      .def_readwrite("tile_range", &LocalizerOptions::tile_range)
+      .def_readwrite("lookahead_frames", &LocalizerOptions::lookahead_frames);
   py::class_<PyLocalizer>(m, "Localizer")
       .def(py::init<py::handle, py::handle, std::optional<std::string>, Settings, BackendOptions, LocalizerOptions>())
       .def("localize", &PyLocalizer::localize, py::arg("points"), py::arg("prior") = py::none())
-      .def_property_readonly("map_points", &PyLocalizer::mapPoints);
+      .def_property_readonly("map_points", &PyLocalizer::mapPoints)
+      .def_property_readonly("tile_loads", &PyLocalizer::tileLoads)
+      .def_property_readonly("tile_drops", &PyLocalizer::tileDrops);
 
   m.def("read_cloud", [](const std::string& path) {
     PointCloud c;

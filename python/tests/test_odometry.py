@@ -178,3 +178,34 @@ def test_localizer_lands_scans_on_a_prior_map_and_reports_a_lost_one():
     assert not loc.localize(scans[3])["lost"]
     with pytest.raises(ValueError, match="map"):
         fpps.Localizer(np.zeros((0, 3), np.float32), np.eye(4))
+
+
+def write_tiles(folder, points, size):
+    """A tile directory as `fpps map --tile-size` writes it: tiles.txt and one KITTI .bin a tile."""
+    keys = np.floor(points[:, :2] / size).astype(int)
+    folder.mkdir()
+    lines = ["fpps map tiles", f"tile_size {size}"]
+    for ix, iy in sorted(set(map(tuple, keys))):
+        tile = points[(keys[:, 0] == ix) & (keys[:, 1] == iy)]
+        np.c_[tile, np.zeros(len(tile))].astype(np.float32).tofile(folder / f"{ix}_{iy}.bin")
+        lines.append(f"{ix} {iy} {len(tile)}")
+    (folder / "tiles.txt").write_text("\n".join(lines) + "\n")
+
+
+def test_localizer_reads_a_tile_directory_and_a_map_file_by_path(tmp_path):
+    world = np.vstack([street(20000, seed=30), street(20000, seed=31) + np.float32([60, 0, 0])])  # two blocks
+    truth = [motion(0.01 * k, (0.5 * k, 0.1 * k, 0)) for k in range(4)]
+    scans = [moved(street(6000, seed=40 + k), np.linalg.inv(T)) for k, T in enumerate(truth)]  # the first block
+    write_tiles(tmp_path / "tiles", world, 10.0)
+    np.c_[world, np.zeros(len(world))].astype(np.float32).tofile(tmp_path / "map.bin")
+    start = truth[0] @ motion(0.03, (0.4, -0.3, 0))
+    whole = fpps.Localizer(tmp_path / "map.bin", start, sample=0)
+    tiled = fpps.Localizer(tmp_path / "tiles", start, sample=0, tile_range=25.0)
+    assert whole.map_points == len(world) and tiled.tile_loads == 0
+    for T, scan in zip(truth, scans):
+        a, b = whole.localize(scan), tiled.localize(scan)
+        assert not a["lost"] and not b["lost"], (a, b)
+        for r in (a, b):
+            assert np.abs(r["pose"][:3, 3] - T[:3, 3]).max() < 0.01, (r["pose"], T)
+        assert 0 < b["map_points"] < len(world)  # the tiles within 25 m: the first block's
+    assert tiled.tile_loads > 0 and tiled.map_points < len(world)

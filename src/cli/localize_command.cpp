@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "fpps/io.h"
 #include "fpps/localizer.h"
+#include "fpps/map_tiles.h"
 #include "validators.h"
 
 namespace fpps::cli {
@@ -24,24 +25,31 @@ struct LocalizeFlags {
 void writeCsv(const std::string& path, const std::vector<LocalizedFrame>& frames,
               const std::vector<std::size_t>& indices) {
   std::ofstream csv(path);
-  csv << "frame,lost,recovered,inlier_share,rmse,iterations,latency_ms,x,y,z\n";
+  csv << "frame,lost,recovered,inlier_share,rmse,iterations,latency_ms,map_points,tiles_ms,x,y,z\n";
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const auto& f = frames[k];
     csv << indices[k] << "," << f.lost << "," << f.recovered << "," << f.inlier_share << "," << f.rmse << ","
-        << f.iterations << "," << f.latency_ms << "," << f.pose(0, 3) << "," << f.pose(1, 3) << "," << f.pose(2, 3)
-        << "\n";
+        << f.iterations << "," << f.latency_ms << "," << f.map_points << "," << f.tiles_ms << "," << f.pose(0, 3) << ","
+        << f.pose(1, 3) << "," << f.pose(2, 3) << "\n";
   }
   if (!csv) throw std::runtime_error("fpps: cannot write " + path);
 }
 
 int run(LocalizeFlags& f) {
   const auto t0 = std::chrono::steady_clock::now();
-  auto map = std::make_shared<const PointCloud>(readCloud(f.map));
+  const bool tiled = isTileDirectory(f.map);
+  std::shared_ptr<const PointCloud> map;
+  std::shared_ptr<const TileDirectory> tiles;
+  if (tiled)
+    tiles = std::make_shared<const TileDirectory>(f.map);
+  else
+    map = std::make_shared<const PointCloud>(readCloud(f.map));
   const Sequence seq = openSequence(f.dir, f.topic, "localize", f.sequence);
   IterativeClosestPoint icp(f.icp.backend, f.icp.options);
   f.icp.apply(icp);
   icp.hardwareInitialize();
-  Localizer localizer(icp, map, readMatrix(f.init).cast<double>(), f.options);
+  const Pose init = readMatrix(f.init).cast<double>();
+  Localizer localizer = tiled ? Localizer(icp, tiles, init, f.options) : Localizer(icp, map, init, f.options);
   const double load_ms = millisecondsSince(t0);
   const std::vector<std::size_t> chosen = chosenFrames(f.frames, f.every, seq, "localize");
   std::vector<std::size_t> indices;
@@ -64,8 +72,16 @@ int run(LocalizeFlags& f) {
   }
   if (!f.poses.empty()) writeKittiPoses(f.poses, written);
   if (!f.csv.empty()) writeCsv(f.csv, localizer.frames(), indices);
-  std::cout << "localize: " << indices.size() << " frames of " << seq.name << " against " << map->size()
-            << " map points (" << f.map << "), " << lost << " lost, " << recovered << " found by the search\n"
+  std::size_t max_resident = 0;
+  for (const LocalizedFrame& r : localizer.frames()) max_resident = std::max(max_resident, r.map_points);
+  const std::string against = tiled ? std::to_string(tiles->points()) + " map points in " +
+                                          std::to_string(tiles->tiles()) + " tiles (" + f.map + "; resident at most " +
+                                          std::to_string(max_resident) + " points, " +
+                                          std::to_string(localizer.tiles()->loads()) + " tile loads, " +
+                                          std::to_string(localizer.tiles()->drops()) + " drops)"
+                                    : std::to_string(map->size()) + " map points (" + f.map + ")";
+  std::cout << "localize: " << indices.size() << " frames of " << seq.name << " against " << against << ", " << lost
+            << " lost, " << recovered << " found by the search\n"
             << "map loaded in " << fixed(load_ms, 1) << " ms; time per frame: median "
             << fixed(quantile(latency, 0.5), 2) << " ms, max "
             << fixed(*std::max_element(latency.begin(), latency.end()), 2)
@@ -80,7 +96,10 @@ Verb addLocalize(CLI::App& app) {
   f->icp.method = "point-to-plane";
   CLI::App* cmd = app.add_subcommand("localize", "register every scan of a sequence against a prior map");
   addSequenceArgument(*cmd, f->dir, f->topic, true);
-  cmd->add_option("--map", f->map, "the map (.pcd, .ply or .bin), as fpps map writes it")->required();
+  cmd->add_option("--map", f->map, "the map (.pcd, .ply, .bin or a tile directory), as fpps map writes it")->required();
+  cmd->add_option("--tile-range", f->options.tile_range,
+                  "a tiled map: load the tiles within this range (m) of the vehicle; scan points beyond it unused")
+      ->check(Positive);
   cmd->add_option("--init", f->init, "the first scan's pose in the map: a file with a 4x4 or 3x4 matrix")->required();
   cmd->add_option("--poses", f->poses, "write the landed frames' poses, map <- Velodyne (KITTI format)");
   cmd->add_option("--csv", f->csv, "write one row per frame: lost, found by the search, inlier share, RMSE, time");

@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "fpps/io.h"
 #include "fpps/localizer.h"
+#include "fpps/map_tiles.h"
 #include "validators.h"
 
 namespace fpps::cli {
@@ -14,7 +15,7 @@ namespace {
 
 struct MapFlags {
   std::string dir, topic, poses, out, frames;
-  double voxel = 0.2;  // measured: as accurate as 0.1 m on the raw drive, at half the time per frame
+  double voxel = 0.2, tile_size = 0;  // measured: as accurate as 0.1 m on the raw drive, at half the time per frame
   std::size_t every = 1;
   SequenceOptions sequence;
 };
@@ -32,10 +33,12 @@ int run(const MapFlags& f) {
   const Trajectory poses = velodynePoses(readKittiPoses(f.poses), seq.velo_to_cam);
   const std::vector<std::size_t> frames = chosenFrames(f.frames, f.every, seq, "map");
   const PointCloud map = buildMap(seq, poses, frames, f.voxel);
-  writeCloud(f.out, map);
+  const std::string tiles =
+      f.tile_size > 0 ? " as " + std::to_string(writeMapTiles(f.out, map, f.tile_size)) + " tiles" : "";
+  if (f.tile_size <= 0) writeCloud(f.out, map);
   std::cout << "map: " << frames.size() << " scans of " << seq.name << " (frames " << frames.front() << " to "
             << frames.back() << (f.every > 1 ? ", every " + std::to_string(f.every) : "") << "), " << map.size()
-            << " points in " << f.voxel << " m voxels, written to " << f.out << "\n";
+            << " points in " << f.voxel << " m voxels, written to " << f.out << tiles << "\n";
   return 0;
 }
 
@@ -47,7 +50,14 @@ Verb addMap(CLI::App& app) {
   addSequenceArgument(*cmd, f->dir, f->topic, true);
   cmd->add_option("--poses", f->poses, "poses of the scans (KITTI format, camera frame, as odometry writes)")
       ->required();
-  cmd->add_option("--out", f->out, "the map (.pcd, .ply or .bin), in the first pose's Velodyne frame")->required();
+  cmd->add_option("--out", f->out,
+                  "the map (.pcd, .ply or .bin; with --tile-size a tile directory), in the first pose's Velodyne "
+                  "frame")
+      ->required();
+  cmd->add_option("--tile-size", f->tile_size,
+                  "write the map as a directory of square tiles of this size (m; fpps localize then loads only "
+                  "those about the vehicle)")
+      ->check(Positive);
   cmd->add_option("--voxel", f->voxel, "keep one point per voxel of this size (m; 0: all)")->check(NonNegative);
   cmd->add_option("--frames", f->frames, "A:B, the first and last frame");
   cmd->add_option("--every", f->every, "every Nth frame from the first")->check(Positive);

@@ -14,14 +14,41 @@ Localizer::Localizer(IterativeClosestPoint& icp, std::shared_ptr<const PointClou
                      const LocalizerOptions& options)
     : icp_(icp), map_(std::move(map)), o_(options), last_good_(initial) {
   if (!map_ || map_->empty()) throw std::invalid_argument("fpps: localizer: the map is empty");
-  if (!(o_.min_inlier_share > 0 && o_.min_inlier_share <= 1))
-    throw std::invalid_argument("fpps: localizer: min_inlier_share must be in (0, 1]");
+  checkOptions();
   icp_.setInputTarget(map_);  // prepared at the first align, kept for every frame after
 }
 
+Localizer::Localizer(IterativeClosestPoint& icp, std::shared_ptr<const TileSource> tiles, const Pose& initial,
+                     const LocalizerOptions& options)
+    : icp_(icp), o_(options), last_good_(initial) {
+  checkOptions();
+  if (!(o_.tile_range > 0)) throw std::invalid_argument("fpps: localizer: tile_range must be positive");
+  if (!(o_.lookahead_frames >= 0)) throw std::invalid_argument("fpps: localizer: lookahead_frames must be >= 0");
+  tiles_ = std::make_unique<TileCache>(std::move(tiles), o_.tile_range);
+}
+
+void Localizer::checkOptions() const {
+  if (!(o_.min_inlier_share > 0 && o_.min_inlier_share <= 1))
+    throw std::invalid_argument("fpps: localizer: min_inlier_share must be in (0, 1]");
+}
+
+// The tiles about the prediction and ahead of it along the last motion; a
+// changed set becomes the new target (prepared at the next align). Returns
+// the milliseconds it took.
+double Localizer::loadTiles(const Pose& prediction) {
+  const auto start = std::chrono::steady_clock::now();
+  const Eigen::Vector2d at = prediction.topRightCorner<2, 1>(), from = last_good_.topRightCorner<2, 1>();
+  if (tiles_->update(at, at + o_.lookahead_frames * (at - from))) icp_.setInputTarget(tiles_->points());
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
 Localizer::Attempt Localizer::attempt(const Pose& from, std::size_t source_points) {
-  icp_.setTransformationMatrix(from.cast<float>());
-  const Pose pose = icp_.align().cast<double>();
+  if (tiles_ && tiles_->points()->empty()) return {from, 0, INFINITY, false};  // no map about the prediction
+  // The target's frame: the map's, or the resident tiles' (moved by -origin).
+  Pose into_target = Pose::Identity();
+  if (tiles_) into_target.topRightCorner<3, 1>() = -tiles_->origin();
+  icp_.setTransformationMatrix((into_target * from).cast<float>());
+  const Pose pose = into_target.inverse() * icp_.align().cast<double>();
   const StopReason why = icp_.getStopReason();
   if (why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate) return {from, 0, INFINITY, false};
   const double d = icp_.getMaxCorrespondenceDistance();
@@ -34,6 +61,15 @@ bool Localizer::lands(const Attempt& a) const {
 }
 
 namespace {
+// The points within `range` of the sensor.
+PointCloud withinRange(const PointCloud& scan, double range) {
+  PointCloud out;
+  out.reserve(scan.size());
+  for (std::size_t i = 0; i < scan.size(); ++i)
+    if (scan.point(i).squaredNorm() <= range * range) out.push_back(scan.point(i));
+  return out;
+}
+
 // Seeds about `centre`: every offset in x and y and in yaw, the sensor's own axes.
 std::vector<Pose> searchSeeds(const Pose& centre, const LocalizerOptions& o) {
   std::vector<Pose> seeds;
@@ -69,7 +105,8 @@ Localizer::Attempt Localizer::search(const Pose& centre, std::size_t source_poin
 
 LocalizedFrame Localizer::localize(const PointCloud& scan, const std::optional<Pose>& prior) {
   const auto start = std::chrono::steady_clock::now();
-  const PointCloud returns = sensorReturns(scan);
+  PointCloud returns = sensorReturns(scan);
+  if (tiles_) returns = withinRange(returns, o_.tile_range);
   const PointCloud spread = o_.source_voxel > 0 ? voxelDownsample(returns, o_.source_voxel) : returns;
   PointCloud source = o_.sample ? randomSample(spread, o_.sample, frames_.size()) : spread;
   const std::size_t n = source.size();
@@ -78,6 +115,7 @@ LocalizedFrame Localizer::localize(const PointCloud& scan, const std::optional<P
   // Predict: the last good pose moved by the prior or the last motion (none after a lost frame).
   const Pose motion = prior ? *prior : (o_.constant_velocity && !lost_ ? velocity_ : Pose(Pose::Identity()));
   const Pose prediction = last_good_ * motion;
+  const double tiles_ms = tiles_ ? loadTiles(prediction) : 0;
   Attempt best = attempt(prediction, n);
   bool recovered = false;
   if (!lands(best)) best = search(prediction, n), recovered = lands(best);
@@ -91,6 +129,8 @@ LocalizedFrame Localizer::localize(const PointCloud& scan, const std::optional<P
   f.fitness = best.rmse * best.rmse;
   f.iterations = icp_.getIterations();
   f.conditioning = icp_.getConditioning();
+  f.map_points = mapPoints();
+  f.tiles_ms = tiles_ms;
   if (!f.lost) {
     velocity_ = lost_ || frames_.empty() ? Pose(Pose::Identity()) : Pose(last_good_.inverse() * best.pose);
     last_good_ = best.pose;
