@@ -50,3 +50,11 @@ def test_ray_odometry_over_two_sequences():
         gt = fpps.read_sequence(str(path)).ground_truth[:5]
         standing_still = fpps.evaluate(np.repeat(np.eye(4)[None], 5, axis=0), gt)["ate_m"]
         assert float(row.split()[-1]) < 0.1 * standing_still, (row, standing_still)
+
+
+def test_localize_kitti_on_the_raw_frames():
+    seq = require(data_dir() / "kitti_raw_0005" / "sequences" / "00")
+    out = run(EXAMPLES / "python" / "localize_kitti.py", seq)
+    assert "lost" not in out and out.count("frame ") == 10, out
+    median_cm = float(out.split("median error ")[1].split()[0])
+    assert median_cm < 15, out  # the OXTS poses' own noise is a few cm
