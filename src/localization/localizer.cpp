@@ -51,9 +51,12 @@ Localizer::Attempt Localizer::attempt(const Pose& from, std::size_t source_point
   const Pose pose = into_target.inverse() * icp_.align().cast<double>();
   const StopReason why = icp_.getStopReason();
   if (why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate) return {from, 0, INFINITY, false};
-  const double d = icp_.getMaxCorrespondenceDistance();
-  const double share = double(icp_.getCorrespondences().size()) / double(source_points);
-  return {pose, share, std::sqrt(icp_.getFitnessScore(d * d)), icp_.hasConverged()};
+  // One pass gives both: the share of points within the max distance, and their RMSE.
+  const Correspondences near = icp_.getCorrespondences();
+  double sum = 0;
+  for (const Correspondence& c : near) sum += c.squared_distance;
+  const double rmse = near.empty() ? INFINITY : std::sqrt(sum / double(near.size()));
+  return {pose, double(near.size()) / double(source_points), rmse, icp_.hasConverged()};
 }
 
 bool Localizer::lands(const Attempt& a) const {
