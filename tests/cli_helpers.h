@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace fpps::test {
 
@@ -21,6 +22,24 @@ inline std::string slurp(const std::string& path) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+// One column of a CSV file with a header row, by name; empty if it has none.
+inline std::vector<std::string> csvColumn(const std::string& path, const std::string& name) {
+  std::istringstream lines(slurp(path));
+  std::string line, cell;
+  std::getline(lines, line);
+  std::istringstream header(line);
+  std::size_t at = 0;
+  while (std::getline(header, cell, ',') && cell != name) ++at;
+  std::vector<std::string> column;
+  if (cell != name) return column;
+  while (std::getline(lines, line)) {
+    std::istringstream cells(line);
+    for (std::size_t c = 0; c <= at; ++c) std::getline(cells, cell, ',');
+    column.push_back(cell);
+  }
+  return column;
 }
 
 inline CliResult runCli(const std::string& args) {

@@ -2,6 +2,8 @@
 #include <unistd.h>
 
 #include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -26,6 +28,23 @@ TEST(Cli, DemoRecoversTheSyntheticMotion) {
   const auto plain = runCli("align");
   EXPECT_EQ(plain.status, 0) << plain.err;
   EXPECT_NE(plain.out.find("recovered motion"), std::string::npos);
+}
+
+TEST(Cli, AlignReportsTheEstimatesCovariance) {
+  const auto j = nlohmann::json::parse(runCli("align --json").out);
+  const auto c = j["covariance"].get<std::vector<double>>();  // 6x6, row-major: rotation, translation
+  ASSERT_EQ(c.size(), 36u);
+  for (int r = 0; r < 6; ++r) {
+    EXPECT_GT(c[7 * r], 0.0) << "variance " << r;
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(c[6 * r + k], c[6 * k + r]);
+  }
+  EXPECT_LT(std::sqrt(std::max({c[21], c[28], c[35]})), 0.01);  // a converged synthetic scene: below 1 cm
+  const auto w = j["weakest_translation"].get<std::vector<double>>();
+  ASSERT_EQ(w.size(), 3u);
+  EXPECT_NEAR(std::hypot(w[0], w[1], w[2]), 1.0, 1e-9);
+  // The largest eigenvalue of the translation block bounds its diagonal.
+  EXPECT_GE(j["weakest_translation_std"].get<double>(), std::sqrt(std::max({c[21], c[28], c[35]})) * (1 - 1e-12));
+  EXPECT_NE(runCli("align").out.find("uncertainty  1 sigma: translation "), std::string::npos);
 }
 
 TEST(Cli, MainJobIsOdometryOnASyntheticSequence) {

@@ -209,6 +209,11 @@ TEST(Localizer, MapAndLocalizeCommands) {
   const Trajectory poses = readKittiPoses(base + "_poses.txt");
   ASSERT_EQ(poses.size(), 8u);
   EXPECT_LT(translationError(poses.back(), drive().truth[15]), 0.005);
+  for (const char* column : {"std_tx_m", "std_ty_m", "std_tz_m"}) {
+    const auto sd = test::csvColumn(base + ".csv", column);  // each landed frame's uncertainty in the map
+    ASSERT_EQ(sd.size(), 8u) << column;
+    for (const std::string& v : sd) EXPECT_TRUE(std::stod(v) > 0 && std::stod(v) < 0.005) << column << " " << v;
+  }
   const auto tiles = test::runCli("map " + seq + " --poses " + seq + "/../../poses/00.txt --out " + base +
                                   "_tiles --every 2 --voxel 0.1 --tile-size 10");
   ASSERT_EQ(tiles.status, 0) << tiles.err;

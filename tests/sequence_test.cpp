@@ -243,6 +243,14 @@ TEST(Odometry, CommandLineSynthOdometryEvalPlot) {
   EXPECT_NE(r.out.find("KITTI metric"), std::string::npos) << r.out;
   EXPECT_EQ(readKittiPoses(root + "/est.txt").size(), 4u);
   EXPECT_NE(test::slurp(root + "/frames.csv").find("trans_err_m"), std::string::npos);
+  for (const char* column : {"std_rx_rad", "std_ry_rad", "std_rz_rad", "std_tx_m", "std_ty_m", "std_tz_m"}) {
+    const auto sd = test::csvColumn(root + "/frames.csv", column);  // the estimate's covariance, per frame
+    ASSERT_EQ(sd.size(), 3u) << column;                             // the frames after the first
+    for (std::size_t i = 0; i < sd.size(); ++i) {
+      EXPECT_GT(std::stod(sd[i]), 0.0) << column << " frame " << i;
+      EXPECT_LT(std::stod(sd[i]), 0.01) << column << " frame " << i;
+    }
+  }
   const auto e =
       test::runCli("eval --poses " + root + "/est.txt --gt " + root + "/poses/00.txt --plot " + root + "/p.svg");
   ASSERT_EQ(e.status, 0) << e.err;

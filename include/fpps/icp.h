@@ -20,6 +20,7 @@
 #include "fpps/align_profile.h"
 #include "fpps/backend.h"
 #include "fpps/convergence.h"
+#include "fpps/covariance.h"
 #include "fpps/finite_cloud.h"
 #include "fpps/fixed_point_moments.h"
 #include "fpps/normals.h"
@@ -133,6 +134,10 @@ class IterativeClosestPoint {
   // Inlier correspondences at the final transform, with source indices into
   // the cloud given to setInputSource.
   Correspondences getCorrespondences();
+  // What the final transform is worth: its covariance from the method's own
+  // system at the solution (covariance.h), from one more pass; the same on
+  // every backend.
+  EstimateCovariance getCovariance();
   // Number of non-finite points dropped from the last source / target.
   std::size_t getSkippedSourcePoints() const { return source_.skipped(); }
   std::size_t getSkippedTargetPoints() const { return target_.skipped(); }

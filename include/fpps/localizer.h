@@ -48,9 +48,10 @@ struct LocalizedFrame {
   double inlier_share = 0, rmse = 0, fitness = 0;
   int iterations = 0;
   double latency_ms = 0;
-  std::size_t map_points = 0;  // the target's: the whole map, or the resident tiles'
-  double tiles_ms = 0;         // loading and merging tiles (in latency_ms; the new target's preparation is in align)
-  Conditioning conditioning;   // point-to-plane only
+  std::size_t map_points = 0;     // the target's: the whole map, or the resident tiles'
+  double tiles_ms = 0;            // loading and merging tiles (in latency_ms; the new target's preparation is in align)
+  Conditioning conditioning;      // point-to-plane only
+  EstimateCovariance covariance;  // of the pose, for a frame that landed (covariance.h)
 };
 
 class Localizer {
@@ -83,6 +84,7 @@ class Localizer {
   Attempt search(const Pose& centre, std::size_t source_points);
   void checkOptions() const;
   double loadTiles(const Pose& prediction);
+  EstimateCovariance mapCovariance();
   IterativeClosestPoint& icp_;
   std::shared_ptr<const PointCloud> map_;
   std::unique_ptr<TileCache> tiles_;

@@ -33,7 +33,8 @@ struct OdometryOptions {
   double map_voxel = 0.4;           // a scan enters the map downsampled to voxels of this size (m)
   bool adaptive_threshold = false;  // max correspondence distance 3 sigma of the model deviation (KISS-ICP)
   double initial_sigma = 2.0, min_motion = 0.1, max_range = 100.0;  // its parameters (m)
-  bool fitness = false;  // fill FrameResult::fitness (PCL's score: an unbounded pass, a k-d tree per target)
+  bool fitness = false;     // fill FrameResult::fitness (PCL's score: an unbounded pass, a k-d tree per target)
+  bool covariance = false;  // fill FrameResult::covariance (one more pass, kept out of the latency)
   std::size_t first = 0, last = std::numeric_limits<std::size_t>::max();  // frames [first, last] (runOdometry)
   // runOdometry: each frame's prediction from these poses in place of constant velocity (none: null).
   std::shared_ptr<const MotionPrior> prior;
@@ -56,6 +57,7 @@ struct FrameResult {
   double max_correspondence_distance;  // used for this frame (adaptive or fixed)
   std::size_t target_points;           // the target's: the map (with the last scan if kept) or the previous scan
   Conditioning conditioning;           // point-to-plane: how well the registration fixed each motion
+  EstimateCovariance covariance;       // of the frame's registration, where asked (covariance.h)
   bool weaklyConstrained() const { return conditioning.ratio < kWeakConditioning; }
   Pose motion;  // maps this frame's points into the previous frame's
 };

@@ -206,7 +206,8 @@ class Localizer:
     1.0 m, constant-velocity prediction. localize returns a dict: lost (the scan did not land: too
     few of its points near the map or too large an RMSE; pose is then the prediction), recovered
     (found by the search around the last good pose), pose, inlier_share, rmse, iterations,
-    latency_ms, map_points (the target's: resident tiles' for a tile directory), tiles_ms.
+    latency_ms, map_points (the target's: resident tiles' for a tile directory), tiles_ms,
+    covariance (6 x 6 in the map's frame, as Result.covariance; None for a lost frame).
     Releases the GIL while it registers.
     """
 

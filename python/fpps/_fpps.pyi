@@ -53,6 +53,10 @@ class Result:
     fitness: float
     rmse: float
     time_ms: float
+    @property
+    def covariance(self) -> Optional[npt.NDArray[np.float64]]: ...
+    @property
+    def weakest_translation(self) -> Optional[npt.NDArray[np.float64]]: ...
 
 class IterativeClosestPoint:
     def __init__(self, backend: Optional[str], settings: Settings, options: BackendOptions) -> None: ...

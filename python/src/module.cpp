@@ -67,6 +67,16 @@ py::array_t<double> toArray(const Eigen::Matrix4d& T) {
   return out;
 }
 
+// An estimate's 6 x 6 covariance, or None where there is none (covariance.h).
+py::object toArray(const EstimateCovariance& c) {
+  if (!c.valid) return py::none();
+  py::array_t<double> out({6, 6});
+  auto m = out.mutable_unchecked<2>();
+  for (int r = 0; r < 6; ++r)
+    for (int k = 0; k < 6; ++k) m(r, k) = c.matrix(r, k);
+  return std::move(out);
+}
+
 Eigen::Matrix4d toMatrix(const py::handle& obj, const char* what) {
   const auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
   if (!a || a.ndim() != 2 || a.shape(0) != 4 || a.shape(1) != 4)
@@ -157,6 +167,7 @@ struct Result {
   std::shared_ptr<Icp> owner;
   std::uint64_t generation;
   std::optional<double> fitness;
+  EstimateCovariance covariance;  // of the transformation (covariance.h)
 };
 
 // ICP with a kept target; settings fixed at construction.
@@ -192,7 +203,8 @@ class Icp : public std::enable_shared_from_this<Icp> {
             ms,
             shared_from_this(),
             ++generation_,
-            std::nullopt};
+            std::nullopt,
+            icp_.getCovariance()};
   }
   double fitness(Result& r) {
     if (r.fitness) return *r.fitness;
@@ -283,6 +295,7 @@ class PyLocalizer {
     d["latency_ms"] = f.latency_ms;
     d["map_points"] = f.map_points;
     d["tiles_ms"] = f.tiles_ms;
+    d["covariance"] = f.lost ? py::none() : toArray(f.covariance);
     return d;
   }
   std::size_t mapPoints() const { return localizer_.mapPoints(); }
@@ -348,6 +361,15 @@ PYBIND11_MODULE(_fpps, m) {
       .def_property_readonly("fitness", [](Result& r) { return r.owner->fitness(r); })
       .def_readonly("rmse", &Result::rmse)
       .def_readonly("time_ms", &Result::time_ms)
+      .def_property_readonly("covariance", [](const Result& r) { return toArray(r.covariance); })
+      .def_property_readonly("weakest_translation",
+                             [](const Result& r) -> py::object {
+                               if (!r.covariance.valid || !r.covariance.matrix.allFinite()) return py::none();
+                               const Eigen::Vector3d w = r.covariance.weakestTranslation();
+                               py::array_t<double> a(3);
+                               for (int i = 0; i < 3; ++i) a.mutable_at(i) = w(i);
+                               return std::move(a);
+                             })
       .def("__repr__", [](const Result& r) {
         return "fpps.Result(converged=" + std::string(r.converged ? "True" : "False") +
                ", iterations=" + std::to_string(r.iterations) + ", stop_reason='" + r.stop_reason +

@@ -20,6 +20,10 @@ def test_recovers_a_known_motion(backend):
     assert r.transformation.dtype == np.float64 and r.transformation.shape == (4, 4)
     assert np.abs(r.transformation - T).max() < 2e-3
     assert r.iterations > 1 and r.rmse < 0.05 and r.time_ms > 0
+    c = r.covariance  # of (rx, ry, rz, tx, ty, tz) at the solution
+    assert c.shape == (6, 6) and np.array_equal(c, c.T)
+    assert (np.diag(c) > 0).all() and np.sqrt(np.diag(c)[3:]).max() < 0.01
+    assert np.linalg.norm(r.weakest_translation) == pytest.approx(1.0)
 
 
 @pytest.mark.parametrize("backend", BACKENDS)
@@ -34,6 +38,8 @@ def test_equals_the_cli_bit_for_bit_on_kitti(cli, backend, seq, frame):
     assert r.converged == j["converged"]
     np.testing.assert_array_equal(r.transformation.ravel(), np.asarray(j["transformation"], dtype=np.float64))
     assert r.fitness == j["fitness"] and r.rmse == j["rmse"]
+    np.testing.assert_array_equal(r.covariance.ravel(), np.asarray(j["covariance"], dtype=np.float64))
+    np.testing.assert_array_equal(r.weakest_translation, j["weakest_translation"])
 
 
 def test_kept_target_gives_the_same_as_one_call():
@@ -137,6 +143,7 @@ def test_too_few_correspondences_is_reported_not_converged():
     a = street(seed=6)
     r = fpps.align(a + np.float32(100), a)
     assert not r.converged and r.stop_reason == "not_enough_correspondences"
+    assert r.covariance is None and r.weakest_translation is None
 
 
 @pytest.mark.skipif("opencl" not in fpps.backends(), reason="built without OpenCL")

@@ -172,9 +172,11 @@ def test_localizer_lands_scans_on_a_prior_map_and_reports_a_lost_one():
         r = loc.localize(scan)
         assert not r["lost"] and r["inlier_share"] > 0.95, r
         assert np.abs(r["pose"][:3, 3] - T[:3, 3]).max() < 0.01, (r["pose"], T)
+        sd = np.sqrt(np.diag(r["covariance"]))  # the estimate's, in the map's frame
+        assert (sd > 0).all() and sd[3:].max() < 0.01, sd
     elsewhere = moved(scans[0], motion(0, (300, 0, 0)))  # beyond the search around the last pose
     r = loc.localize(elsewhere)
-    assert r["lost"] and not r["recovered"], r
+    assert r["lost"] and not r["recovered"] and r["covariance"] is None, r
     assert not loc.localize(scans[3])["lost"]
     with pytest.raises(ValueError, match="map"):
         fpps.Localizer(np.zeros((0, 3), np.float32), np.eye(4))

@@ -72,6 +72,16 @@ nlohmann::json report(IterativeClosestPoint& icp, const AlignFlags& f, std::size
   for (int row = 0; row < 4; ++row)
     for (int c = 0; c < 4; ++c) m.push_back(r.transform(row, c));
   j["transformation"] = m;
+  const EstimateCovariance c = icp.getCovariance();
+  std::vector<double> cov(c.matrix.data(), c.matrix.data() + 36);  // symmetric: row-major = column-major
+  if (c.valid && c.matrix.allFinite()) {
+    j["covariance"] = cov;
+    const Eigen::Vector3d w = c.weakestTranslation();
+    j["weakest_translation"] = {w.x(), w.y(), w.z()};
+    j["weakest_translation_std"] = c.weakestTranslationStd();
+  } else {
+    j["covariance"] = nullptr;  // too few residuals, or a motion nothing fixes
+  }
   return j;
 }
 
@@ -81,8 +91,17 @@ void printSummary(const nlohmann::json& j) {
             << "result       " << (j["converged"].get<bool>() ? "converged" : "NOT converged") << " ("
             << j["stop_reason"].get<std::string>() << ") after " << j["iterations"] << " iterations\n"
             << "fitness      " << j["fitness"] << " (PCL getFitnessScore), inlier RMSE " << j["rmse"] << " m\n"
-            << "time         " << j["time_ms"] << " ms per align (+ " << j["init_ms"] << " ms one-off init)\n"
-            << "transform\n";
+            << "time         " << j["time_ms"] << " ms per align (+ " << j["init_ms"] << " ms one-off init)\n";
+  if (!j["covariance"].is_null()) {
+    const auto c = j["covariance"].get<std::vector<double>>();
+    std::cout << "uncertainty  1 sigma: translation " << std::sqrt(c[21]) * 1000 << ", " << std::sqrt(c[28]) * 1000
+              << ", " << std::sqrt(c[35]) * 1000 << " mm; rotation " << std::sqrt(c[0]) * 180 / M_PI * 3600 << ", "
+              << std::sqrt(c[7]) * 180 / M_PI * 3600 << ", " << std::sqrt(c[14]) * 180 / M_PI * 3600
+              << " arcsec; least fixed along (" << j["weakest_translation"][0].get<double>() << ", "
+              << j["weakest_translation"][1].get<double>() << ", " << j["weakest_translation"][2].get<double>()
+              << ")\n";
+  }
+  std::cout << "transform\n";
   const auto m = j["transformation"].get<std::vector<double>>();
   for (int r = 0; r < 4; ++r)
     std::cout << "  " << m[4 * r] << " " << m[4 * r + 1] << " " << m[4 * r + 2] << " " << m[4 * r + 3] << "\n";

@@ -25,12 +25,16 @@ struct LocalizeFlags {
 void writeCsv(const std::string& path, const std::vector<LocalizedFrame>& frames,
               const std::vector<std::size_t>& indices) {
   std::ofstream csv(path);
-  csv << "frame,lost,recovered,inlier_share,rmse,iterations,latency_ms,map_points,tiles_ms,x,y,z\n";
+  csv << "frame,lost,recovered,inlier_share,rmse,iterations,latency_ms,map_points,tiles_ms,x,y,z,std_tx_m,std_ty_m,std_"
+         "tz_m\n";
   for (std::size_t k = 0; k < frames.size(); ++k) {
     const auto& f = frames[k];
     csv << indices[k] << "," << f.lost << "," << f.recovered << "," << f.inlier_share << "," << f.rmse << ","
         << f.iterations << "," << f.latency_ms << "," << f.map_points << "," << f.tiles_ms << "," << f.pose(0, 3) << ","
-        << f.pose(1, 3) << "," << f.pose(2, 3) << "\n";
+        << f.pose(1, 3) << "," << f.pose(2, 3);
+    const Eigen::Vector3d sd = f.covariance.translationStd();
+    for (int i = 0; i < 3; ++i) csv << "," << (f.covariance.valid ? sd(i) : NAN);
+    csv << "\n";
   }
   if (!csv) throw std::runtime_error("fpps: cannot write " + path);
 }

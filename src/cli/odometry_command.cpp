@@ -79,7 +79,7 @@ int run(OdometryFlags& f) {
   f.options.map = f.map == "local" ? MapMode::Local : MapMode::Frame;
   f.options.deskew = f.deskew == "on";
   f.options.adaptive_threshold = f.threshold == "adaptive";
-  f.options.fitness = !f.csv.empty();  // only the CSV reports it
+  f.options.fitness = f.options.covariance = !f.csv.empty();  // only the CSV reports them
   const Sequence seq = openSequence(f.dir, f.topic, "odometry", f.sequence);
   if (!f.prior.empty()) f.options.prior = std::make_shared<MotionPrior>(MotionPrior::read(f.prior, seq.velo_to_cam));
   if (!seq.ground_truth_warning.empty()) std::cerr << "fpps: warning: " << seq.ground_truth_warning << "\n";
@@ -109,13 +109,15 @@ int run(OdometryFlags& f) {
   if (!f.csv.empty()) {
     std::ofstream csv(f.csv);
     csv << "frame,latency_ms,map_ms,iterations,converged,fitness,rmse,max_distance,conditioning,weakest,weakest_"
-           "translation"
+           "translation,std_rx_rad,std_ry_rad,std_rz_rad,std_tx_m,std_ty_m,std_tz_m"
         << (gt.empty() ? "" : ",trans_err_m,rot_err_deg") << "\n";
     for (std::size_t i = 0; i < r.frames.size(); ++i) {
       const auto& fr = r.frames[i];
       csv << fr.frame << "," << fr.latency_ms << "," << fr.map_ms << "," << fr.iterations << "," << fr.converged << ","
           << fr.fitness << "," << fr.rmse << "," << fr.max_correspondence_distance << "," << fr.conditioning.ratio
           << "," << fr.conditioning.weakestName() << "," << fr.conditioning.weakestTranslationName();
+      const Eigen::Matrix<double, 6, 1> sd = fr.covariance.matrix.diagonal().cwiseSqrt();
+      for (int k = 0; k < 6; ++k) csv << "," << (fr.covariance.valid ? sd(k) : NAN);
       if (!gt.empty()) csv << "," << errors[i].translation_m << "," << errors[i].rotation_deg;
       csv << "\n";
     }

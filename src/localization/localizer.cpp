@@ -42,6 +42,18 @@ double Localizer::loadTiles(const Pose& prediction) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
+// The covariance of the ICP's last pose (the one that landed), its
+// perturbation moved from the target's frame to the map's: v_map = v + c x w.
+EstimateCovariance Localizer::mapCovariance() {
+  EstimateCovariance c = icp_.getCovariance();
+  if (!tiles_ || !c.valid || !c.matrix.allFinite()) return c;
+  const Eigen::Vector3d o = tiles_->origin();
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Identity();
+  A.bottomLeftCorner<3, 3>() << 0, -o.z(), o.y(), o.z(), 0, -o.x(), -o.y(), o.x(), 0;  // [o]x
+  c.matrix = A * c.matrix * A.transpose();
+  return c;
+}
+
 Localizer::Attempt Localizer::attempt(const Pose& from, std::size_t source_points) {
   if (tiles_ && tiles_->points()->empty()) return {from, 0, INFINITY, false};  // no map about the prediction
   // The target's frame: the map's, or the resident tiles' (moved by -origin).
@@ -132,6 +144,7 @@ LocalizedFrame Localizer::localize(const PointCloud& scan, const std::optional<P
   f.fitness = best.rmse * best.rmse;
   f.iterations = icp_.getIterations();
   f.conditioning = icp_.getConditioning();
+  if (!f.lost) f.covariance = mapCovariance();
   f.map_points = mapPoints();
   f.tiles_ms = tiles_ms;
   if (!f.lost) {

@@ -1,6 +1,7 @@
 #include "fpps/icp.h"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cfloat>
 #include <chrono>
 #include <cmath>
@@ -328,6 +329,32 @@ Correspondences IterativeClosestPoint::getCorrespondences() {
   Correspondences c = backend_->correspondences(final_.cast<float>(), max_distance_ * max_distance_);
   for (auto& x : c) x.source_index = static_cast<std::uint32_t>(source_.givenIndex(x.source_index));
   return c;
+}
+
+EstimateCovariance IterativeClosestPoint::getCovariance() {
+  AlignProfile unused;
+  prepare(unused);
+  const double max_sq = max_distance_ * max_distance_;
+  if (method_ == Method::PointToPlane) {
+    const PlaneSystem p = planeStep(final_, max_sq);
+    return covarianceOf(p.AtA, p.sum_squared_residual, p.count);
+  }
+  Correspondences c = backend_->correspondences(final_.cast<float>(), max_sq);
+  std::sort(c.begin(), c.end(), [](const Correspondence& a, const Correspondence& b) {
+    return a.source_index < b.source_index;  // one summation order whatever the backend's
+  });
+  const kernel::RowMajorTransform m = kernel::toRowMajor(Eigen::Matrix4f(final_.cast<float>()));
+  std::vector<Eigen::Vector3d> moved;
+  moved.reserve(c.size());
+  double sum = 0;
+  for (const Correspondence& x : c) {
+    float s[3];
+    kernel::fpps_move(m.data(), source_.finite().data() + 4 * x.source_index, s);  // as the backend moved it
+    const float* t = target_.finite().data() + 4 * x.target_index;
+    moved.emplace_back(s[0], s[1], s[2]);
+    sum += (moved.back() - Eigen::Vector3d(t[0], t[1], t[2])).squaredNorm();
+  }
+  return covarianceOf(pointToPointInformation(moved), sum, 3 * c.size());
 }
 
 }  // namespace fpps

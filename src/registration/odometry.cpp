@@ -128,6 +128,7 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   r.rmse = std::sqrt(icp_.getFitnessScore(distance * distance));
   r.max_correspondence_distance = distance;
   r.conditioning = icp_.getConditioning();
+  if (o_.covariance) r.covariance = icp_.getCovariance();
   r.motion = motion;
   const double diagnostics_ms = msSince(diagnostics);
 
