@@ -17,9 +17,7 @@ int main(int argc, char** argv) {
   const fpps::Sequence seq = fpps::readSequence(argv[1]);
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 5;
   fpps::IterativeClosestPoint icp("cpu");
-  icp.setMaxCorrespondenceDistance(1.0);
-  icp.setMaxIterationCount(50);
-  icp.setTransformationEpsilon(1e-5);
+  icp.setSettings(fpps::IcpSettings{});  // the paper's protocol
   std::vector<double> ms;
   for (std::size_t i = 0; i + 1 < seq.scans.size(); ++i) {
     const fpps::PointCloud target = fpps::readCloud(seq.scans[i]);

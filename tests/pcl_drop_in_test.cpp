@@ -194,6 +194,17 @@ TEST(PclDropInErrors, EmptyAndMissingCloudsThrowNamingTheProblem) {
   }
 }
 
+// A program that sets nothing gets PCL's behaviour: its defaults (IcpSettings::pcl()) are PCL's.
+TEST(PclDropInDefaults, AreThoseOfPclsIcp) {
+  ::pcl::IterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> theirs;  // its getters are not const
+  const fpps::pcl::IterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> ours("cpu");
+  EXPECT_EQ(ours.getMaxCorrespondenceDistance(), theirs.getMaxCorrespondenceDistance());
+  EXPECT_EQ(ours.getMaximumIterations(), theirs.getMaximumIterations());
+  EXPECT_EQ(ours.getTransformationEpsilon(), theirs.getTransformationEpsilon());
+  EXPECT_EQ(ours.getTransformationRotationEpsilon(), theirs.getTransformationRotationEpsilon());
+  EXPECT_EQ(ours.getEuclideanFitnessEpsilon(), theirs.getEuclideanFitnessEpsilon());
+}
+
 INSTANTIATE_TEST_SUITE_P(AllBackends, PclDropIn, ::testing::ValuesIn(test::runnableBackends()),
                          [](const auto& info) { return info.param; });
 

@@ -23,6 +23,7 @@
 #include "fpps/covariance.h"
 #include "fpps/finite_cloud.h"
 #include "fpps/fixed_point_moments.h"
+#include "fpps/icp_settings.h"
 #include "fpps/normals.h"
 #include "fpps/plane_system.h"
 #include "fpps/point_cloud.h"
@@ -30,12 +31,6 @@
 namespace fpps {
 
 class PhaseClock;  // src/registration/phase_clock.h
-
-// Point-to-point (the paper's and PCL's IterativeClosestPoint) or
-// point-to-plane (PCL's IterativeClosestPointWithNormals with
-// TransformationEstimationPointToPlaneLLS). Both use the same correspondence
-// search, convergence tests and determinism.
-enum class Method { PointToPoint, PointToPlane };
 
 class IterativeClosestPoint {
  public:
@@ -72,6 +67,11 @@ class IterativeClosestPoint {
     setInputTarget(PointCloud::fromBuffer(xyz, n, stride));
   }
 
+  // Every setting at once (icp_settings.h), each checked as its setter
+  // checks it; a new ICP starts from IcpSettings::pcl().
+  void setSettings(const IcpSettings& s);
+  const IcpSettings& getSettings() const { return settings_; }
+
   // Correspondences with distance > d are rejected (d > 0; default: none).
   void setMaxCorrespondenceDistance(double d);
   void setMaxIterationCount(int n);  // >= 1; default 10
@@ -83,13 +83,13 @@ class IterativeClosestPoint {
   // Relative MSE change below which ICP stops (default: off).
   void setEuclideanFitnessEpsilon(double e);
 
-  void setMethod(Method m) { method_ = m; }
-  Method getMethod() const { return method_; }
+  void setMethod(Method m) { settings_.method = m; }
+  Method getMethod() const { return settings_.method; }
   // Point-to-plane: target normals are estimated (at the next align, timed as
   // preparation) with these options unless given with setTargetNormals, one
   // per point of the cloud passed to setInputTarget (zero or NaN: none).
-  void setNormalOptions(const NormalOptions& o) { normal_options_ = o, normals_dirty_ = true; }
-  const NormalOptions& getNormalOptions() const { return normal_options_; }
+  void setNormalOptions(const NormalOptions& o) { settings_.normals = o, normals_dirty_ = true; }
+  const NormalOptions& getNormalOptions() const { return settings_.normals; }
   // Point-to-plane: a Huber robust kernel on the residuals n.(t - s) (m);
   // rows beyond it weigh delta / |residual| (iteratively reweighted least
   // squares, against outliers such as moving objects). 0 (default): PCL's
@@ -100,9 +100,9 @@ class IterativeClosestPoint {
   // an extrapolated pose that fits worse than the pose before it is dropped
   // for the plain step (that search counts as an iteration).
   void setAndersonAcceleration(int history);
-  int getAndersonAcceleration() const { return anderson_; }
+  int getAndersonAcceleration() const { return settings_.anderson; }
   void setHuberThreshold(double delta);
-  double getHuberThreshold() const { return huber_; }
+  double getHuberThreshold() const { return settings_.huber; }
   void setTargetNormals(const std::vector<Eigen::Vector3f>& normals);
   // The normals in use, per finite target point (w = 0 where there is none).
   // Estimated on the host, they are computed on demand, only where a
@@ -110,9 +110,9 @@ class IterativeClosestPoint {
   // point-to-plane pass (opencl's grid) estimates all of them.
   const Normals& getTargetNormals();
 
-  double getMaxCorrespondenceDistance() const { return max_distance_; }
-  int getMaximumIterations() const { return max_iterations_; }
-  double getTransformationEpsilon() const { return transformation_epsilon_; }
+  double getMaxCorrespondenceDistance() const { return settings_.max_correspondence_distance; }
+  int getMaximumIterations() const { return settings_.max_iterations; }
+  double getTransformationEpsilon() const { return settings_.transformation_epsilon; }
 
   // Runs ICP; returns the final transform T = D_k ... D_1 * guess.
   Eigen::Matrix4f align();
@@ -151,7 +151,8 @@ class IterativeClosestPoint {
   Backend& backend() { return *backend_; }
 
  private:
-  void prepare(AlignProfile& into);  // times its phases into `into`
+  void prepare(AlignProfile& into);          // times its phases into `into`
+  void applySettings(const IcpSettings& s);  // setSettings' setters, unguarded
   // One iteration's increment from the correspondences at T.
   struct Step {
     std::uint64_t correspondences = 0;
@@ -169,23 +170,16 @@ class IterativeClosestPoint {
   std::unique_ptr<Backend> backend_;
   bool initialized_ = false;
   FiniteCloud source_, target_;  // as given (for output) and their finite points
-  Method method_ = Method::PointToPoint;
-  NormalOptions normal_options_;
+  IcpSettings settings_ = IcpSettings::pcl();
   Normals normals_;                            // user-supplied
   std::unique_ptr<NormalField> normal_field_;  // estimated on demand
   std::unique_ptr<NormalField> spare_field_;   // the last target's, for its memory
   std::vector<Eigen::Vector3f> user_normals_;
   bool normals_dirty_ = true;
   bool fused_plane_ = false;  // the backend accumulates the point-to-plane system itself
-  double huber_ = 0;
-  int anderson_ = 0;
   bool source_dirty_ = false, target_dirty_ = false, have_source_ = false, have_target_ = false;
 
   Eigen::Matrix4f guess_ = Eigen::Matrix4f::Identity();
-  double max_distance_ = 1.34078079299425964e+154;  // sqrt(DBL_MAX), PCL's default
-  int max_iterations_ = 10;
-  double transformation_epsilon_ = 0.0, rotation_epsilon_ = 0.0;
-  double euclidean_fitness_epsilon_ = -DBL_MAX;
 
   Eigen::Matrix4d final_ = Eigen::Matrix4d::Identity(), last_increment_ = Eigen::Matrix4d::Identity();
   StopReason reason_ = StopReason::NotStarted;

@@ -80,7 +80,9 @@ class IterativeClosestPoint {
   void setTransformationEpsilon(double e) { icp_.setTransformationEpsilon(e); }
   double getTransformationEpsilon() const { return icp_.getTransformationEpsilon(); }
   void setTransformationRotationEpsilon(double c) { icp_.setTransformationRotationEpsilon(c); }
+  double getTransformationRotationEpsilon() const { return icp_.getSettings().rotation_epsilon; }
   void setEuclideanFitnessEpsilon(double e) { icp_.setEuclideanFitnessEpsilon(e); }
+  double getEuclideanFitnessEpsilon() const { return icp_.getSettings().euclidean_fitness_epsilon; }
 
   // As PCL: `output` is the source moved by the final transform (all fields kept).
   void align(PointCloudSource& output) { align(output, Matrix4::Identity()); }

@@ -29,14 +29,15 @@ try:
 except Exception:  # not installed as a distribution (a build tree)
     __version__ = "unknown"
 
-_METHODS = ("point-to-point", "point-to-plane")
+# The defaults, from the one settings struct (include/fpps/icp_settings.h): the paper's protocol for
+# align and IterativeClosestPoint, odometry's measured best (point-to-plane) for Odometry and Localizer.
+_PAPER = _fpps.Settings()
+_ODOMETRY = _fpps.Settings.odometry()
 
 
 def _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method, normal_radius, huber,
-              anderson=0):
-    if method not in _METHODS:
-        raise ValueError(f"fpps: method must be one of {_METHODS}, got {method!r}")
-    s = _fpps.Settings()
+              anderson=_PAPER.anderson):
+    s = _fpps.Settings()  # each value checked in C++: a bad one raises ValueError naming it
     s.max_correspondence_distance = float(max_correspondence_distance)
     s.max_iterations = int(max_iterations)
     s.transformation_epsilon = float(transformation_epsilon)
@@ -82,9 +83,9 @@ class IterativeClosestPoint:
     sources to build instead of the embedded ones.
     """
 
-    def __init__(self, backend: Optional[str] = None, *, max_correspondence_distance: float = 1.0,
-                 max_iterations: int = 50, transformation_epsilon: float = 1e-5, method: str = "point-to-point",
-                 normal_radius: float = 0.5, huber: float = 0.0, anderson: int = 0, device: Optional[str] = None,
+    def __init__(self, backend: Optional[str] = None, *, max_correspondence_distance: float = _PAPER.max_correspondence_distance,
+                 max_iterations: int = _PAPER.max_iterations, transformation_epsilon: float = _PAPER.transformation_epsilon, method: str = _PAPER.method,
+                 normal_radius: float = _PAPER.normal_radius, huber: float = _PAPER.huber, anderson: int = _PAPER.anderson, device: Optional[str] = None,
                  search: Optional[str] = None, threads: Optional[int] = None, kernel_dir: Optional[str] = None):
         self._icp = _fpps.IterativeClosestPoint(
             backend, _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method,
@@ -109,9 +110,9 @@ class IterativeClosestPoint:
         return self._icp.align(source, init)
 
 
-def align(source, target, *, max_correspondence_distance: float = 1.0, max_iterations: int = 50,
-          transformation_epsilon: float = 1e-5, method: str = "point-to-point", backend: Optional[str] = None,
-          init=None, normal_radius: float = 0.5, huber: float = 0.0, anderson: int = 0,
+def align(source, target, *, max_correspondence_distance: float = _PAPER.max_correspondence_distance, max_iterations: int = _PAPER.max_iterations,
+          transformation_epsilon: float = _PAPER.transformation_epsilon, method: str = _PAPER.method, backend: Optional[str] = None,
+          init=None, normal_radius: float = _PAPER.normal_radius, huber: float = _PAPER.huber, anderson: int = _PAPER.anderson,
           device: Optional[str] = None, search: Optional[str] = None, threads: Optional[int] = None) -> Result:
     """Registers `source` onto `target` and returns a Result.
 
@@ -143,9 +144,9 @@ class Odometry:
     whole, to the map's points. Unset map settings take the C++ defaults.
     """
 
-    def __init__(self, backend: Optional[str] = None, *, method: str = "point-to-plane",
-                 max_correspondence_distance: float = 1.0, max_iterations: int = 50,
-                 transformation_epsilon: float = 1e-5, normal_radius: float = 0.5, huber: float = 0.0,
+    def __init__(self, backend: Optional[str] = None, *, method: str = _ODOMETRY.method,
+                 max_correspondence_distance: float = _ODOMETRY.max_correspondence_distance, max_iterations: int = _ODOMETRY.max_iterations,
+                 transformation_epsilon: float = _ODOMETRY.transformation_epsilon, normal_radius: float = _ODOMETRY.normal_radius, huber: float = _ODOMETRY.huber,
                  sample: int = 4096, constant_velocity: bool = True, deskew: bool = False, map: str = "local",
                  voxel_size: Optional[float] = None, points_per_voxel: Optional[int] = None,
                  map_radius: Optional[float] = None, map_voxel: Optional[float] = None,
@@ -211,9 +212,9 @@ class Localizer:
     Releases the GIL while it registers.
     """
 
-    def __init__(self, map, initial, backend: Optional[str] = None, *, method: str = "point-to-plane",
-                 max_correspondence_distance: float = 1.0, max_iterations: int = 50,
-                 transformation_epsilon: float = 1e-5, normal_radius: float = 0.5,
+    def __init__(self, map, initial, backend: Optional[str] = None, *, method: str = _ODOMETRY.method,
+                 max_correspondence_distance: float = _ODOMETRY.max_correspondence_distance, max_iterations: int = _ODOMETRY.max_iterations,
+                 transformation_epsilon: float = _ODOMETRY.transformation_epsilon, normal_radius: float = _ODOMETRY.normal_radius,
                  min_inlier_share: Optional[float] = None, max_rmse: Optional[float] = None,
                  sample: Optional[int] = None, tile_range: Optional[float] = None,
                  device: Optional[str] = None, threads: Optional[int] = None):

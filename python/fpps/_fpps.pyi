@@ -14,7 +14,11 @@ class Settings:
     normal_radius: float
     huber: float
     anderson: int
-    def __init__(self) -> None: ...
+    def __init__(self) -> None: ...  # the paper's protocol
+    @staticmethod
+    def odometry() -> "Settings": ...  # odometry's and localization's: point-to-plane
+
+METHODS: List[str]
 
 class BackendOptions:
     device: str

@@ -130,29 +130,7 @@ std::string stopName(StopReason r) {
   return "unknown";
 }
 
-struct Settings {
-  double max_correspondence_distance = 1.0;
-  int max_iterations = 50;
-  double transformation_epsilon = 1e-5;
-  std::string method = "point-to-point";
-  double normal_radius = 0.5, huber = 0;
-  int anderson = 0;
-};
-
-void apply(const Settings& s, IterativeClosestPoint& icp) {
-  if (s.method != "point-to-point" && s.method != "point-to-plane")
-    throw std::invalid_argument("fpps: method must be 'point-to-point' or 'point-to-plane', got '" + s.method + "'");
-  icp.setMaxCorrespondenceDistance(s.max_correspondence_distance);
-  icp.setMaxIterationCount(s.max_iterations);
-  icp.setTransformationEpsilon(s.transformation_epsilon);
-  icp.setMethod(s.method == "point-to-plane" ? Method::PointToPlane : Method::PointToPoint);
-  NormalOptions n;
-  n.radius = s.normal_radius;
-  if (!(n.radius > 0)) throw std::invalid_argument("fpps: normal_radius must be > 0");
-  icp.setNormalOptions(n);
-  icp.setHuberThreshold(s.huber);
-  icp.setAndersonAcceleration(s.anderson);
-}
+using Settings = IcpSettings;  // fpps.Settings: its defaults are the Python ones
 
 class Icp;
 
@@ -175,7 +153,7 @@ class Icp : public std::enable_shared_from_this<Icp> {
  public:
   Icp(const std::optional<std::string>& backend, const Settings& s, const BackendOptions& o)
       : icp_(backend ? *backend : defaultBackendName(), o), max_distance_(s.max_correspondence_distance) {
-    apply(s, icp_);
+    icp_.setSettings(s);
   }
   void setTarget(const py::handle& target) {
     PointCloud c = toCloud(target, "target");
@@ -318,13 +296,19 @@ PYBIND11_MODULE(_fpps, m) {
 
   py::class_<Settings>(m, "Settings")
       .def(py::init<>())
+      .def_static("odometry", &Settings::odometry)
       .def_readwrite("max_correspondence_distance", &Settings::max_correspondence_distance)
       .def_readwrite("max_iterations", &Settings::max_iterations)
       .def_readwrite("transformation_epsilon", &Settings::transformation_epsilon)
-      .def_readwrite("method", &Settings::method)
-      .def_readwrite("normal_radius", &Settings::normal_radius)
+      .def_property(
+          "method", [](const Settings& s) { return methodName(s.method); },
+          [](Settings& s, const std::string& name) { s.method = methodNamed(name); })
+      .def_property(
+          "normal_radius", [](const Settings& s) { return s.normals.radius; },
+          [](Settings& s, double r) { s.normals.radius = r; })
       .def_readwrite("huber", &Settings::huber)
       .def_readwrite("anderson", &Settings::anderson);
+  m.attr("METHODS") = methodNames();
   py::class_<BackendOptions>(m, "BackendOptions")
       .def(py::init<>())
       .def_readwrite("device", &BackendOptions::device)

@@ -228,3 +228,21 @@ def test_missing_sequence_folders_are_io_errors(tmp_path):
         fpps.read_sequence(str(tmp_path / "nowhere"))
     with pytest.raises(fpps.IoError, match="nowhere"):
         fpps.find_sequences(str(tmp_path / "nowhere"))
+
+
+def test_defaults_are_the_settings_structs():
+    """The defaults every front end shows come from one struct (include/fpps/icp_settings.h)."""
+    import inspect
+
+    paper, odometry = fpps._fpps.Settings(), fpps._fpps.Settings.odometry()
+    assert (paper.max_correspondence_distance, paper.max_iterations, paper.transformation_epsilon,
+            paper.method) == (1.0, 50, 1e-5, "point-to-point")  # the paper's protocol
+    assert odometry.method == "point-to-plane"
+    for front, s in [(fpps.align, paper), (fpps.IterativeClosestPoint, paper), (fpps.Odometry, odometry),
+                     (fpps.Localizer, odometry)]:
+        shown = {n: p.default for n, p in inspect.signature(front).parameters.items() if hasattr(s, n)}
+        assert len(shown) >= 5, (front, shown)
+        for name, default in shown.items():
+            assert default == getattr(s, name), (front, name)
+    with pytest.raises(ValueError, match="'point-to-point' or 'point-to-plane', got 'plane'"):
+        paper.method = "plane"

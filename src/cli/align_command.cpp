@@ -64,7 +64,7 @@ nlohmann::json report(IterativeClosestPoint& icp, const AlignFlags& f, std::size
   j["stop_reason"] = toString(icp.getStopReason());
   j["iterations"] = icp.getIterations();
   j["fitness"] = icp.getFitnessScore();
-  j["rmse"] = std::sqrt(icp.getFitnessScore(f.icp.max_distance * f.icp.max_distance));
+  j["rmse"] = std::sqrt(icp.getFitnessScore(f.icp.max_correspondence_distance * f.icp.max_correspondence_distance));
   j["time_ms"] = r.median_ms;
   j["init_ms"] = r.init_ms;
   j["repeat"] = f.repeat;

@@ -79,8 +79,8 @@ class Engine {
   Eigen::Matrix4f stepAt(const std::shared_ptr<const PointCloud>& source,
                          const std::shared_ptr<const PointCloud>& target, const Eigen::Matrix4f& guess, int k) {
     if (!icp_)
-      return runPclIcp(*source, *target, guess, k, flags_.max_distance, flags_.transformation_epsilon,
-                       plane() ? flags_.normal_radius : 0.0, pcl_in_double_)
+      return runPclIcp(*source, *target, guess, k, flags_.max_correspondence_distance, flags_.transformation_epsilon,
+                       plane() ? flags_.normals.radius : 0.0, pcl_in_double_)
           .last_step;
     icp_->setMaximumIterations(k);
     run(source, target, guess);
@@ -90,7 +90,7 @@ class Engine {
   std::string description() const {
     if (icp_) return icp_->backend().description();
     const std::string scalar = pcl_in_double_ ? " in double (Scalar = double)" : "";
-    return plane() ? "PCL 1.13 NormalEstimation (radius " + std::to_string(flags_.normal_radius) +
+    return plane() ? "PCL 1.13 NormalEstimation (radius " + std::to_string(flags_.normals.radius) +
                          " m) + IterativeClosestPointWithNormals (point-to-plane LLS)" + scalar
                    : "PCL 1.13 IterativeClosestPoint" + scalar;
   }
@@ -100,8 +100,8 @@ class Engine {
   Run run(const std::shared_ptr<const PointCloud>& source, const std::shared_ptr<const PointCloud>& target,
           const Eigen::Matrix4f& guess) {
     if (!icp_) {
-      const PclRun p = runPclIcp(*source, *target, guess, flags_.max_iterations, flags_.max_distance,
-                                 flags_.transformation_epsilon, plane() ? flags_.normal_radius : 0.0, pcl_in_double_);
+      const PclRun p = runPclIcp(*source, *target, guess, flags_.max_iterations, flags_.max_correspondence_distance,
+                                 flags_.transformation_epsilon, plane() ? flags_.normals.radius : 0.0, pcl_in_double_);
       return {p.align_ms, p.prep_ms, p.iterations, p.rmse, p.transform, NAN, {}};
     }
     const auto t0 = std::chrono::steady_clock::now();
@@ -115,14 +115,14 @@ class Engine {
     return {ms,
             input_ms + profile.preparationMs(),
             icp_->getIterations(),
-            std::sqrt(icp_->getFitnessScore(flags_.max_distance * flags_.max_distance)),
+            std::sqrt(icp_->getFitnessScore(flags_.max_correspondence_distance * flags_.max_correspondence_distance)),
             T,
             input_ms,
             profile};
   }
 
  private:
-  bool plane() const { return flags_.method == "point-to-plane"; }
+  bool plane() const { return flags_.method == Method::PointToPlane; }
   std::string name_;
   IcpFlags flags_;
   bool pcl_in_double_ = false;
@@ -295,8 +295,8 @@ std::string protocol(const BenchFlags& f) {
             : "target = full frame i, source = " +
                   (f.full ? std::string("all points") : std::to_string(f.sample) + " sampled points") + " of frame i+1")
     << ", " << (f.constant_velocity ? "constant-velocity" : "identity") << " initial guess, " << f.icp.max_iterations
-    << " iterations at most, " << f.icp.max_distance << " m, epsilon " << f.icp.transformation_epsilon << ", "
-    << f.repeats << " repeat(s) per pair (median)";
+    << " iterations at most, " << f.icp.max_correspondence_distance << " m, epsilon " << f.icp.transformation_epsilon
+    << ", " << f.repeats << " repeat(s) per pair (median)";
   return s.str();
 }
 

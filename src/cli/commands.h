@@ -6,6 +6,7 @@
 
 #include "fpps/backend.h"
 #include "fpps/icp.h"
+#include "fpps/icp_settings.h"
 #include "fpps/sequence.h"
 
 namespace fpps::cli {
@@ -16,16 +17,11 @@ struct Verb {
   Runner run;
 };
 
-// ICP parameters shared by align, odometry and bench (paper defaults).
-struct IcpFlags {
-  int max_iterations = 50;
-  double max_distance = 1.0;
-  double transformation_epsilon = 1e-5;
+// ICP parameters shared by align, odometry, localize and bench: the
+// settings (their defaults in icp_settings.h), the backend and its options.
+struct IcpFlags : IcpSettings {
+  explicit IcpFlags(const IcpSettings& defaults = {}) : IcpSettings(defaults) {}
   std::string backend = defaultBackendName();
-  std::string method = "point-to-point";
-  double normal_radius = 0.5;
-  double huber = 0;
-  int anderson = 0;
   BackendOptions options;
   void add(CLI::App& app);
   void apply(IterativeClosestPoint& icp) const;

@@ -1,3 +1,5 @@
+#include <map>
+
 #include "commands.h"
 #include "validators.h"
 
@@ -15,9 +17,11 @@ void IcpFlags::add(CLI::App& app) {
       ->check(CLI::IsMember({"grid", "brute"}));
   app.add_option("--threads", options.threads, "CPU threads (flann: 1 by default, as PCL; cpu: all cores)")
       ->check(Positive);
+  std::map<std::string, Method> methods;
+  for (const std::string& name : methodNames()) methods[name] = methodNamed(name);
   app.add_option("--method", method, "point-to-point (the paper's, PCL's default) or point-to-plane")
-      ->check(CLI::IsMember({"point-to-point", "point-to-plane"}));
-  app.add_option("--normal-radius", normal_radius, "point-to-plane: neighbourhood radius for target normals (m)")
+      ->transform(CLI::CheckedTransformer(methods));
+  app.add_option("--normal-radius", normals.radius, "point-to-plane: neighbourhood radius for target normals (m)")
       ->check(Positive);
   app.add_option("--huber", huber, "point-to-plane: Huber robust threshold on residuals (m; 0: none)")
       ->check(NonNegative);
@@ -25,22 +29,15 @@ void IcpFlags::add(CLI::App& app) {
                  "Anderson acceleration over this many steps (0: off, PCL's iterations; fewer iterations when on)")
       ->check(CLI::Range(0, 16));
   app.add_option("--max-iterations", max_iterations, "maximum ICP iterations")->check(Positive);
-  app.add_option("--max-correspondence-distance", max_distance, "reject correspondences farther than this (m)")
+  app.add_option("--max-correspondence-distance", max_correspondence_distance,
+                 "reject correspondences farther than this (m)")
       ->check(Positive);
   app.add_option("--transformation-epsilon", transformation_epsilon, "convergence threshold on |dt|^2")
       ->check(NonNegative);
 }
 
 void IcpFlags::apply(IterativeClosestPoint& icp) const {
-  icp.setMaximumIterations(max_iterations);
-  icp.setMaxCorrespondenceDistance(max_distance);
-  icp.setTransformationEpsilon(transformation_epsilon);
-  icp.setMethod(method == "point-to-plane" ? Method::PointToPlane : Method::PointToPoint);
-  NormalOptions n;
-  n.radius = normal_radius;
-  icp.setNormalOptions(n);
-  icp.setHuberThreshold(huber);
-  icp.setAndersonAcceleration(anderson);
+  icp.setSettings(*this);
 }
 
 double millisecondsSince(std::chrono::steady_clock::time_point start) {

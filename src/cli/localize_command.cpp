@@ -19,7 +19,7 @@ struct LocalizeFlags {
   std::size_t every = 1;
   LocalizerOptions options;
   SequenceOptions sequence;
-  IcpFlags icp;
+  IcpFlags icp{IcpSettings::odometry()};
 };
 
 void writeCsv(const std::string& path, const std::vector<LocalizedFrame>& frames,
@@ -97,7 +97,6 @@ int run(LocalizeFlags& f) {
 
 Verb addLocalize(CLI::App& app) {
   auto f = std::make_shared<LocalizeFlags>();
-  f->icp.method = "point-to-plane";
   CLI::App* cmd = app.add_subcommand("localize", "register every scan of a sequence against a prior map");
   addSequenceArgument(*cmd, f->dir, f->topic, true);
   cmd->add_option("--map", f->map, "the map (.pcd, .ply, .bin or a tile directory), as fpps map writes it")->required();

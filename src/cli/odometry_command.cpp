@@ -29,18 +29,13 @@ struct OdometryFlags {
   OdometryOptions options;
   SequenceOptions sequence;
   std::size_t synthetic_frames = 100;
-  IcpFlags icp = odometryDefaults();
-  static IcpFlags odometryDefaults() {
-    IcpFlags f;
-    f.method = "point-to-plane";  // measured best (docs/odometry.md); align and bench keep the paper's point-to-point
-    return f;
-  }
+  IcpFlags icp{IcpSettings::odometry()};  // align and bench keep the paper's point-to-point
 };
 
 std::string settings(const OdometryFlags& f) {
   std::ostringstream distance;
-  distance << "max distance " << f.icp.max_distance << " m";
-  return f.icp.method + ", " + (f.map == "local" ? "local map" : "frame to frame") + ", " +
+  distance << "max distance " << f.icp.max_correspondence_distance << " m";
+  return methodName(f.icp.method) + ", " + (f.map == "local" ? "local map" : "frame to frame") + ", " +
          (!f.prior.empty()         ? "motion prior"
           : f.init_model == "none" ? "no"
                                    : f.init_model) +

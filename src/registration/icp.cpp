@@ -89,44 +89,70 @@ void IterativeClosestPoint::setTargetNormals(const std::vector<Eigen::Vector3f>&
   normals_dirty_ = true;
 }
 
+void IterativeClosestPoint::setSettings(const IcpSettings& s) {
+  const IcpSettings before = settings_;
+  try {
+    applySettings(s);
+  } catch (const std::invalid_argument&) {
+    applySettings(before);  // valid: nothing half set
+    throw;
+  }
+}
+
+void IterativeClosestPoint::applySettings(const IcpSettings& s) {
+  setMaxCorrespondenceDistance(s.max_correspondence_distance);
+  setMaxIterationCount(s.max_iterations);
+  setTransformationEpsilon(s.transformation_epsilon);
+  setTransformationRotationEpsilon(s.rotation_epsilon);
+  setEuclideanFitnessEpsilon(s.euclidean_fitness_epsilon);
+  setMethod(s.method);
+  const NormalOptions& n = settings_.normals;
+  if (!(s.normals.radius > 0)) throw std::invalid_argument("fpps: normal radius must be > 0");
+  if (n.radius != s.normals.radius || n.min_neighbors != s.normals.min_neighbors || n.threads != s.normals.threads ||
+      n.viewpoint != s.normals.viewpoint)
+    setNormalOptions(s.normals);  // the same options keep the normals estimated with them
+  setHuberThreshold(s.huber);
+  setAndersonAcceleration(s.anderson);
+}
+
 void IterativeClosestPoint::setMaxCorrespondenceDistance(double d) {
   if (!(d > 0))
     throw std::invalid_argument("fpps: max correspondence distance must be positive (got " + std::to_string(d) + ")");
-  max_distance_ = d;
+  settings_.max_correspondence_distance = d;
 }
 
 void IterativeClosestPoint::setMaxIterationCount(int n) {
   if (n < 1)
     throw std::invalid_argument("fpps: max iteration count must be at least 1 (got " + std::to_string(n) + ")");
-  max_iterations_ = n;
+  settings_.max_iterations = n;
 }
 
 void IterativeClosestPoint::setTransformationEpsilon(double e) {
   if (!(e >= 0)) throw std::invalid_argument("fpps: transformation epsilon must be >= 0");
-  transformation_epsilon_ = e;
+  settings_.transformation_epsilon = e;
 }
 
 void IterativeClosestPoint::setTransformationRotationEpsilon(double c) {
   if (!(c >= 0 && c <= 1)) throw std::invalid_argument("fpps: rotation epsilon is a cosine in [0, 1]");
-  rotation_epsilon_ = c;
+  settings_.rotation_epsilon = c;
 }
 
 void IterativeClosestPoint::setAndersonAcceleration(int history) {
   if (history < 0 || history > 16)
     throw std::invalid_argument("fpps: Anderson acceleration history must be 0 (off) to 16 (got " +
                                 std::to_string(history) + ")");
-  anderson_ = history;
+  settings_.anderson = history;
 }
 
 void IterativeClosestPoint::setHuberThreshold(double delta) {
   if (!(delta >= 0) || !std::isfinite(delta))
     throw std::invalid_argument("fpps: Huber threshold must be finite and >= 0 (0: none)");
-  huber_ = delta;
+  settings_.huber = delta;
 }
 
 void IterativeClosestPoint::setEuclideanFitnessEpsilon(double e) {
   if (std::isnan(e)) throw std::invalid_argument("fpps: euclidean fitness epsilon is NaN");
-  euclidean_fitness_epsilon_ = e;
+  settings_.euclidean_fitness_epsilon = e;
 }
 
 void IterativeClosestPoint::prepare(AlignProfile& into) {
@@ -150,10 +176,10 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
     into.source_ms = clock.lap();
   }
   if (target_dirty_ || source_dirty_) {
-    backend_->prepareSearch(max_distance_ * max_distance_);
+    backend_->prepareSearch(settings_.max_correspondence_distance * settings_.max_correspondence_distance);
     into.search_prep_ms = clock.lap();
   }
-  if (method_ == Method::PointToPlane && normals_dirty_) {
+  if (settings_.method == Method::PointToPlane && normals_dirty_) {
     if (normal_field_) spare_field_ = std::move(normal_field_);
     normals_ = Normals();
     if (!user_normals_.empty()) {
@@ -173,7 +199,7 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
     }
     // The backend's own fused pass where it has one (normals estimated there
     // now), else normals on demand on the host.
-    fused_plane_ = backend_->setPlaneNormals(user_normals_.empty() ? nullptr : &normals_, normal_options_);
+    fused_plane_ = backend_->setPlaneNormals(user_normals_.empty() ? nullptr : &normals_, settings_.normals);
     if (!fused_plane_ && user_normals_.empty()) startNormalField();
     normals_dirty_ = false;
     into.normals_ms = clock.lap();
@@ -186,9 +212,10 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
   profile_ = AlignProfile();
   prepare(profile_);
   const SearchCounts counts_before = backend_->searchCounts();
-  const double max_sq = max_distance_ * max_distance_;
-  ConvergenceCheck convergence(ConvergenceCriteria::fromIcpParameters(max_iterations_, transformation_epsilon_,
-                                                                      rotation_epsilon_, euclidean_fitness_epsilon_));
+  const double max_sq = settings_.max_correspondence_distance * settings_.max_correspondence_distance;
+  ConvergenceCheck convergence(
+      ConvergenceCriteria::fromIcpParameters(settings_.max_iterations, settings_.transformation_epsilon,
+                                             settings_.rotation_epsilon, settings_.euclidean_fitness_epsilon));
 
   final_ = guess_.cast<double>();
   last_increment_.setIdentity();
@@ -196,7 +223,7 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
   conditioning_ = Conditioning{};
   reason_ = StopReason::NotConverged;
   PhaseClock clock;
-  AndersonAcceleration anderson(anderson_);
+  AndersonAcceleration anderson(settings_.anderson);
   Eigen::Matrix4d plain = final_;  // the plain step an extrapolated pose replaced
   double mse_before = DBL_MAX;     // at the pose the last accepted step started from
   bool extrapolated = false;
@@ -207,7 +234,7 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
       final_ = plain;
       anderson.reset();
       extrapolated = false;
-      if (++iterations_ >= max_iterations_) reason_ = StopReason::MaxIterations;
+      if (++iterations_ >= settings_.max_iterations) reason_ = StopReason::MaxIterations;
       profile_.solve_ms += clock.lap();
       continue;
     }
@@ -235,7 +262,7 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
 }
 
 IterativeClosestPoint::Step IterativeClosestPoint::iterate(const Eigen::Matrix4d& T, double max_sq, PhaseClock& clock) {
-  if (method_ == Method::PointToPlane) {
+  if (settings_.method == Method::PointToPlane) {
     // Transform and associate on the backend; the linearised point-to-plane
     // system A^T A x = A^T b (PCL's LLS) from the correspondences; solve.
     const PlaneSystem system = planeStep(T, max_sq);
@@ -260,7 +287,7 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
   // |s| <= |t| + d for every correspondence: the bound that keeps the sums in range.
   PlaneScales k = PlaneScales::choose(target_.maxNorm() + std::min(std::sqrt(max_sq), 2 * target_.maxNorm() + 1e3),
                                       max_sq, source_.finite().size());
-  k.huber = float(huber_);
+  k.huber = float(settings_.huber);
   PlaneSums sums{};
   if (fused_plane_ && backend_->accumulatePlane(Tf, max_sq, k, sums)) return toPlaneSystem(sums, k);
   if (!normal_field_ && user_normals_.empty())  // the backend declined this time (a brute-force fallback)
@@ -273,7 +300,7 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
   }
   const float* normals = normal_field_ ? normal_field_->normal(0) : normals_.nxyz.data();
   const long n = long(matches.size());
-#pragma omp parallel num_threads(threadCount(normal_options_.threads)) if (n > 2048)
+#pragma omp parallel num_threads(threadCount(settings_.normals.threads)) if (n > 2048)
   {
     PlaneSums part{};  // integer sums: any split gives the same total
 #pragma omp for schedule(static)
@@ -292,10 +319,10 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
 
 void IterativeClosestPoint::startNormalField() {
   if (!spare_field_) {
-    normal_field_ = std::make_unique<NormalField>(target_.finite(), normal_options_, backend_->searchGrid());
+    normal_field_ = std::make_unique<NormalField>(target_.finite(), settings_.normals, backend_->searchGrid());
     return;
   }
-  spare_field_->reset(target_.finite(), normal_options_, backend_->searchGrid());
+  spare_field_->reset(target_.finite(), settings_.normals, backend_->searchGrid());
   normal_field_ = std::move(spare_field_);
 }
 
@@ -326,7 +353,8 @@ double IterativeClosestPoint::getFitnessScore(double max_range) {
 Correspondences IterativeClosestPoint::getCorrespondences() {
   AlignProfile unused;
   prepare(unused);
-  Correspondences c = backend_->correspondences(final_.cast<float>(), max_distance_ * max_distance_);
+  Correspondences c = backend_->correspondences(
+      final_.cast<float>(), settings_.max_correspondence_distance * settings_.max_correspondence_distance);
   for (auto& x : c) x.source_index = static_cast<std::uint32_t>(source_.givenIndex(x.source_index));
   return c;
 }
@@ -334,8 +362,8 @@ Correspondences IterativeClosestPoint::getCorrespondences() {
 EstimateCovariance IterativeClosestPoint::getCovariance() {
   AlignProfile unused;
   prepare(unused);
-  const double max_sq = max_distance_ * max_distance_;
-  if (method_ == Method::PointToPlane) {
+  const double max_sq = settings_.max_correspondence_distance * settings_.max_correspondence_distance;
+  if (settings_.method == Method::PointToPlane) {
     const PlaneSystem p = planeStep(final_, max_sq);
     return covarianceOf(p.AtA, p.sum_squared_residual, p.count);
   }

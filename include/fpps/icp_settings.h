@@ -1,0 +1,45 @@
+#pragma once
+// ICP's settings and their defaults, written once. The defaults are the
+// paper's protocol (1.0 m, at most 50 iterations, transformation epsilon
+// 1e-5, point-to-point): the command line and Python start from them.
+// IterativeClosestPoint and the PCL drop-in start from pcl(), PCL 1.13's
+// own defaults, so that code moved over from PCL behaves as it did.
+#include <cfloat>
+#include <string>
+#include <vector>
+
+#include "fpps/normals.h"
+
+namespace fpps {
+
+// Point-to-point (the paper's and PCL's IterativeClosestPoint) or
+// point-to-plane (PCL's IterativeClosestPointWithNormals with
+// TransformationEstimationPointToPlaneLLS). Both use the same correspondence
+// search, convergence tests and determinism.
+enum class Method { PointToPoint, PointToPlane };
+
+struct IcpSettings {
+  double max_correspondence_distance = 1.0;  // m; farther correspondences are rejected
+  int max_iterations = 50;
+  double transformation_epsilon = 1e-5;         // converged when |dt|^2 <= this (and the rotation test)
+  double rotation_epsilon = 0;                  // a cosine; 0: 1 - transformation_epsilon, as PCL 1.13
+  double euclidean_fitness_epsilon = -DBL_MAX;  // relative MSE change to stop at (-DBL_MAX: off)
+  Method method = Method::PointToPoint;
+  NormalOptions normals;  // point-to-plane: how target normals are estimated
+  double huber = 0;       // point-to-plane: Huber threshold on residuals (m; 0: plain least squares)
+  int anderson = 0;       // Anderson acceleration over this many steps (0: off, PCL's iterations)
+
+  // PCL 1.13's IterativeClosestPoint: no distance limit (sqrt(DBL_MAX)),
+  // 10 iterations, epsilon 0.
+  static IcpSettings pcl();
+  // LiDAR odometry's and localization's measured best: the paper's with
+  // point-to-plane (docs/odometry.md).
+  static IcpSettings odometry();
+};
+
+// "point-to-point", "point-to-plane": the names the CLI and Python take.
+const std::vector<std::string>& methodNames();
+std::string methodName(Method m);
+Method methodNamed(const std::string& name);  // std::invalid_argument naming the choices
+
+}  // namespace fpps
