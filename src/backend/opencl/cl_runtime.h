@@ -56,6 +56,26 @@ struct Session {
   cl::CommandQueue queue;
 };
 
+// Binds a kernel's arguments in the order of its signature: each << sets
+// the next one, so that order is written once, where the values are listed.
+class KernelArgs {
+ public:
+  explicit KernelArgs(cl::Kernel& kernel) : kernel_(kernel) {}
+  template <typename T>
+  KernelArgs& operator<<(const T& value) {
+    kernel_.setArg(next_++, value);
+    return *this;
+  }
+  KernelArgs& absentBuffer() {  // a null __global pointer: the kernel tests for it
+    kernel_.setArg(next_++, sizeof(cl_mem), nullptr);
+    return *this;
+  }
+
+ private:
+  cl::Kernel& kernel_;
+  cl_uint next_ = 0;
+};
+
 // Builds `source` with `options`; a failure throws Error carrying the build log.
 cl::Program buildProgram(const Session& s, const std::string& source, const std::string& options);
 // Loads a prebuilt binary (an .xclbin for the Xilinx platform, or a cached

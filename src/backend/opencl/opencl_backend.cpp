@@ -46,6 +46,19 @@ cl::Buffer readOnly(const cl::Context& c, const std::vector<T>& v) {
   return cl::Buffer(c, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(T), const_cast<T*>(v.data()));
 }
 
+DeviceGrid toDevice(const cl::Context& c, const TargetGrid& g) {
+  return {readOnly(c, g.seg_table), readOnly(c, g.seg_keys), readOnly(c, g.span_start), readOnly(c, g.x),
+          readOnly(c, g.y),         readOnly(c, g.z),        readOnly(c, g.original)};
+}
+
+// FPPS_GRID_PARAMS (kernels/cl/fpps_grid_search.h), every kernel that searches a grid.
+void bindGrid(ocl::KernelArgs& args, const TargetGrid& g, int reach, const DeviceGrid& d) {
+  args << cl_float4{{g.origin[0], g.origin[1], g.origin[2], g.cell}}
+       << cl_float4{{g.inv_cell, g.slack, g.cell_x, g.inv_cell_x}}
+       << cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.seg_mask)}} << cl_int(reach) << d.seg_table << d.seg_keys
+       << d.span_start << d.x << d.y << d.z << d.original;
+}
+
 }  // namespace
 
 OpenClBackend::OpenClBackend(const BackendOptions& options) : options_(options) {
@@ -180,17 +193,7 @@ void OpenClBackend::uploadGrid() {
   const TargetGrid& g = *grid_;
   if (g.bytes() > session_->device.max_allocation)
     throw std::length_error("fpps: grid of " + megabytes(double(g.bytes())) + " exceeds the device's buffer limit");
-  ocl::guarded("uploading the target grid", [&] {
-    const cl::Context& c = session_->context;
-    grid_seg_table_ = readOnly(c, g.seg_table);
-    grid_seg_keys_ = readOnly(c, g.seg_keys);
-    grid_span_start_ = readOnly(c, g.span_start);
-    grid_x_ = readOnly(c, g.x);
-    grid_y_ = readOnly(c, g.y);
-    grid_z_ = readOnly(c, g.z);
-    grid_original_ = readOnly(c, g.original);
-    return 0;
-  });
+  device_grid_ = ocl::guarded("uploading the target grid", [&] { return toDevice(session_->context, g); });
   resetHints();  // they refer to sorted positions of the old grid
 }
 
@@ -228,37 +231,23 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
   const cl_float4 scales = plane ? cl_float4{{plane->quadratic, plane->linear, plane->squared, limit}}
                                  : cl_float4{{k.linear, k.product, k.squared, limit}};
   ocl::guarded("running the " + last_search_ + " kernel", [&] {
-    int a = 0;
-    kn.setArg(a++, source_);
-    kn.setArg(a++, cl_uint(n_source_));
-    if (grid) {
-      const TargetGrid& g = *grid_;
-      kn.setArg(a++, cl_float4{{g.origin[0], g.origin[1], g.origin[2], g.cell}});
-      kn.setArg(a++, cl_float4{{g.inv_cell, g.slack, g.cell_x, g.inv_cell_x}});
-      kn.setArg(a++, cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.seg_mask)}});
-      kn.setArg(a++, cl_int(g.reach));
-      for (cl::Buffer* b :
-           {&grid_seg_table_, &grid_seg_keys_, &grid_span_start_, &grid_x_, &grid_y_, &grid_z_, &grid_original_})
-        kn.setArg(a++, *b);
-    } else {
-      for (cl::Buffer* b : {&brute_x_, &brute_y_, &brute_z_}) kn.setArg(a++, *b);
-      kn.setArg(a++, cl_uint(n_blocks_));
-    }
-    for (int r = 0; r < 3; ++r) kn.setArg(a++, row(r));
-    kn.setArg(a++, origin);
-    kn.setArg(a++, scales);
+    ocl::KernelArgs args(kn);  // grid_accumulate's or nn_accumulate's signature, in order
+    args << source_ << cl_uint(n_source_);
+    if (grid)
+      bindGrid(args, *grid_, grid_->reach, device_grid_);
+    else
+      args << brute_x_ << brute_y_ << brute_z_ << cl_uint(n_blocks_);
+    args << row(0) << row(1) << row(2) << origin << scales;
     if (grid) {
       if (plane)
-        kn.setArg(a++, plane_normals_);
+        args << plane_normals_;
       else
-        kn.setArg(a++, sizeof(cl_mem), nullptr);  // point-to-point
-      kn.setArg(a++, plane ? plane->huber : 0.0f);
+        args.absentBuffer();  // point-to-point
+      args << (plane ? plane->huber : 0.0f);
     }
-    kn.setArg(a++, partials_);
-    if (grid)
-      for (cl::Buffer* b : {&hints_, &cache_f_, &cache_i_}) kn.setArg(a++, *b);
-    kn.setArg(a++, best_index_);
-    kn.setArg(a++, best_dist_);
+    args << partials_;
+    if (grid) args << hints_ << cache_f_ << cache_i_;
+    args << best_index_ << best_dist_;
     const std::size_t global = (items_ + work_group_ - 1) / work_group_ * work_group_;
     cl::Event done;
     session_->queue.enqueueNDRangeKernel(kn, cl::NullRange, cl::NDRange(global), cl::NDRange(work_group_), nullptr,
@@ -330,26 +319,13 @@ void OpenClBackend::estimatePlaneNormals() {
   ocl::guarded("estimating target normals", [&] {
     const cl::Context& c = session_->context;
     plane_normals_ = cl::Buffer(c, CL_MEM_READ_WRITE, bytes);
-    const auto on_device = [&](const cl::Buffer& uploaded, const auto& host) {
-      return shared ? uploaded : readOnly(c, host);
-    };
-    const cl::Buffer seg_table = on_device(grid_seg_table_, g.seg_table),
-                     seg_keys = on_device(grid_seg_keys_, g.seg_keys),
-                     span_start = on_device(grid_span_start_, g.span_start), x = on_device(grid_x_, g.x),
-                     y = on_device(grid_y_, g.y), z = on_device(grid_z_, g.z),
-                     original = on_device(grid_original_, g.original);
-    int a = 0;
-    kn.setArg(a++, cl_uint(n));
-    kn.setArg(a++, cl_float4{{g.origin[0], g.origin[1], g.origin[2], g.cell}});
-    kn.setArg(a++, cl_float4{{g.inv_cell, g.slack, g.cell_x, g.inv_cell_x}});
-    kn.setArg(a++, cl_int4{{g.dims[0], g.dims[1], g.dims[2], cl_int(g.seg_mask)}});
-    kn.setArg(a++, cl_int(kNormalGridReach));
-    for (const cl::Buffer* b : {&seg_table, &seg_keys, &span_start, &x, &y, &z, &original}) kn.setArg(a++, *b);
-    kn.setArg(
-        a++, cl_float2{{float(normal_options_.radius * normal_options_.radius), float(normal_options_.min_neighbors)}});
+    ocl::KernelArgs args(kn);  // estimate_normals' signature, in order
+    args << cl_uint(n);
+    const DeviceGrid on_device = shared ? device_grid_ : toDevice(c, g);  // alive until the kernel has run
+    bindGrid(args, g, kNormalGridReach, on_device);
     const Eigen::Vector3f& v = normal_options_.viewpoint;
-    kn.setArg(a++, cl_float4{{v.x(), v.y(), v.z(), 0.0f}});
-    kn.setArg(a++, plane_normals_);
+    args << cl_float2{{float(normal_options_.radius * normal_options_.radius), float(normal_options_.min_neighbors)}}
+         << cl_float4{{v.x(), v.y(), v.z(), 0.0f}} << plane_normals_;
     const std::size_t global = task_ ? 1 : (n + work_group_ - 1) / work_group_ * work_group_;
     session_->queue.enqueueNDRangeKernel(kn, cl::NullRange, cl::NDRange(global), cl::NDRange(work_group_));
     session_->queue.finish();

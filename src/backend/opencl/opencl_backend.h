@@ -9,6 +9,12 @@
 
 namespace fpps {
 
+// A TargetGrid's arrays on the device, in FPPS_GRID_PARAMS' order
+// (kernels/cl/fpps_grid_search.h).
+struct DeviceGrid {
+  cl::Buffer seg_table, seg_keys, span_start, x, y, z, original;
+};
+
 // The fused transform -> exact nearest neighbour -> accumulate pipeline on any
 // OpenCL device, with two searches: "grid" (kernels/cl/grid_accumulate.cl,
 // exact within the max distance; the default) and "brute"
@@ -70,7 +76,7 @@ class OpenClBackend : public Backend {
   cl::Buffer cache_f_, cache_i_;            // per source point (fpps_match_cache.h), with the hints
   cl::Buffer brute_x_, brute_y_, brute_z_;  // padded SoA, when brute force has run
   std::shared_ptr<TargetGrid> grid_;
-  cl::Buffer grid_seg_table_, grid_seg_keys_, grid_span_start_, grid_x_, grid_y_, grid_z_, grid_original_;
+  DeviceGrid device_grid_;
   std::string fallback_reason_, last_search_;
   std::vector<cl_long> partials_host_;
   std::vector<float> given_normals_;  // point-to-plane: uploaded as they are, if given
