@@ -108,19 +108,24 @@ struct FlagCase {
   bool changes_the_answer = true;  // against the defaults'
 };
 
+// Point-to-plane with the normal options `set` changes.
+std::function<void(IterativeClosestPoint&)> planeWith(const std::function<void(NormalOptions&)>& set) {
+  return [set](IterativeClosestPoint& icp) {
+    icp.setMethod(Method::PointToPlane);
+    NormalOptions n;
+    set(n);
+    icp.setNormalOptions(n);
+  };
+}
+
 TEST(CliFlags, EachIcpFlagGivesWhatItsSetterGives) {
   std::vector<FlagCase> cases = {
       {"--max-iterations 3", "cpu", [](auto& icp) { icp.setMaximumIterations(3); }},
       {"--max-correspondence-distance 0.3", "cpu", [](auto& icp) { icp.setMaxCorrespondenceDistance(0.3); }},
       {"--transformation-epsilon 1e-3", "cpu", [](auto& icp) { icp.setTransformationEpsilon(1e-3); }},
       {"--method point-to-plane", "cpu", [](auto& icp) { icp.setMethod(Method::PointToPlane); }},
-      {"--method point-to-plane --normal-radius 1.5", "cpu",
-       [](auto& icp) {
-         icp.setMethod(Method::PointToPlane);
-         NormalOptions n;
-         n.radius = 1.5;
-         icp.setNormalOptions(n);
-       }},
+      {"--method point-to-plane --normal-radius 1.5", "cpu", planeWith([](NormalOptions& n) { n.radius = 1.5; })},
+      {"--method point-to-plane --normal-neighbors 20", "cpu", planeWith([](NormalOptions& n) { n.neighbors = 20; })},
       {"--method point-to-plane --huber 0.02", "cpu",
        [](auto& icp) {
          icp.setMethod(Method::PointToPlane);

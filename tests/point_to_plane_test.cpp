@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <optional>
 #include <random>
 
 #include "backend/kernel_math.h"
@@ -53,6 +54,38 @@ TEST(Normals, PlanesSpheresAndDegenerateNeighbourhoods) {
     EXPECT_NEAR(std::fabs(Eigen::Vector3f(s.nxyz[4 * k], s.nxyz[4 * k + 1], s.nxyz[4 * k + 2]).dot(sphere[k])), 1.0f,
                 0.02f);
   EXPECT_THROW(estimateNormals(PointCloud(pts), NormalOptions{0.0}), std::invalid_argument);
+}
+
+// k nearest neighbours instead of a radius (small_gicp's normals): a sparse
+// plane still gets them where a radius finds too few points, the query
+// point counts as one of the k, and on demand they equal the whole cloud's.
+TEST(Normals, FromTheKNearestNeighbours) {
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 20; ++i)
+    for (int j = 0; j < 20; ++j) pts.emplace_back(0.5f * i, 0.5f * j, 0.01f * float((i * 7 + j * 3) % 5));  // rough
+  NormalOptions radius;
+  radius.radius = 0.3;  // under the spacing: nobody's neighbour
+  radius.viewpoint = {0, 0, 10};
+  EXPECT_EQ(estimateNormals(PointCloud(pts), radius).valid, 0u);
+  NormalOptions knn = radius;
+  knn.neighbors = 20;
+  const Normals n = estimateNormals(PointCloud(pts), knn);
+  EXPECT_EQ(n.valid, pts.size());
+  for (std::size_t k = 0; k < pts.size(); ++k) EXPECT_GT(n.nxyz[4 * k + 2], 0.99f) << k;  // up, to the viewpoint
+  knn.neighbors = 5, knn.min_neighbors = 6;  // fewer points than asked for: none
+  EXPECT_EQ(estimateNormals(PointCloud(pts), knn).valid, 0u);
+  knn.neighbors = 6;
+  EXPECT_EQ(estimateNormals(PointCloud(pts), knn).valid, pts.size());
+  // On demand (ICP's host path) the same bits as all at once.
+  knn.neighbors = 20, knn.min_neighbors = 5;
+  const PointCloud street = sampleStreetScene(20000, 5, 1);
+  const Normals all = estimateNormals(street, knn);
+  NormalField field(street, knn);
+  field.require({7, 19999, 4242, 7});
+  for (std::uint32_t i : {7u, 19999u, 4242u})
+    for (int a = 0; a < 4; ++a) EXPECT_EQ(field.normal(i)[a], all.nxyz[4 * i + a]) << i;
+  knn.neighbors = 2;
+  EXPECT_THROW(estimateNormals(street, knn), std::invalid_argument);
 }
 
 // The shared Jacobi eigen-solver (host and devices) against Eigen's, on
@@ -203,6 +236,29 @@ TEST(PointToPlane, BackendsAgree) {
     // sums (fused on the device or built on the host): the same bits.
     EXPECT_EQ(icp.getIterations(), ref_iterations) << backend;
     EXPECT_EQ(T, ref) << backend;
+  }
+}
+
+// k-nearest normals (estimated on the host, handed to every backend): the
+// same bits on every backend, and not the radius' answer.
+TEST(PointToPlane, KNearestNormalsGiveTheSameBitsOnEveryBackend) {
+  const PointCloud target = sampleStreetScene(30000, 4, 1),
+                   source = transformed(sampleStreetScene(2000, 4, 2), rigidMotion(0.01, 0, 0, {0.2, 0, 0}));
+  std::optional<Eigen::Matrix4f> ref, radius;
+  for (const auto& backend : test::runnableBackends()) {
+    IterativeClosestPoint icp = planeIcp(backend);
+    icp.setInputSource(source);
+    icp.setInputTarget(target);
+    if (!radius) radius = icp.align();
+    NormalOptions n;
+    n.neighbors = 20;
+    icp.setNormalOptions(n);
+    const Eigen::Matrix4f T = icp.align();
+    EXPECT_TRUE(icp.hasConverged()) << backend;
+    EXPECT_NEAR((T.topRightCorner<3, 1>().norm()), 0.2, 0.02) << backend;  // undoes the 0.2 m
+    if (!ref) ref = T;
+    EXPECT_EQ(T, *ref) << backend;
+    EXPECT_NE(T, *radius) << backend << ": the option changed nothing";
   }
 }
 

@@ -153,6 +153,9 @@ class IterativeClosestPoint {
  private:
   void prepare(AlignProfile& into);          // times its phases into `into`
   void applySettings(const IcpSettings& s);  // setSettings' setters, unguarded
+  // The normals in normals_ serve every backend: the user's, or estimated
+  // from k nearest neighbours (a host k-d tree's).
+  bool normalsGiven() const { return !user_normals_.empty() || settings_.normals.neighbors > 0; }
   // One iteration's increment from the correspondences at T.
   struct Step {
     std::uint64_t correspondences = 0;

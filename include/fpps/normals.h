@@ -1,9 +1,11 @@
 #pragma once
 // Target normals for point-to-plane ICP: PCA of each point's neighbourhood
 // (PCL's NormalEstimation: the eigenvector of the smallest eigenvalue of the
-// neighbours' covariance, flipped towards the viewpoint), found with the exact
-// grid search. A neighbourhood with too few points has no normal: it is
-// flagged (zero vector, w = 0) and excluded from the estimate, never NaN.
+// neighbours' covariance, flipped towards the viewpoint). The neighbourhood is
+// every point within a radius, found with the exact grid search, or the k
+// nearest points (small_gicp's and fast_gicp's, from an exact k-d tree). A
+// neighbourhood with too few points has no normal: it is flagged (zero
+// vector, w = 0) and excluded from the estimate, never NaN.
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
@@ -14,9 +16,11 @@
 namespace fpps {
 
 struct TargetGrid;
+struct NearestNeighbors;  // normals.cpp: the k-d tree of the k-nearest normals
 
 struct NormalOptions {
   double radius = 0.5;                                  // neighbours within this distance (m), the query point included
+  int neighbors = 0;                                    // > 0: the k nearest instead (the query point included)
   int min_neighbors = 5;                                // fewer: no normal
   int threads = 0;                                      // 0: all cores
   Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();  // the sensor, for orientation
@@ -51,6 +55,7 @@ class NormalField {
   const PointCloud* cloud_ = nullptr;
   NormalOptions options_;
   std::shared_ptr<const TargetGrid> grid_;
+  std::unique_ptr<NearestNeighbors> knn_;
   Normals normals_;
   std::vector<std::uint8_t> known_;
 };

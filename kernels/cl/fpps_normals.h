@@ -59,6 +59,26 @@ FPPS_FN void fpps_smallest_eigenvector(const float* a6, float* n, float* ev) {
   for (int k = 0; k < 3; ++k) n[k] = n[k] / len;
 }
 
+/* The normal of p from sums over its neighbours q = t - p: sum q (3), sum q q^T
+ * (upper triangle, 6) and their count, in sum[10] (see fpps_point_normal). */
+FPPS_FN void fpps_normal_from_sums(const float* sum, int min_neighbors, const float* p, const float* viewpoint,
+                                   float* out) {
+  for (int a = 0; a < 4; ++a) out[a] = 0.0f;
+  const int count = (int)sum[9]; /* exact: whole numbers below 2^24 */
+  if (count < min_neighbors) return;
+  const float inv = 1.0f / (float)count, mean[3] = {sum[0] * inv, sum[1] * inv, sum[2] * inv};
+  const float cov[6] = {sum[3] * inv - mean[0] * mean[0], sum[4] * inv - mean[0] * mean[1],
+                        sum[5] * inv - mean[0] * mean[2], sum[6] * inv - mean[1] * mean[1],
+                        sum[7] * inv - mean[1] * mean[2], sum[8] * inv - mean[2] * mean[2]};
+  float n[3], ev[3];
+  fpps_smallest_eigenvector(cov, n, ev);
+  if (!(ev[1] > 1e-6f * ev[2])) return;
+  const float view = n[0] * (viewpoint[0] - p[0]) + n[1] * (viewpoint[1] - p[1]) + n[2] * (viewpoint[2] - p[2]);
+  const float sign = view < 0 ? -1.0f : 1.0f;
+  for (int a = 0; a < 3; ++a) out[a] = sign * n[a];
+  out[3] = 1.0f;
+}
+
 /* The normal of p (xyz, then w = 1) from its neighbours within sqrt(r2) in
  * grid g (whose cells, times reach, span the radius): PCL's convention, the
  * smallest principal direction, turned towards the viewpoint. Fewer than
@@ -120,19 +140,7 @@ FPPS_FN void fpps_point_normal(const float* p, const fpps_grid* g, int reach, fl
       for (int l = 0; l < width; ++l) v[l] = v[l] + v[l + width];
     sum[k] = v[0];
   }
-  const int count = (int)sum[9]; /* exact: whole numbers below 2^24 */
-  if (count < min_neighbors) return;
-  const float inv = 1.0f / (float)count, mean[3] = {sum[0] * inv, sum[1] * inv, sum[2] * inv};
-  const float cov[6] = {sum[3] * inv - mean[0] * mean[0], sum[4] * inv - mean[0] * mean[1],
-                        sum[5] * inv - mean[0] * mean[2], sum[6] * inv - mean[1] * mean[1],
-                        sum[7] * inv - mean[1] * mean[2], sum[8] * inv - mean[2] * mean[2]};
-  float n[3], ev[3];
-  fpps_smallest_eigenvector(cov, n, ev);
-  if (!(ev[1] > 1e-6f * ev[2])) return;
-  const float view = n[0] * (viewpoint[0] - p[0]) + n[1] * (viewpoint[1] - p[1]) + n[2] * (viewpoint[2] - p[2]);
-  const float sign = view < 0 ? -1.0f : 1.0f;
-  for (int a = 0; a < 3; ++a) out[a] = sign * n[a];
-  out[3] = 1.0f;
+  fpps_normal_from_sums(sum, min_neighbors, p, viewpoint, out);
 }
 
 #endif /* FPPS_NORMALS_H */

@@ -36,7 +36,7 @@ _ODOMETRY = _fpps.Settings.odometry()
 
 
 def _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method, normal_radius, huber,
-              anderson=_PAPER.anderson):
+              anderson=_PAPER.anderson, normal_neighbors=_PAPER.normal_neighbors):
     s = _fpps.Settings()  # each value checked in C++: a bad one raises ValueError naming it
     s.max_correspondence_distance = float(max_correspondence_distance)
     s.max_iterations = int(max_iterations)
@@ -45,6 +45,7 @@ def _settings(max_correspondence_distance, max_iterations, transformation_epsilo
     s.normal_radius = float(normal_radius)
     s.huber = float(huber)
     s.anderson = int(anderson)
+    s.normal_neighbors = int(normal_neighbors)
     return s
 
 
@@ -83,13 +84,17 @@ class IterativeClosestPoint:
     sources to build instead of the embedded ones.
     """
 
-    def __init__(self, backend: Optional[str] = None, *, max_correspondence_distance: float = _PAPER.max_correspondence_distance,
-                 max_iterations: int = _PAPER.max_iterations, transformation_epsilon: float = _PAPER.transformation_epsilon, method: str = _PAPER.method,
-                 normal_radius: float = _PAPER.normal_radius, huber: float = _PAPER.huber, anderson: int = _PAPER.anderson, device: Optional[str] = None,
+    def __init__(self, backend: Optional[str] = None, *,
+                 max_correspondence_distance: float = _PAPER.max_correspondence_distance,
+                 max_iterations: int = _PAPER.max_iterations,
+                 transformation_epsilon: float = _PAPER.transformation_epsilon, method: str = _PAPER.method,
+                 normal_radius: float = _PAPER.normal_radius, normal_neighbors: int = _PAPER.normal_neighbors,
+                 huber: float = _PAPER.huber, anderson: int = _PAPER.anderson, device: Optional[str] = None,
                  search: Optional[str] = None, threads: Optional[int] = None, kernel_dir: Optional[str] = None):
         self._icp = _fpps.IterativeClosestPoint(
             backend, _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method,
-                               normal_radius, huber, anderson), _backend_options(device, search, threads, kernel_dir))
+                               normal_radius, huber, anderson, normal_neighbors),
+            _backend_options(device, search, threads, kernel_dir))
 
     @property
     def backend(self) -> str:
@@ -110,9 +115,11 @@ class IterativeClosestPoint:
         return self._icp.align(source, init)
 
 
-def align(source, target, *, max_correspondence_distance: float = _PAPER.max_correspondence_distance, max_iterations: int = _PAPER.max_iterations,
-          transformation_epsilon: float = _PAPER.transformation_epsilon, method: str = _PAPER.method, backend: Optional[str] = None,
-          init=None, normal_radius: float = _PAPER.normal_radius, huber: float = _PAPER.huber, anderson: int = _PAPER.anderson,
+def align(source, target, *, max_correspondence_distance: float = _PAPER.max_correspondence_distance,
+          max_iterations: int = _PAPER.max_iterations, transformation_epsilon: float = _PAPER.transformation_epsilon,
+          method: str = _PAPER.method, backend: Optional[str] = None,
+          init=None, normal_radius: float = _PAPER.normal_radius, normal_neighbors: int = _PAPER.normal_neighbors,
+          huber: float = _PAPER.huber, anderson: int = _PAPER.anderson,
           device: Optional[str] = None, search: Optional[str] = None, threads: Optional[int] = None) -> Result:
     """Registers `source` onto `target` and returns a Result.
 
@@ -126,7 +133,8 @@ def align(source, target, *, max_correspondence_distance: float = _PAPER.max_cor
     """
     icp = IterativeClosestPoint(backend, max_correspondence_distance=max_correspondence_distance,
                                 max_iterations=max_iterations, transformation_epsilon=transformation_epsilon,
-                                method=method, normal_radius=normal_radius, huber=huber, anderson=anderson,
+                                method=method, normal_radius=normal_radius, normal_neighbors=normal_neighbors,
+                                huber=huber, anderson=anderson,
                                 device=device, search=search, threads=threads)
     icp.set_target(target)
     return icp.align(source, init)
@@ -145,8 +153,11 @@ class Odometry:
     """
 
     def __init__(self, backend: Optional[str] = None, *, method: str = _ODOMETRY.method,
-                 max_correspondence_distance: float = _ODOMETRY.max_correspondence_distance, max_iterations: int = _ODOMETRY.max_iterations,
-                 transformation_epsilon: float = _ODOMETRY.transformation_epsilon, normal_radius: float = _ODOMETRY.normal_radius, huber: float = _ODOMETRY.huber,
+                 max_correspondence_distance: float = _ODOMETRY.max_correspondence_distance,
+                 max_iterations: int = _ODOMETRY.max_iterations,
+                 transformation_epsilon: float = _ODOMETRY.transformation_epsilon,
+                 normal_radius: float = _ODOMETRY.normal_radius, normal_neighbors: int = _ODOMETRY.normal_neighbors,
+                 huber: float = _ODOMETRY.huber,
                  sample: int = 4096, constant_velocity: bool = True, deskew: bool = False, map: str = "local",
                  voxel_size: Optional[float] = None, points_per_voxel: Optional[int] = None,
                  map_radius: Optional[float] = None, map_voxel: Optional[float] = None,
@@ -175,7 +186,8 @@ class Odometry:
         o.with_last_scan = bool(with_last_scan)
         self._odometry = _fpps.Odometry(
             backend, _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method,
-                               normal_radius, huber), _backend_options(device, None, threads), o)
+                               normal_radius, huber, normal_neighbors=normal_neighbors),
+            _backend_options(device, None, threads), o)
 
     def register(self, points, prior=None, times=None):
         """Registers the next scan ((N, 3) or (N, 4) array) and returns its 4 x 4 pose. Releases the GIL.
@@ -213,8 +225,10 @@ class Localizer:
     """
 
     def __init__(self, map, initial, backend: Optional[str] = None, *, method: str = _ODOMETRY.method,
-                 max_correspondence_distance: float = _ODOMETRY.max_correspondence_distance, max_iterations: int = _ODOMETRY.max_iterations,
-                 transformation_epsilon: float = _ODOMETRY.transformation_epsilon, normal_radius: float = _ODOMETRY.normal_radius,
+                 max_correspondence_distance: float = _ODOMETRY.max_correspondence_distance,
+                 max_iterations: int = _ODOMETRY.max_iterations,
+                 transformation_epsilon: float = _ODOMETRY.transformation_epsilon,
+                 normal_radius: float = _ODOMETRY.normal_radius, normal_neighbors: int = _ODOMETRY.normal_neighbors,
                  min_inlier_share: Optional[float] = None, max_rmse: Optional[float] = None,
                  sample: Optional[int] = None, tile_range: Optional[float] = None,
                  device: Optional[str] = None, threads: Optional[int] = None):
@@ -229,7 +243,7 @@ class Localizer:
         self._localizer = _fpps.Localizer(
             map, initial, backend,
             _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method, normal_radius,
-                      0.0),
+                      _ODOMETRY.huber, normal_neighbors=normal_neighbors),
             _backend_options(device, None, threads), o)
 
     def localize(self, points, prior=None) -> dict:

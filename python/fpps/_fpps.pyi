@@ -12,6 +12,7 @@ class Settings:
     transformation_epsilon: float
     method: str
     normal_radius: float
+    normal_neighbors: int
     huber: float
     anderson: int
     def __init__(self) -> None: ...  # the paper's protocol

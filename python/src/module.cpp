@@ -306,6 +306,9 @@ PYBIND11_MODULE(_fpps, m) {
       .def_property(
           "normal_radius", [](const Settings& s) { return s.normals.radius; },
           [](Settings& s, double r) { s.normals.radius = r; })
+      .def_property(
+          "normal_neighbors", [](const Settings& s) { return s.normals.neighbors; },
+          [](Settings& s, int k) { s.normals.neighbors = k; })
       .def_readwrite("huber", &Settings::huber)
       .def_readwrite("anderson", &Settings::anderson);
   m.attr("METHODS") = methodNames();

@@ -96,6 +96,9 @@ def test_point_to_plane():
     T = motion(0.01, (0.2, 0.1, 0))
     r = fpps.align(moved(target[::4], np.linalg.inv(T)), target, method="point-to-plane")
     assert r.converged and np.abs(r.transformation - T).max() < 2e-3
+    k = fpps.align(moved(target[::4], np.linalg.inv(T)), target, method="point-to-plane", normal_neighbors=20)
+    assert k.converged and np.abs(k.transformation - T).max() < 2e-3
+    assert not np.array_equal(k.transformation, r.transformation)  # other normals, other bits
 
 
 @pytest.mark.parametrize("bad,match", [
@@ -205,6 +208,7 @@ def test_opencl_is_in_the_wheel_where_data_is_required():
     (dict(normal_radius=0, method="point-to-plane"), "normal radius|normal_radius"),
     (dict(normal_radius=-0.5, method="point-to-plane"), "normal radius|normal_radius"),
     (dict(huber=-1, method="point-to-plane"), "Huber|huber"),
+    (dict(normal_neighbors=2, method="point-to-plane"), "normal neighbors"),
 ])
 def test_more_bad_settings_raise_value_error(kwargs, match):
     with pytest.raises(ValueError, match=match):

@@ -23,6 +23,9 @@ void IcpFlags::add(CLI::App& app) {
       ->transform(CLI::CheckedTransformer(methods));
   app.add_option("--normal-radius", normals.radius, "point-to-plane: neighbourhood radius for target normals (m)")
       ->check(Positive);
+  app.add_option("--normal-neighbors", normals.neighbors,
+                 "point-to-plane: target normals from this many nearest points instead (0: the radius; >= 3)")
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--huber", huber, "point-to-plane: Huber robust threshold on residuals (m; 0: none)")
       ->check(NonNegative);
   app.add_option("--anderson", anderson,

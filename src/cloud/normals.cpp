@@ -1,6 +1,8 @@
 #include "fpps/normals.h"
 
+#include <algorithm>
 #include <cmath>
+#include <flann/flann.hpp>
 #include <stdexcept>
 
 #include "backend/kernel_math.h"
@@ -9,23 +11,69 @@
 
 namespace fpps {
 
+struct NearestNeighbors {
+  explicit NearestNeighbors(const PointCloud& cloud)
+      : index(flann::Matrix<float>(const_cast<float*>(cloud.data()), cloud.size(), 3, 4 * sizeof(float)),
+              flann::KDTreeSingleIndexParams(15)) {
+    index.buildIndex();
+  }
+  flann::Index<flann::L2_Simple<float>> index;
+};
+
+namespace {
+
+// The normal of point i from its k nearest points, summed nearest first
+// (ties by index): the same bits whatever order the tree returns them in.
+void knnNormal(const PointCloud& cloud, NearestNeighbors& knn, std::size_t i, const NormalOptions& o, float* out) {
+  const std::size_t k = std::min<std::size_t>(std::size_t(o.neighbors), cloud.size());
+  std::vector<std::size_t> index(k);
+  std::vector<float> dist(k);
+  const float* p = cloud.data() + 4 * i;
+  flann::Matrix<std::size_t> indices(index.data(), 1, k);
+  flann::Matrix<float> distances(dist.data(), 1, k), query(const_cast<float*>(p), 1, 3);
+  flann::SearchParams exact(flann::FLANN_CHECKS_UNLIMITED, 0.0f, true);
+  knn.index.knnSearch(query, indices, distances, k, exact);
+  std::vector<std::size_t> order(k);
+  for (std::size_t j = 0; j < k; ++j) order[j] = j;
+  std::sort(order.begin(), order.end(),
+            [&](std::size_t a, std::size_t b) { return dist[a] != dist[b] ? dist[a] < dist[b] : index[a] < index[b]; });
+  float sum[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, float(k)};
+  for (std::size_t j : order) {
+    const float* t = cloud.data() + 4 * index[j];
+    const float q[3] = {t[0] - p[0], t[1] - p[1], t[2] - p[2]};
+    for (int a = 0; a < 3; ++a) sum[a] += q[a];
+    sum[3] += q[0] * q[0], sum[4] += q[0] * q[1], sum[5] += q[0] * q[2];
+    sum[6] += q[1] * q[1], sum[7] += q[1] * q[2], sum[8] += q[2] * q[2];
+  }
+  kernel::fpps_normal_from_sums(sum, o.min_neighbors, p, o.viewpoint.data(), out);
+}
+
+}  // namespace
+
 NormalField::NormalField(const PointCloud& cloud, const NormalOptions& o, std::shared_ptr<const TargetGrid> search) {
   reset(cloud, o, std::move(search));
 }
 
 void NormalField::reset(const PointCloud& cloud, const NormalOptions& o, std::shared_ptr<const TargetGrid> search) {
-  if (!(o.radius > 0) || !std::isfinite(o.radius))
+  if (o.neighbors == 0 && (!(o.radius > 0) || !std::isfinite(o.radius)))
     throw std::invalid_argument("fpps: normal estimation needs a finite, positive radius");
   if (o.min_neighbors < 3) throw std::invalid_argument("fpps: normal estimation needs at least 3 neighbours");
+  if (o.neighbors != 0 && o.neighbors < 3)
+    throw std::invalid_argument("fpps: normals from k nearest neighbours need k >= 3 (got " +
+                                std::to_string(o.neighbors) + ")");
   cloud_ = &cloud;
   options_ = o;
   grid_.reset();
+  knn_.reset();
   normals_.nxyz.assign(4 * cloud.size(), 0.0f);  // in the memory of the last field, where reset
   normals_.valid = 0;
   known_.assign(cloud.size(), 0);
   if (cloud.empty()) return;
-  const bool shared =
-      search && search->givenPoints() == cloud.size() && sameGrid(*search, o.radius, kNormalGridReach);
+  if (o.neighbors > 0) {
+    knn_ = std::make_unique<NearestNeighbors>(cloud);
+    return;
+  }
+  const bool shared = search && search->givenPoints() == cloud.size() && sameGrid(*search, o.radius, kNormalGridReach);
   grid_ = shared ? std::move(search) : std::make_shared<const TargetGrid>(buildNormalGrid(cloud, o));
 }
 
@@ -39,12 +87,23 @@ void NormalField::require(const std::vector<std::uint32_t>& indices) {
       todo.push_back(i);
     }
   if (todo.empty()) return;
-  const TargetGrid& g = *grid_;
-  const kernel::fpps_grid view = g.view();
-  const float r2 = float(options_.radius * options_.radius);
   const int threads = threadCount(options_.threads);
   std::size_t valid = 0;
   const long n = long(todo.size());
+  if (knn_) {
+#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) reduction(+ : valid) if (n > 256)
+    for (long t = 0; t < n; ++t) {
+      const std::size_t i = todo[std::size_t(t)];
+      float* out = normals_.nxyz.data() + 4 * i;
+      knnNormal(*cloud_, *knn_, i, options_, out);
+      valid += out[3] > 0;
+    }
+    normals_.valid += valid;
+    return;
+  }
+  const TargetGrid& g = *grid_;
+  const kernel::fpps_grid view = g.view();
+  const float r2 = float(options_.radius * options_.radius);
 #pragma omp parallel for schedule(dynamic, 64) num_threads(threads) reduction(+ : valid) if (n > 256)
   for (long t = 0; t < n; ++t) {
     const std::size_t i = todo[std::size_t(t)];

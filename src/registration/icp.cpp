@@ -108,7 +108,10 @@ void IterativeClosestPoint::applySettings(const IcpSettings& s) {
   setMethod(s.method);
   const NormalOptions& n = settings_.normals;
   if (!(s.normals.radius > 0)) throw std::invalid_argument("fpps: normal radius must be > 0");
-  if (n.radius != s.normals.radius || n.min_neighbors != s.normals.min_neighbors || n.threads != s.normals.threads ||
+  if (s.normals.neighbors < 0 || s.normals.neighbors == 1 || s.normals.neighbors == 2)
+    throw std::invalid_argument("fpps: normal neighbors must be 0 (the radius) or at least 3");
+  if (n.radius != s.normals.radius || n.neighbors != s.normals.neighbors ||
+      n.min_neighbors != s.normals.min_neighbors || n.threads != s.normals.threads ||
       n.viewpoint != s.normals.viewpoint)
     setNormalOptions(s.normals);  // the same options keep the normals estimated with them
   setHuberThreshold(s.huber);
@@ -196,11 +199,13 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
         normals_.nxyz[4 * i + 3] = 1.0f;
         ++normals_.valid;
       }
+    } else if (settings_.normals.neighbors > 0) {
+      normals_ = estimateNormals(target_.finite(), settings_.normals);  // from the host's k-d tree, for every backend
     }
     // The backend's own fused pass where it has one (normals estimated there
-    // now), else normals on demand on the host.
-    fused_plane_ = backend_->setPlaneNormals(user_normals_.empty() ? nullptr : &normals_, settings_.normals);
-    if (!fused_plane_ && user_normals_.empty()) startNormalField();
+    // now, unless given), else normals on demand on the host.
+    fused_plane_ = backend_->setPlaneNormals(normalsGiven() ? &normals_ : nullptr, settings_.normals);
+    if (!fused_plane_ && !normalsGiven()) startNormalField();
     normals_dirty_ = false;
     into.normals_ms = clock.lap();
   }
@@ -290,7 +295,7 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
   k.huber = float(settings_.huber);
   PlaneSums sums{};
   if (fused_plane_ && backend_->accumulatePlane(Tf, max_sq, k, sums)) return toPlaneSystem(sums, k);
-  if (!normal_field_ && user_normals_.empty())  // the backend declined this time (a brute-force fallback)
+  if (!normal_field_ && !normalsGiven())  // the backend declined this time (a brute-force fallback)
     startNormalField();
   const Correspondences matches = backend_->correspondences(Tf, max_sq);
   if (normal_field_) {
@@ -328,7 +333,7 @@ void IterativeClosestPoint::startNormalField() {
 
 const Normals& IterativeClosestPoint::getTargetNormals() {
   if (normal_field_) return normal_field_->normals();
-  if (fused_plane_ && user_normals_.empty()) normals_ = backend_->planeNormals();
+  if (fused_plane_ && !normalsGiven()) normals_ = backend_->planeNormals();
   return normals_;
 }
 
