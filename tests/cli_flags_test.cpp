@@ -132,6 +132,14 @@ TEST(CliFlags, EachIcpFlagGivesWhatItsSetterGives) {
          icp.setHuberThreshold(0.02);
        }},
       {"--anderson 4", "cpu", [](auto& icp) { icp.setAndersonAcceleration(4); }},
+      {"--method gicp", "cpu", [](auto& icp) { icp.setMethod(Method::Gicp); }},
+      {"--method gicp --gicp-neighbors 10", "cpu",
+       [](auto& icp) {
+         icp.setMethod(Method::Gicp);
+         GicpOptions o;
+         o.neighbors = 10;
+         icp.setGicpOptions(o);
+       }},
       {"--backend flann --threads 2", "flann", {}, [](auto& o) { o.threads = 2; }, false},
       {"--backend cpu --threads 1", "cpu", {}, [](auto& o) { o.threads = 1; }, false}};
   if (haveOpenCl()) {

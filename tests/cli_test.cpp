@@ -47,6 +47,18 @@ TEST(Cli, AlignReportsTheEstimatesCovariance) {
   EXPECT_NE(runCli("align").out.find("uncertainty  1 sigma: translation "), std::string::npos);
 }
 
+TEST(Cli, AlignRunsGicp) {
+  const auto r = runCli("align --json --method gicp");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_LT(j["translation_error_m"].get<double>(), 0.05);
+  EXPECT_EQ(j["covariance"].get<std::vector<double>>().size(), 36u);
+  const auto bad = runCli("align --method gicp --gicp-neighbors 2");
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("gicp-neighbors"), std::string::npos) << bad.err;
+}
+
 TEST(Cli, MainJobIsOdometryOnASyntheticSequence) {
   const auto r = runCli("");  // the README's main job
   ASSERT_EQ(r.status, 0) << r.err;

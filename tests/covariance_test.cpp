@@ -138,9 +138,8 @@ void expectPredictedSpread(Method method, const PointCloud& target,
     }
   std::cout << "[covariance] correlations within " << worst << " of the empirical ones\n";
   for (int i = 0; i < 6; ++i) {
-    std::cout << "[covariance] " << (method == Method::PointToPlane ? "plane" : "point") << " parameter " << i
-              << ": predicted " << predicted(i) << ", empirical " << spread(i) << " (" << spread(i) / predicted(i)
-              << ")\n";
+    std::cout << "[covariance] " << methodName(method) << " parameter " << i << ": predicted " << predicted(i)
+              << ", empirical " << spread(i) << " (" << spread(i) / predicted(i) << ")\n";
     EXPECT_GT(spread(i) / predicted(i), 0.7) << i;
     EXPECT_LT(spread(i) / predicted(i), 1.3) << i;
   }
@@ -155,6 +154,10 @@ TEST(Covariance, PointToPointPredictsTheSpreadOfItsEstimates) {
 
 TEST(Covariance, PointToPlanePredictsTheSpreadOfItsEstimates) {
   expectPredictedSpread(Method::PointToPlane, denseRoom(), [](std::mt19937& draw) { return roomSamples(draw, 150); });
+}
+
+TEST(Covariance, GicpPredictsTheSpreadOfItsEstimates) {
+  expectPredictedSpread(Method::Gicp, denseRoom(), [](std::mt19937& draw) { return roomSamples(draw, 400); });
 }
 
 // A corridor 60 m long with door frames: point-to-plane fixes its axis from
@@ -188,11 +191,12 @@ TEST(Covariance, ACorridorsWeakestDirectionIsItsAxis) {
 }
 
 TEST(Covariance, EveryBackendPredictsTheSameBitForBit) {
-  for (Method method : {Method::PointToPoint, Method::PointToPlane}) {
+  for (Method method : {Method::PointToPoint, Method::PointToPlane, Method::Gicp}) {
     std::mt19937 draw(11);
-    const PointCloud target = method == Method::PointToPlane ? denseRoom() : scatteredBox();
+    const bool planes = method != Method::PointToPoint;
+    const PointCloud target = planes ? denseRoom() : scatteredBox();
     std::vector<Eigen::Vector3d> points;
-    if (method == Method::PointToPlane) {
+    if (planes) {
       points = roomSamples(draw, 150);
     } else {
       for (std::size_t i = 0; i < target.size(); ++i) points.push_back(target.point(i).cast<double>());

@@ -92,7 +92,9 @@ TEST(IcpSettings, BadSettingsAreNamedAndLeaveNothingHalfSet) {
       {[](IcpSettings& s) { s.rotation_epsilon = 2; }, "rotation epsilon"},
       {[](IcpSettings& s) { s.normals.radius = -1; }, "normal radius"},
       {[](IcpSettings& s) { s.huber = -1; }, "Huber"},
-      {[](IcpSettings& s) { s.anderson = 17; }, "Anderson"}};
+      {[](IcpSettings& s) { s.anderson = 17; }, "Anderson"},
+      {[](IcpSettings& s) { s.gicp.neighbors = 2; }, "GICP needs at least 3 neighbours"},
+      {[](IcpSettings& s) { s.gicp.epsilon = 0; }, "GICP epsilon"}};
   for (const auto& [spoil, name] : bad) {
     IcpSettings s;
     spoil(s);
@@ -107,12 +109,14 @@ TEST(IcpSettings, BadSettingsAreNamedAndLeaveNothingHalfSet) {
     EXPECT_EQ(icp.getSettings().max_iterations, 10) << name << ": half set";
   }
   EXPECT_EQ(methodNamed("point-to-plane"), Method::PointToPlane);
+  EXPECT_EQ(methodNamed("gicp"), Method::Gicp);
+  EXPECT_EQ(methodName(Method::Gicp), "gicp");
   EXPECT_EQ(methodName(Method::PointToPoint), "point-to-point");
   try {
     methodNamed("plane-to-plane");
     ADD_FAILURE() << "an unknown method was taken";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("'point-to-point' or 'point-to-plane', got 'plane-to-plane'"),
+    EXPECT_NE(std::string(e.what()).find("'point-to-point', 'point-to-plane' or 'gicp', got 'plane-to-plane'"),
               std::string::npos)
         << e.what();
   }

@@ -3,6 +3,7 @@
 // parity tolerances) on the bunny pair and a KITTI pair, for any point type.
 #include <gtest/gtest.h>
 #include <pcl/point_types.h>
+#include <pcl/registration/gicp.h>
 #include <pcl/registration/icp.h>
 
 #include <Eigen/Geometry>
@@ -194,6 +195,65 @@ TEST(PclDropInErrors, EmptyAndMissingCloudsThrowNamingTheProblem) {
   }
 }
 
+// Generalized-ICP against pcl::GeneralizedIterativeClosestPoint, both from
+// the same clouds with their own covariances (20 neighbours, epsilon 1e-3).
+// PCL minimises by BFGS, fpps by Gauss-Newton, so the iterations differ.
+// PCL's BFGS stalls short of the minimum even with tight tolerances (restarted
+// at its answer it stays; fpps started there returns to its own): measured
+// 0.1 mm / 0.055 deg apart on the bunny, 1.0 mm / 0.0024 deg on KITTI. So:
+// within 2 mm / 0.1 deg of PCL's answer, and fpps's answer is one PCL keeps.
+void expectGicpParity(const PointCloud& src, const PointCloud& tgt) {
+  ::pcl::GeneralizedIterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> reference;
+  reference.setInputSource(toPcl<::pcl::PointXYZ>(src));
+  reference.setInputTarget(toPcl<::pcl::PointXYZ>(tgt));
+  reference.setMaxCorrespondenceDistance(1.0);
+  reference.setMaximumIterations(100);
+  reference.setTransformationEpsilon(1e-7);
+  reference.setRotationEpsilon(1e-7);
+  reference.setTranslationGradientTolerance(1e-9);
+  reference.setRotationGradientTolerance(1e-9);
+  reference.setMaximumOptimizerIterations(200);
+  ::pcl::PointCloud<::pcl::PointXYZ> out;
+  reference.align(out);
+  reference.align(out, reference.getFinalTransformation());  // a fresh BFGS from where the first stalled
+  const Eigen::Matrix4f P = reference.getFinalTransformation();
+  for (const std::string& backend : test::runnableBackends()) {
+    pcl::GeneralizedIterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> gicp(backend);
+    gicp.setInputSource(toPcl<::pcl::PointXYZ>(src));
+    gicp.setInputTarget(toPcl<::pcl::PointXYZ>(tgt));
+    gicp.setMaxCorrespondenceDistance(1.0);
+    gicp.setMaximumIterations(100);
+    gicp.setTransformationEpsilon(1e-7);
+    gicp.setRotationEpsilon(1e-7);
+    gicp.align(out);
+    const Eigen::Matrix4f T = gicp.getFinalTransformation();
+    const double dt = (P.topRightCorner<3, 1>() - T.topRightCorner<3, 1>()).norm();
+    const Eigen::Matrix3d dR = (P.topLeftCorner<3, 3>().transpose() * T.topLeftCorner<3, 3>()).cast<double>();
+    const double deg = Eigen::AngleAxisd(dR).angle() * 180 / M_PI;
+    std::cout << "[parity gicp] " << backend << ": fpps " << gicp.getIterations() << " iterations ("
+              << toString(gicp.getStopReason()) << "); |dt| = " << dt << " m, rotation " << deg << " deg\n";
+    EXPECT_TRUE(gicp.hasConverged()) << backend;
+    EXPECT_LT(dt, 2e-3) << backend;
+    EXPECT_LT(deg, 0.1) << backend;
+    reference.align(out, T);
+    EXPECT_LT((reference.getFinalTransformation() - T).cwiseAbs().maxCoeff(), 1e-5) << backend;
+  }
+}
+
+TEST(PclDropInGicp, BunnyPair) {
+  const std::string a = test::dataDir() + "/pcl/bun0.pcd", b = test::dataDir() + "/pcl/bun4.pcd";
+  FPPS_REQUIRE_FILE(a);
+  FPPS_REQUIRE_FILE(b);
+  expectGicpParity(readCloud(b), readCloud(a));
+}
+
+TEST(PclDropInGicp, KittiSeq07Frame1To0) {
+  const std::string t = test::kittiScan("07", 0), s = test::kittiScan("07", 1);
+  FPPS_REQUIRE_FILE(t);
+  FPPS_REQUIRE_FILE(s);
+  expectGicpParity(randomSample(readCloud(s), 4096, 1), readCloud(t));
+}
+
 // A program that sets nothing gets PCL's behaviour: its defaults (IcpSettings::pcl()) are PCL's.
 TEST(PclDropInDefaults, AreThoseOfPclsIcp) {
   ::pcl::IterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> theirs;  // its getters are not const
@@ -207,6 +267,17 @@ TEST(PclDropInDefaults, AreThoseOfPclsIcp) {
 
 INSTANTIATE_TEST_SUITE_P(AllBackends, PclDropIn, ::testing::ValuesIn(test::runnableBackends()),
                          [](const auto& info) { return info.param; });
+
+TEST(PclDropInDefaults, GicpHasThoseOfPclsGicp) {
+  ::pcl::GeneralizedIterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> theirs;  // its getters are not const
+  const pcl::GeneralizedIterativeClosestPoint<::pcl::PointXYZ, ::pcl::PointXYZ> ours("cpu");
+  EXPECT_EQ(ours.getCorrespondenceRandomness(), theirs.getCorrespondenceRandomness());
+  EXPECT_EQ(ours.getMaximumOptimizerIterations(), theirs.getMaximumOptimizerIterations());
+  EXPECT_NEAR(ours.getRotationEpsilon(), theirs.getRotationEpsilon(), 1e-12);
+  EXPECT_NEAR(ours.getTransformationEpsilon(), theirs.getTransformationEpsilon(), 1e-15);
+  EXPECT_EQ(ours.getMaxCorrespondenceDistance(), theirs.getMaxCorrespondenceDistance());
+  EXPECT_EQ(ours.getMaximumIterations(), theirs.getMaximumIterations());
+}
 
 }  // namespace
 }  // namespace fpps

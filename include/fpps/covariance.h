@@ -30,6 +30,16 @@ struct EstimateCovariance {
 EstimateCovariance covarianceOf(const Eigen::Matrix<double, 6, 6>& JtJ, double sum_squared_residuals,
                                 std::size_t residuals);
 
+// A weighted cost whose weights model the noise only roughly (GICP's
+// regularised covariances): the sandwich H^-1 S H^-1 from its Gauss-Newton
+// matrix H and the spread S = sum g g^T of each residual's gradient terms
+// g = J^T W r, right whatever the weights' scale and shape (a residual along
+// the normals alone gets one third of s^2 H^-1's variance wrong, sqrt(3) in
+// sigma). residual_variance: sum r^T W r / (m - 6), as a measure of fit.
+EstimateCovariance sandwichCovarianceOf(const Eigen::Matrix<double, 6, 6>& H,
+                                        const Eigen::Matrix<double, 6, 6>& gradient_spread,
+                                        double sum_weighted_residuals, std::size_t residuals);
+
 // Point-to-point's J^T J over the moved source points s of the
 // correspondences: J = [-[s]x, I] per point (three residuals each).
 Eigen::Matrix<double, 6, 6> pointToPointInformation(const std::vector<Eigen::Vector3d>& moved_source);

@@ -23,6 +23,7 @@
 #include "fpps/covariance.h"
 #include "fpps/finite_cloud.h"
 #include "fpps/fixed_point_moments.h"
+#include "fpps/gicp.h"
 #include "fpps/icp_settings.h"
 #include "fpps/normals.h"
 #include "fpps/plane_system.h"
@@ -104,6 +105,11 @@ class IterativeClosestPoint {
   void setHuberThreshold(double delta);
   double getHuberThreshold() const { return settings_.huber; }
   void setTargetNormals(const std::vector<Eigen::Vector3f>& normals);
+  // Generalized-ICP: neighbours per covariance (>= 3), epsilon in (0, 1],
+  // Gauss-Newton steps per search (>= 1). New options recompute both
+  // clouds' covariances at the next align.
+  void setGicpOptions(const GicpOptions& o);
+  const GicpOptions& getGicpOptions() const { return settings_.gicp; }
   // The normals in use, per finite target point (w = 0 where there is none).
   // Estimated on the host, they are computed on demand, only where a
   // correspondence needed one (elsewhere still zero); a backend with its own
@@ -167,6 +173,11 @@ class IterativeClosestPoint {
   Step iterate(const Eigen::Matrix4d& T, double max_sq, PhaseClock& clock);
   // One point-to-plane step's system from the backend's correspondences.
   PlaneSystem planeStep(const Eigen::Matrix4d& T, double max_sq);
+  // Generalized-ICP: the backend's correspondences at T, then up to
+  // optimizer_iterations Gauss-Newton steps on them.
+  Step gicpStep(const Eigen::Matrix4d& T, double max_sq);
+  // The GICP system of `matches` with the source moved by T.
+  GicpSystem gicpSystem(const Correspondences& matches, const Eigen::Matrix4d& T, double max_sq) const;
   // Normals on demand for the current target (on the backend's grid where it serves).
   void startNormalField();
 
@@ -179,7 +190,8 @@ class IterativeClosestPoint {
   std::unique_ptr<NormalField> spare_field_;   // the last target's, for its memory
   std::vector<Eigen::Vector3f> user_normals_;
   bool normals_dirty_ = true;
-  bool fused_plane_ = false;  // the backend accumulates the point-to-plane system itself
+  bool fused_plane_ = false;               // the backend accumulates the point-to-plane system itself
+  Normals source_planes_, target_planes_;  // GICP: each point's plane (empty: to compute)
   bool source_dirty_ = false, target_dirty_ = false, have_source_ = false, have_target_ = false;
 
   Eigen::Matrix4f guess_ = Eigen::Matrix4f::Identity();

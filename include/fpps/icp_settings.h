@@ -12,11 +12,23 @@
 
 namespace fpps {
 
-// Point-to-point (the paper's and PCL's IterativeClosestPoint) or
+// Point-to-point (the paper's and PCL's IterativeClosestPoint),
 // point-to-plane (PCL's IterativeClosestPointWithNormals with
-// TransformationEstimationPointToPlaneLLS). Both use the same correspondence
-// search, convergence tests and determinism.
-enum class Method { PointToPoint, PointToPlane };
+// TransformationEstimationPointToPlaneLLS) or Generalized-ICP (Segal et al.,
+// plane-to-plane: PCL's GeneralizedIterativeClosestPoint, small_gicp's GICP).
+// All use the same correspondence search, convergence tests and determinism.
+enum class Method { PointToPoint, PointToPlane, Gicp };
+
+// Generalized-ICP: each point's covariance from its k nearest points (the
+// point included), regularised as Segal et al. (its eigenvalues replaced by
+// 1, 1, epsilon: C = I - (1 - epsilon) n n^T about its normal n; identity
+// where the neighbours span no plane), residuals weighted by
+// (C_t + R C_s R^T)^-1.
+struct GicpOptions {
+  int neighbors = 20;            // PCL's correspondence randomness, fast_gicp's and small_gicp's k
+  double epsilon = 1e-3;         // PCL's gicp_epsilon
+  int optimizer_iterations = 1;  // Gauss-Newton steps per correspondence search (PCL's inner optimiser: 20)
+};
 
 struct IcpSettings {
   double max_correspondence_distance = 1.0;  // m; farther correspondences are rejected
@@ -28,6 +40,7 @@ struct IcpSettings {
   NormalOptions normals;  // point-to-plane: how target normals are estimated
   double huber = 0;       // point-to-plane: Huber threshold on residuals (m; 0: plain least squares)
   int anderson = 0;       // Anderson acceleration over this many steps (0: off, PCL's iterations)
+  GicpOptions gicp;       // Generalized-ICP: the points' covariances and its optimiser
 
   // PCL 1.13's IterativeClosestPoint: no distance limit (sqrt(DBL_MAX)),
   // 10 iterations, epsilon 0.
@@ -35,9 +48,12 @@ struct IcpSettings {
   // LiDAR odometry's and localization's measured best: the paper's with
   // point-to-plane (docs/odometry.md).
   static IcpSettings odometry();
+  // PCL 1.13's GeneralizedIterativeClosestPoint: 5 m, 200 iterations,
+  // steps of 5e-4 m and 2e-3 rad to converge at, 20 inner steps.
+  static IcpSettings pclGicp();
 };
 
-// "point-to-point", "point-to-plane": the names the CLI and Python take.
+// "point-to-point", "point-to-plane", "gicp": the names the CLI and Python take.
 const std::vector<std::string>& methodNames();
 std::string methodName(Method m);
 Method methodNamed(const std::string& name);  // std::invalid_argument naming the choices

@@ -14,6 +14,8 @@
 #include <pcl/common/transforms.h>
 #include <pcl/point_cloud.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <string>
@@ -129,6 +131,53 @@ class IterativeClosestPointWithNormals : public IterativeClosestPoint<PointSourc
   void setInputTarget(const PointCloudTargetConstPtr& cloud) {
     Base::setInputTarget(cloud);
     this->icp_.setTargetNormals(detail::normalsOf(*cloud));
+  }
+};
+
+// Generalized-ICP (PCL's GeneralizedIterativeClosestPoint): each point's
+// covariance from its k nearest neighbours, plane-to-plane residuals. Starts
+// from PCL 1.13's defaults (IcpSettings::pclGicp()); the solution is PCL's
+// (the same minimum), reached by Gauss-Newton instead of PCL's BFGS.
+template <typename PointSource, typename PointTarget = PointSource, typename Scalar = float>
+class GeneralizedIterativeClosestPoint : public IterativeClosestPoint<PointSource, PointTarget, Scalar> {
+  using Base = IterativeClosestPoint<PointSource, PointTarget, Scalar>;
+
+ public:
+  GeneralizedIterativeClosestPoint() : GeneralizedIterativeClosestPoint(defaultBackendName()) {}
+  explicit GeneralizedIterativeClosestPoint(const std::string& backend, const BackendOptions& options = {})
+      : Base(backend, options) {
+    this->icp_.setSettings(IcpSettings::pclGicp());
+  }
+  // Neighbours per point covariance (PCL's k_correspondences_, default 20).
+  void setCorrespondenceRandomness(int k) {
+    setGicp([&](GicpOptions& o) { o.neighbors = k; });
+  }
+  int getCorrespondenceRandomness() const { return this->icp_.getGicpOptions().neighbors; }
+  // Optimiser steps per correspondence search (default 20).
+  void setMaximumOptimizerIterations(int n) {
+    setGicp([&](GicpOptions& o) { o.optimizer_iterations = n; });
+  }
+  int getMaximumOptimizerIterations() const { return this->icp_.getGicpOptions().optimizer_iterations; }
+  // PCL's rotation epsilon: the largest change of a rotation entry (about
+  // the angle, rad) still counted as converged (default 2e-3).
+  void setRotationEpsilon(double epsilon) {
+    if (!(epsilon > 0)) throw std::invalid_argument("fpps: GICP rotation epsilon must be > 0");
+    this->icp_.setTransformationRotationEpsilon(std::cos(std::min(epsilon, 1.0)));
+  }
+  double getRotationEpsilon() const { return std::acos(this->icp_.getSettings().rotation_epsilon); }
+  // PCL's transformation epsilon here bounds the translation's change (m, default 5e-4).
+  void setTransformationEpsilon(double epsilon) {
+    if (!(epsilon >= 0)) throw std::invalid_argument("fpps: transformation epsilon must be >= 0");
+    this->icp_.setTransformationEpsilon(epsilon * epsilon);
+  }
+  double getTransformationEpsilon() const { return std::sqrt(this->icp_.getTransformationEpsilon()); }
+
+ private:
+  template <typename Change>
+  void setGicp(Change change) {
+    GicpOptions o = this->icp_.getGicpOptions();
+    change(o);
+    this->icp_.setGicpOptions(o);
   }
 };
 

@@ -36,7 +36,7 @@ _ODOMETRY = _fpps.Settings.odometry()
 
 
 def _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method, normal_radius, huber,
-              anderson=_PAPER.anderson, normal_neighbors=_PAPER.normal_neighbors):
+              anderson=_PAPER.anderson, normal_neighbors=_PAPER.normal_neighbors, gicp_neighbors=_PAPER.gicp_neighbors):
     s = _fpps.Settings()  # each value checked in C++: a bad one raises ValueError naming it
     s.max_correspondence_distance = float(max_correspondence_distance)
     s.max_iterations = int(max_iterations)
@@ -46,6 +46,7 @@ def _settings(max_correspondence_distance, max_iterations, transformation_epsilo
     s.huber = float(huber)
     s.anderson = int(anderson)
     s.normal_neighbors = int(normal_neighbors)
+    s.gicp_neighbors = int(gicp_neighbors)
     return s
 
 
@@ -78,7 +79,8 @@ class IterativeClosestPoint:
 
     backend: "cpu" (default, or $FPPS_BACKEND), "flann", "opencl", "xrt".
     Settings default to the paper's: 1.0 m, 50 iterations, epsilon 1e-5,
-    point-to-point. anderson=M (0: off) accelerates the iteration over the last M
+    point-to-point; method="gicp" is Generalized-ICP, each point's covariance from its gicp_neighbors
+    nearest points. anderson=M (0: off) accelerates the iteration over the last M
     steps (fewer iterations, not PCL's counts). device/search/threads/kernel_dir choose the OpenCL device,
     the opencl search ("grid" or "brute"), CPU threads and a folder of kernel
     sources to build instead of the embedded ones.
@@ -89,11 +91,12 @@ class IterativeClosestPoint:
                  max_iterations: int = _PAPER.max_iterations,
                  transformation_epsilon: float = _PAPER.transformation_epsilon, method: str = _PAPER.method,
                  normal_radius: float = _PAPER.normal_radius, normal_neighbors: int = _PAPER.normal_neighbors,
-                 huber: float = _PAPER.huber, anderson: int = _PAPER.anderson, device: Optional[str] = None,
+                 huber: float = _PAPER.huber, anderson: int = _PAPER.anderson,
+                 gicp_neighbors: int = _PAPER.gicp_neighbors, device: Optional[str] = None,
                  search: Optional[str] = None, threads: Optional[int] = None, kernel_dir: Optional[str] = None):
         self._icp = _fpps.IterativeClosestPoint(
             backend, _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method,
-                               normal_radius, huber, anderson, normal_neighbors),
+                               normal_radius, huber, anderson, normal_neighbors, gicp_neighbors),
             _backend_options(device, search, threads, kernel_dir))
 
     @property
@@ -119,7 +122,7 @@ def align(source, target, *, max_correspondence_distance: float = _PAPER.max_cor
           max_iterations: int = _PAPER.max_iterations, transformation_epsilon: float = _PAPER.transformation_epsilon,
           method: str = _PAPER.method, backend: Optional[str] = None,
           init=None, normal_radius: float = _PAPER.normal_radius, normal_neighbors: int = _PAPER.normal_neighbors,
-          huber: float = _PAPER.huber, anderson: int = _PAPER.anderson,
+          huber: float = _PAPER.huber, anderson: int = _PAPER.anderson, gicp_neighbors: int = _PAPER.gicp_neighbors,
           device: Optional[str] = None, search: Optional[str] = None, threads: Optional[int] = None) -> Result:
     """Registers `source` onto `target` and returns a Result.
 
@@ -134,7 +137,7 @@ def align(source, target, *, max_correspondence_distance: float = _PAPER.max_cor
     icp = IterativeClosestPoint(backend, max_correspondence_distance=max_correspondence_distance,
                                 max_iterations=max_iterations, transformation_epsilon=transformation_epsilon,
                                 method=method, normal_radius=normal_radius, normal_neighbors=normal_neighbors,
-                                huber=huber, anderson=anderson,
+                                huber=huber, anderson=anderson, gicp_neighbors=gicp_neighbors,
                                 device=device, search=search, threads=threads)
     icp.set_target(target)
     return icp.align(source, init)

@@ -309,6 +309,9 @@ PYBIND11_MODULE(_fpps, m) {
       .def_property(
           "normal_neighbors", [](const Settings& s) { return s.normals.neighbors; },
           [](Settings& s, int k) { s.normals.neighbors = k; })
+      .def_property(
+          "gicp_neighbors", [](const Settings& s) { return s.gicp.neighbors; },
+          [](Settings& s, int k) { s.gicp.neighbors = k; })
       .def_readwrite("huber", &Settings::huber)
       .def_readwrite("anderson", &Settings::anderson);
   m.attr("METHODS") = methodNames();

@@ -101,6 +101,22 @@ def test_point_to_plane():
     assert not np.array_equal(k.transformation, r.transformation)  # other normals, other bits
 
 
+def test_gicp():
+    target = street(seed=5)
+    T = motion(0.01, (0.2, 0.1, 0))
+    source = moved(target[::4], np.linalg.inv(T))
+    r = fpps.align(source, target, method="gicp", transformation_epsilon=1e-10)
+    assert r.converged and np.abs(r.transformation - T).max() < 2e-3
+    assert r.covariance.shape == (6, 6) and np.all(np.isfinite(r.covariance))
+    k = fpps.align(source, target, method="gicp", gicp_neighbors=10, transformation_epsilon=1e-10)
+    assert k.converged and np.abs(k.transformation - T).max() < 2e-3
+    assert not np.array_equal(k.transformation, r.transformation)  # other covariances, other bits
+    for backend in fpps.backends():
+        if backend != "xrt":
+            b = fpps.align(source, target, method="gicp", transformation_epsilon=1e-10, backend=backend)
+            assert np.array_equal(b.transformation, r.transformation), backend
+
+
 @pytest.mark.parametrize("bad,match", [
     (np.zeros((10, 2), np.float32), "shape"),
     (np.zeros((10,), np.float32), "shape"),
@@ -209,6 +225,7 @@ def test_opencl_is_in_the_wheel_where_data_is_required():
     (dict(normal_radius=-0.5, method="point-to-plane"), "normal radius|normal_radius"),
     (dict(huber=-1, method="point-to-plane"), "Huber|huber"),
     (dict(normal_neighbors=2, method="point-to-plane"), "normal neighbors"),
+    (dict(gicp_neighbors=2, method="gicp"), "GICP needs at least 3 neighbours"),
 ])
 def test_more_bad_settings_raise_value_error(kwargs, match):
     with pytest.raises(ValueError, match=match):
@@ -248,5 +265,6 @@ def test_defaults_are_the_settings_structs():
         assert len(shown) >= 5, (front, shown)
         for name, default in shown.items():
             assert default == getattr(s, name), (front, name)
-    with pytest.raises(ValueError, match="'point-to-point' or 'point-to-plane', got 'plane'"):
+    assert fpps._fpps.METHODS == ["point-to-point", "point-to-plane", "gicp"]
+    with pytest.raises(ValueError, match="'point-to-point', 'point-to-plane' or 'gicp', got 'plane'"):
         paper.method = "plane"

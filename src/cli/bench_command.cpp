@@ -80,7 +80,7 @@ class Engine {
                          const std::shared_ptr<const PointCloud>& target, const Eigen::Matrix4f& guess, int k) {
     if (!icp_)
       return runPclIcp(*source, *target, guess, k, flags_.max_correspondence_distance, flags_.transformation_epsilon,
-                       plane() ? flags_.normals.radius : 0.0, pcl_in_double_)
+                       plane() ? flags_.normals.radius : 0.0, pcl_in_double_, gicpNeighbors())
           .last_step;
     icp_->setMaximumIterations(k);
     run(source, target, guess);
@@ -90,6 +90,8 @@ class Engine {
   std::string description() const {
     if (icp_) return icp_->backend().description();
     const std::string scalar = pcl_in_double_ ? " in double (Scalar = double)" : "";
+    if (gicpNeighbors())
+      return "PCL 1.13 GeneralizedIterativeClosestPoint (" + std::to_string(gicpNeighbors()) + " neighbours)" + scalar;
     return plane() ? "PCL 1.13 NormalEstimation (radius " + std::to_string(flags_.normals.radius) +
                          " m) + IterativeClosestPointWithNormals (point-to-plane LLS)" + scalar
                    : "PCL 1.13 IterativeClosestPoint" + scalar;
@@ -101,7 +103,8 @@ class Engine {
           const Eigen::Matrix4f& guess) {
     if (!icp_) {
       const PclRun p = runPclIcp(*source, *target, guess, flags_.max_iterations, flags_.max_correspondence_distance,
-                                 flags_.transformation_epsilon, plane() ? flags_.normals.radius : 0.0, pcl_in_double_);
+                                 flags_.transformation_epsilon, plane() ? flags_.normals.radius : 0.0, pcl_in_double_,
+                                 gicpNeighbors());
       return {p.align_ms, p.prep_ms, p.iterations, p.rmse, p.transform, NAN, {}};
     }
     const auto t0 = std::chrono::steady_clock::now();
@@ -123,6 +126,7 @@ class Engine {
 
  private:
   bool plane() const { return flags_.method == Method::PointToPlane; }
+  int gicpNeighbors() const { return flags_.method == Method::Gicp ? flags_.gicp.neighbors : 0; }
   std::string name_;
   IcpFlags flags_;
   bool pcl_in_double_ = false;

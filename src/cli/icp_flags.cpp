@@ -19,13 +19,15 @@ void IcpFlags::add(CLI::App& app) {
       ->check(Positive);
   std::map<std::string, Method> methods;
   for (const std::string& name : methodNames()) methods[name] = methodNamed(name);
-  app.add_option("--method", method, "point-to-point (the paper's, PCL's default) or point-to-plane")
+  app.add_option("--method", method, "point-to-point (the paper's, PCL's default), point-to-plane or gicp")
       ->transform(CLI::CheckedTransformer(methods));
   app.add_option("--normal-radius", normals.radius, "point-to-plane: neighbourhood radius for target normals (m)")
       ->check(Positive);
   app.add_option("--normal-neighbors", normals.neighbors,
                  "point-to-plane: target normals from this many nearest points instead (0: the radius; >= 3)")
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--gicp-neighbors", gicp.neighbors, "gicp: each point's covariance from this many nearest points")
+      ->check(CLI::Range(3, 1000));
   app.add_option("--huber", huber, "point-to-plane: Huber robust threshold on residuals (m; 0: none)")
       ->check(NonNegative);
   app.add_option("--anderson", anderson,

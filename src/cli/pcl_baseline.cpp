@@ -8,6 +8,7 @@
 #include <pcl/common/io.h>
 #include <pcl/features/normal_3d.h>
 #include <pcl/point_types.h>
+#include <pcl/registration/gicp.h>
 #include <pcl/registration/icp.h>
 #include <pcl/search/kdtree.h>
 #endif
@@ -54,9 +55,18 @@ void runAndReport(Icp& icp, const typename pcl::PointCloud<Point>::Ptr& src,
 
 template <typename Scalar>
 PclRun runIn(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess, int max_iterations,
-             double max_distance, double epsilon, double normal_radius) {
+             double max_distance, double epsilon, double normal_radius, int gicp_neighbors) {
   const auto src = toPcl(source), tgt = toPcl(target);
   PclRun r;
+  if (gicp_neighbors > 0) {
+    Counting<pcl::GeneralizedIterativeClosestPoint<pcl::PointXYZ, pcl::PointXYZ, Scalar>> icp;
+    icp.setCorrespondenceRandomness(gicp_neighbors);
+    icp.setRotationEpsilon(std::sqrt(2 * epsilon));
+    r.prep_ms = 0;  // its trees and covariances are built inside align
+    const auto t0 = std::chrono::steady_clock::now();
+    runAndReport<pcl::PointXYZ>(icp, src, tgt, guess, max_iterations, max_distance, std::sqrt(epsilon), t0, r);
+    return r;
+  }
   auto t0 = std::chrono::steady_clock::now();
   pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
   tree->setInputCloud(tgt);
@@ -91,15 +101,17 @@ bool pclAvailable() {
 }
 
 PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess, int max_iterations,
-                 double max_distance, double epsilon, double normal_radius, bool in_double) {
-  return in_double ? runIn<double>(source, target, guess, max_iterations, max_distance, epsilon, normal_radius)
-                   : runIn<float>(source, target, guess, max_iterations, max_distance, epsilon, normal_radius);
+                 double max_distance, double epsilon, double normal_radius, bool in_double, int gicp_neighbors) {
+  return in_double ? runIn<double>(source, target, guess, max_iterations, max_distance, epsilon, normal_radius,
+                                   gicp_neighbors)
+                   : runIn<float>(source, target, guess, max_iterations, max_distance, epsilon, normal_radius,
+                                  gicp_neighbors);
 }
 #else
 bool pclAvailable() {
   return false;
 }
-PclRun runPclIcp(const PointCloud&, const PointCloud&, const Eigen::Matrix4f&, int, double, double, double, bool) {
+PclRun runPclIcp(const PointCloud&, const PointCloud&, const Eigen::Matrix4f&, int, double, double, double, bool, int) {
   throw std::runtime_error("fpps: this build has no PCL (install libpcl-dev and reconfigure)");
 }
 #endif

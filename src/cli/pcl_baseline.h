@@ -21,9 +21,14 @@ bool pclAvailable();
 // target (radius search, viewpoint at the origin; inside align_ms, as fpps
 // estimates its normals inside align) and IterativeClosestPointWithNormals
 // (TransformationEstimationPointToPlaneLLS).
+// With gicp_neighbors > 0, Generalized-ICP instead: PCL's
+// GeneralizedIterativeClosestPoint with covariances from that many
+// neighbours (computed inside align, as fpps does), its step thresholds
+// matched to fpps's (sqrt(epsilon) m, sqrt(2 epsilon) rad).
 // `in_double`: PCL's classes with Scalar = double (its estimates, transforms
 // and convergence tests in double), to tell PCL's own float rounding apart.
 PclRun runPclIcp(const PointCloud& source, const PointCloud& target, const Eigen::Matrix4f& guess, int max_iterations,
-                 double max_distance, double epsilon, double normal_radius = 0, bool in_double = false);
+                 double max_distance, double epsilon, double normal_radius = 0, bool in_double = false,
+                 int gicp_neighbors = 0);
 
 }  // namespace fpps::cli

@@ -6,28 +6,49 @@
 
 namespace fpps {
 
-EstimateCovariance covarianceOf(const Eigen::Matrix<double, 6, 6>& JtJ, double sum_squared_residuals,
-                                std::size_t residuals) {
+namespace {
+// The inverse through the eigenvalues: a direction with none (a corridor's
+// axis for point-to-plane) makes it infinite (false), not a huge noise.
+bool inverseOf(const Eigen::Matrix<double, 6, 6>& H, Eigen::Matrix<double, 6, 6>& inverse) {
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(H);
+  const double floor = eig.eigenvalues().maxCoeff() * 1e-15;
+  Eigen::Matrix<double, 6, 1> d;
+  for (int i = 0; i < 6; ++i)
+    d(i) = eig.eigenvalues()(i) > floor ? 1.0 / eig.eigenvalues()(i) : std::numeric_limits<double>::infinity();
+  if (!d.allFinite()) return false;
+  inverse = eig.eigenvectors() * d.asDiagonal() * eig.eigenvectors().transpose();
+  return true;
+}
+
+EstimateCovariance fromInverse(const Eigen::Matrix<double, 6, 6>& H, double sum_squared_residuals,
+                               std::size_t residuals, const Eigen::Matrix<double, 6, 6>* spread) {
   EstimateCovariance c;
   c.residuals = residuals;
-  if (residuals <= 6 || !JtJ.allFinite() || !std::isfinite(sum_squared_residuals)) return c;
+  if (residuals <= 6 || !H.allFinite() || !std::isfinite(sum_squared_residuals)) return c;
   c.residual_variance = sum_squared_residuals / double(residuals - 6);
-  // The inverse through the eigenvalues: a direction with none (a corridor's
-  // axis for point-to-plane) gets an infinite variance, not a huge noise.
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(JtJ);
-  const double floor = eig.eigenvalues().maxCoeff() * 1e-15;
-  Eigen::Matrix<double, 6, 1> inverse;
-  for (int i = 0; i < 6; ++i)
-    inverse(i) = eig.eigenvalues()(i) > floor ? 1.0 / eig.eigenvalues()(i) : std::numeric_limits<double>::infinity();
-  if (!inverse.allFinite()) {
+  Eigen::Matrix<double, 6, 6> inverse;
+  if (!inverseOf(H, inverse)) {
     c.matrix.setConstant(std::numeric_limits<double>::infinity());
   } else {
     const Eigen::Matrix<double, 6, 6> C =
-        c.residual_variance * eig.eigenvectors() * inverse.asDiagonal() * eig.eigenvectors().transpose();
+        spread ? Eigen::Matrix<double, 6, 6>(inverse * *spread * inverse) : c.residual_variance * inverse;
     c.matrix = 0.5 * (C + C.transpose());  // symmetric to the last bit: its rows and columns read alike
   }
   c.valid = true;
   return c;
+}
+}  // namespace
+
+EstimateCovariance covarianceOf(const Eigen::Matrix<double, 6, 6>& JtJ, double sum_squared_residuals,
+                                std::size_t residuals) {
+  return fromInverse(JtJ, sum_squared_residuals, residuals, nullptr);
+}
+
+EstimateCovariance sandwichCovarianceOf(const Eigen::Matrix<double, 6, 6>& H,
+                                        const Eigen::Matrix<double, 6, 6>& gradient_spread,
+                                        double sum_weighted_residuals, std::size_t residuals) {
+  if (!gradient_spread.allFinite()) return EstimateCovariance{};
+  return fromInverse(H, sum_weighted_residuals, residuals, &gradient_spread);
 }
 
 Eigen::Matrix<double, 6, 6> pointToPointInformation(const std::vector<Eigen::Vector3d>& moved_source) {

@@ -27,6 +27,29 @@ void checkRigid(const Eigen::Matrix4f& T) {
                                 std::to_string(orth) + ", det R = " + std::to_string(R.determinant()) + ")");
 }
 
+// Integer sums over the correspondences, each term from the source point
+// moved by m as the backend moved it: any split over threads gives the same total.
+template <typename Sums, typename Add>
+Sums sumOverMatches(const Correspondences& matches, const float* source, const kernel::RowMajorTransform& m,
+                    int threads, Add add) {
+  Sums sums{};
+  const long n = long(matches.size());
+#pragma omp parallel num_threads(threadCount(threads)) if (n > 2048)
+  {
+    Sums part{};
+#pragma omp for schedule(static)
+    for (long i = 0; i < n; ++i) {
+      const Correspondence& c = matches[std::size_t(i)];
+      float s[3];
+      kernel::fpps_move(m.data(), source + 4 * c.source_index, s);
+      add(part, s, c);
+    }
+#pragma omp critical
+    for (std::size_t j = 0; j < sums.size(); ++j) sums[j] += part[j];
+  }
+  return sums;
+}
+
 }  // namespace
 
 IterativeClosestPoint::IterativeClosestPoint() : IterativeClosestPoint(defaultBackendName()) {}
@@ -116,6 +139,17 @@ void IterativeClosestPoint::applySettings(const IcpSettings& s) {
     setNormalOptions(s.normals);  // the same options keep the normals estimated with them
   setHuberThreshold(s.huber);
   setAndersonAcceleration(s.anderson);
+  setGicpOptions(s.gicp);
+}
+
+void IterativeClosestPoint::setGicpOptions(const GicpOptions& o) {
+  if (o.neighbors < 3)
+    throw std::invalid_argument("fpps: GICP needs at least 3 neighbours per covariance (got " +
+                                std::to_string(o.neighbors) + ")");
+  if (!(o.epsilon > 0 && o.epsilon <= 1)) throw std::invalid_argument("fpps: GICP epsilon must be in (0, 1]");
+  if (o.optimizer_iterations < 1) throw std::invalid_argument("fpps: GICP optimizer iterations must be at least 1");
+  if (o.neighbors != settings_.gicp.neighbors) source_planes_ = target_planes_ = Normals();
+  settings_.gicp = o;
 }
 
 void IterativeClosestPoint::setMaxCorrespondenceDistance(double d) {
@@ -169,6 +203,8 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
                                              : "fpps: no target cloud set");
   hardwareInitialize();
   PhaseClock clock;  // a phase with nothing to do takes no time
+  if (target_dirty_) target_planes_ = Normals();
+  if (source_dirty_) source_planes_ = Normals();
   if (target_dirty_) {
     normals_dirty_ = true;  // the backend forgets its normals with its target
     backend_->setTarget(target_.finite());
@@ -208,6 +244,12 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
     if (!fused_plane_ && !normalsGiven()) startNormalField();
     normals_dirty_ = false;
     into.normals_ms = clock.lap();
+  }
+  if (settings_.method == Method::Gicp) {  // each cloud's covariances once, whatever the backend
+    const int threads = settings_.normals.threads;
+    if (target_planes_.nxyz.empty()) target_planes_ = gicpPlanes(target_.finite(), settings_.gicp, threads);
+    if (source_planes_.nxyz.empty()) source_planes_ = gicpPlanes(source_.finite(), settings_.gicp, threads);
+    into.normals_ms += clock.lap();
   }
   target_dirty_ = source_dirty_ = false;
 }
@@ -267,6 +309,11 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
 }
 
 IterativeClosestPoint::Step IterativeClosestPoint::iterate(const Eigen::Matrix4d& T, double max_sq, PhaseClock& clock) {
+  if (settings_.method == Method::Gicp) {
+    const Step step = gicpStep(T, max_sq);
+    profile_.search_ms += clock.lap();
+    return step;
+  }
   if (settings_.method == Method::PointToPlane) {
     // Transform and associate on the backend; the linearised point-to-plane
     // system A^T A x = A^T b (PCL's LLS) from the correspondences; solve.
@@ -293,8 +340,8 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
   PlaneScales k = PlaneScales::choose(target_.maxNorm() + std::min(std::sqrt(max_sq), 2 * target_.maxNorm() + 1e3),
                                       max_sq, source_.finite().size());
   k.huber = float(settings_.huber);
-  PlaneSums sums{};
-  if (fused_plane_ && backend_->accumulatePlane(Tf, max_sq, k, sums)) return toPlaneSystem(sums, k);
+  PlaneSums fused{};
+  if (fused_plane_ && backend_->accumulatePlane(Tf, max_sq, k, fused)) return toPlaneSystem(fused, k);
   if (!normal_field_ && !normalsGiven())  // the backend declined this time (a brute-force fallback)
     startNormalField();
   const Correspondences matches = backend_->correspondences(Tf, max_sq);
@@ -304,22 +351,58 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
     normal_field_->require(targets);
   }
   const float* normals = normal_field_ ? normal_field_->normal(0) : normals_.nxyz.data();
-  const long n = long(matches.size());
-#pragma omp parallel num_threads(threadCount(settings_.normals.threads)) if (n > 2048)
-  {
-    PlaneSums part{};  // integer sums: any split gives the same total
-#pragma omp for schedule(static)
-    for (long i = 0; i < n; ++i) {
-      const Correspondence& c = matches[std::size_t(i)];
-      float s[3];
-      kernel::fpps_move(m.data(), source_.finite().data() + 4 * c.source_index, s);  // as the backend moved it
-      addPlane(part, k, s, target_.finite().data() + 4 * c.target_index, normals + 4 * c.target_index,
-               c.squared_distance);
-    }
-#pragma omp critical
-    for (std::size_t j = 0; j < sums.size(); ++j) sums[j] += part[j];
-  }
+  const float* target = target_.finite().data();
+  const PlaneSums sums = sumOverMatches<PlaneSums>(matches, source_.finite().data(), m, settings_.normals.threads,
+                                                   [&](PlaneSums& part, const float* s, const Correspondence& c) {
+                                                     addPlane(part, k, s, target + 4 * c.target_index,
+                                                              normals + 4 * c.target_index, c.squared_distance);
+                                                   });
   return toPlaneSystem(sums, k);
+}
+
+IterativeClosestPoint::Step IterativeClosestPoint::gicpStep(const Eigen::Matrix4d& T, double max_sq) {
+  const Correspondences matches = backend_->correspondences(T.cast<float>(), max_sq);
+  Step step{matches.size()};
+  if (matches.size() < 3) return step;
+  Eigen::Matrix4d at = T;
+  for (int k = 0; k < settings_.gicp.optimizer_iterations; ++k) {
+    const GicpSystem system = gicpSystem(matches, at, max_sq);
+    const GicpEstimate d = solveGicp(system);
+    if (k == 0) {
+      step.mse = system.meanSquaredDistance();
+      conditioning_ = conditioningOf(system.H);
+      step.degenerate = d.degenerate;
+    }
+    if (d.degenerate) break;
+    at = d.transform * at;
+    // The inner optimiser stops where a step is below the convergence test's thresholds.
+    const double cosine = 0.5 * (d.transform.topLeftCorner<3, 3>().trace() - 1);
+    if (d.transform.topRightCorner<3, 1>().squaredNorm() <= settings_.transformation_epsilon &&
+        cosine >= (settings_.rotation_epsilon > 0 ? settings_.rotation_epsilon : 1 - settings_.transformation_epsilon))
+      break;
+  }
+  step.increment = at * T.inverse();
+  return step;
+}
+
+GicpSystem IterativeClosestPoint::gicpSystem(const Correspondences& matches, const Eigen::Matrix4d& T,
+                                             double max_sq) const {
+  const Eigen::Matrix4f Tf = T.cast<float>();
+  const kernel::RowMajorTransform m = kernel::toRowMajor(Tf);
+  const Eigen::Matrix3d R = Tf.topLeftCorner<3, 3>().cast<double>();
+  const double epsilon = settings_.gicp.epsilon;
+  // |d| grows by the inner steps' motion: the bound allows for 1 m more than the search's.
+  const double reach = std::sqrt(max_sq) + 1;
+  const GicpScales k = GicpScales::choose(target_.maxNorm() + std::min(reach, 2 * target_.maxNorm() + 1e3),
+                                          reach * reach, matches.size(), epsilon);
+  const float* target = target_.finite().data();
+  const GicpSums sums = sumOverMatches<GicpSums>(matches, source_.finite().data(), m, settings_.normals.threads,
+                                                 [&](GicpSums& part, const float* s, const Correspondence& c) {
+                                                   addGicp(part, k, R, s, target + 4 * c.target_index,
+                                                           source_planes_.nxyz.data() + 4 * c.source_index,
+                                                           target_planes_.nxyz.data() + 4 * c.target_index, epsilon);
+                                                 });
+  return toGicpSystem(sums, k);
 }
 
 void IterativeClosestPoint::startNormalField() {
@@ -371,6 +454,10 @@ EstimateCovariance IterativeClosestPoint::getCovariance() {
   if (settings_.method == Method::PointToPlane) {
     const PlaneSystem p = planeStep(final_, max_sq);
     return covarianceOf(p.AtA, p.sum_squared_residual, p.count);
+  }
+  if (settings_.method == Method::Gicp) {
+    const GicpSystem g = gicpSystem(backend_->correspondences(final_.cast<float>(), max_sq), final_, max_sq);
+    return sandwichCovarianceOf(g.H, g.gradient_spread, g.sum_weighted, 3 * g.count);
   }
   Correspondences c = backend_->correspondences(final_.cast<float>(), max_sq);
   std::sort(c.begin(), c.end(), [](const Correspondence& a, const Correspondence& b) {

@@ -1,0 +1,98 @@
+#include "fpps/gicp.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+#include <cmath>
+
+#include "fpps/fixed_point_moments.h"
+#include "fpps/plane_system.h"
+
+namespace fpps {
+
+Normals gicpPlanes(const PointCloud& cloud, const GicpOptions& o, int threads) {
+  NormalOptions n;
+  n.neighbors = o.neighbors;
+  n.min_neighbors = 3;
+  n.threads = threads;
+  return estimateNormals(cloud, n);  // the sign toward the viewpoint does not matter: n n^T
+}
+
+Eigen::Matrix3d gicpCovariance(const float* plane, double epsilon) {
+  if (!(plane[3] > 0)) return Eigen::Matrix3d::Identity();
+  const Eigen::Vector3d n(plane[0], plane[1], plane[2]);
+  return Eigen::Matrix3d::Identity() - (1 - epsilon) * n * n.transpose();
+}
+
+GicpScales GicpScales::choose(double magnitude, double max_squared, std::size_t n, double epsilon) {
+  const double S = std::max(magnitude, 1.0) + 1, D2 = std::min(max_squared, 4 * S * S), m = 1 / (2 * epsilon);
+  GicpScales k;
+  k.quadratic = fixedPointScale(S * S * m, n);
+  k.linear = fixedPointScale(S * std::sqrt(D2) * m, n);
+  k.squared = fixedPointScale(D2, n);
+  k.weighted = fixedPointScale(D2 * m, n);
+  k.spread = fixedPointScale(S * S * D2 * m * m, n);
+  return k;
+}
+
+namespace {
+std::int64_t fixed(double value, float scale) {
+  return std::int64_t(std::nearbyint(value * double(scale)));
+}
+}  // namespace
+
+void addGicp(GicpSums& sums, const GicpScales& k, const Eigen::Matrix3d& R, const float* s, const float* t,
+             const float* source_plane, const float* target_plane, double epsilon) {
+  const Eigen::Matrix3d C =
+      gicpCovariance(target_plane, epsilon) + R * gicpCovariance(source_plane, epsilon) * R.transpose();
+  const Eigen::Matrix3d M = C.inverse();
+  const Eigen::Vector3d p(s[0], s[1], s[2]);
+  const Eigen::Vector3f df(t[0] - s[0], t[1] - s[1], t[2] - s[2]);
+  const Eigen::Vector3d d = df.cast<double>();
+  Eigen::Matrix<double, 3, 6> J;
+  J.leftCols<3>() << 0, p.z(), -p.y(), -p.z(), 0, p.x(), p.y(), -p.x(), 0;  // -[s]x
+  J.rightCols<3>().setIdentity();
+  const Eigen::Matrix<double, 6, 3> JtM = J.transpose() * M;
+  const Eigen::Matrix<double, 6, 6> H = JtM * J;
+  const Eigen::Matrix<double, 6, 1> b = JtM * d;
+  sums[0] += 1;
+  int slot = 1;
+  for (int r = 0; r < 6; ++r)
+    for (int q = r; q < 6; ++q) sums[std::size_t(slot++)] += fixed(H(r, q), k.quadratic);
+  for (int r = 0; r < 6; ++r) sums[std::size_t(22 + r)] += fixed(b(r), k.linear);
+  sums[28] += fixed(double(df.squaredNorm()), k.squared);
+  sums[29] += fixed(d.dot(M * d), k.weighted);
+  slot = 30;
+  for (int r = 0; r < 6; ++r)
+    for (int q = r; q < 6; ++q) sums[std::size_t(slot++)] += fixed(b(r) * b(q), k.spread);
+}
+
+GicpSystem toGicpSystem(const GicpSums& sums, const GicpScales& k) {
+  GicpSystem g;
+  g.count = std::uint64_t(sums[0]);
+  int slot = 1;
+  for (int r = 0; r < 6; ++r)
+    for (int q = r; q < 6; ++q) g.H(r, q) = g.H(q, r) = double(sums[std::size_t(slot++)]) / k.quadratic;
+  for (int r = 0; r < 6; ++r) g.b(r) = double(sums[std::size_t(22 + r)]) / k.linear;
+  g.sum_squared_distance = double(sums[28]) / k.squared;
+  g.sum_weighted = double(sums[29]) / k.weighted;
+  slot = 30;
+  for (int r = 0; r < 6; ++r)
+    for (int q = r; q < 6; ++q)
+      g.gradient_spread(r, q) = g.gradient_spread(q, r) = double(sums[std::size_t(slot++)]) / k.spread;
+  return g;
+}
+
+GicpEstimate solveGicp(const GicpSystem& g) {
+  GicpEstimate e;
+  e.degenerate = isRankDeficient(g.H);
+  const Eigen::Matrix<double, 6, 1> x = g.H.ldlt().solve(g.b);
+  const Eigen::Vector3d w = x.head<3>();
+  const double angle = w.norm();
+  if (angle > 0) e.transform.topLeftCorner<3, 3>() = Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+  e.transform.topRightCorner<3, 1>() = x.tail<3>();
+  if (!e.transform.allFinite()) e.degenerate = true, e.transform.setIdentity();
+  return e;
+}
+
+}  // namespace fpps
