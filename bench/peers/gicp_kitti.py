@@ -1,7 +1,7 @@
 """Generalized-ICP beside small_gicp's GICP (issue #33 section 4), one run, the same clouds for both:
 whole KITTI scans (frame i+1 onto frame i) voxel-downsampled to 0.25 m (small_gicp's voxelgrid_sampling,
 once, outside the timers), both clouds' covariances from 20 neighbours inside the time, 1.0 m, at most
-50 iterations, 2 threads. One Markdown table per sequence: median latency per pair (median over
+50 iterations, 2 threads. One Markdown table, a row per sequence and engine: median latency per pair (median over
 repeats), the ratio to small_gicp's, and the error against KITTI's ground truth (mean / max).
 
     python bench/peers/gicp_kitti.py [PAIRS] [REPEATS]   (fpps and small_gicp importable;
@@ -57,14 +57,14 @@ def main():
     data = os.environ.get("FPPS_DATA_DIR", os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "data"))
     count = int(sys.argv[1]) if len(sys.argv) > 1 else 4
     repeats = int(sys.argv[2]) if len(sys.argv) > 2 else 3
+    print("| data | engine | median ms | small_gicp / engine | iterations | rotation error mean / max (deg) "
+          "| translation error mean / max (cm) |")
+    print("|---|---|---|---|---|---|---|")
     for seq in ("07", "00"):
         cases = list(pairs(os.path.join(data, "kitti", "sequences", seq), count))
         points = statistics.mean(len(s) + len(t) for s, t, _ in cases) / 2
-        print(f"KITTI seq {seq}, {len(cases)} pairs, 0.25 m voxels ({points:.0f} points a cloud)\n")
-        print("| engine | median ms | small_gicp / engine | iterations | rotation error mean / max (deg) "
-              "| translation error mean / max (cm) |")
-        print("|---|---|---|---|---|---|")
-        rows, peer_ms = [], None
+        label = f"seq {seq}, {len(cases)} pairs, {points:.0f} points a cloud"
+        peer_ms = None
         for name, align in engines():
             ms, errors, iterations = [], [], []
             for source, target, truth in cases:
@@ -78,10 +78,8 @@ def main():
                 iterations.append(its)
             median, e = statistics.median(ms), np.array(errors)
             peer_ms = peer_ms or median
-            print(f"| {name} | {median:.1f} | {peer_ms / median:.2f}x | {statistics.mean(iterations):.1f} "
+            print(f"| {label} | {name} | {median:.1f} | {peer_ms / median:.2f}x | {statistics.mean(iterations):.1f} "
                   f"| {e[:, 0].mean():.3f} / {e[:, 0].max():.3f} | {100 * e[:, 1].mean():.2f} / {100 * e[:, 1].max():.2f} |")
-        print()
-
 
 if __name__ == "__main__":
     main()
