@@ -22,6 +22,8 @@ namespace fpps {
 // k-d tree): the normal of their covariance's smallest eigenvalue (w = 1), or
 // none (w = 0) where they span no plane.
 Normals gicpPlanes(const PointCloud& cloud, const GicpOptions& options, int threads = 0);
+// The normal estimation that gives them (for a NormalField: planes on demand).
+NormalOptions gicpPlaneOptions(const GicpOptions& options, int threads = 0);
 
 // The regularised covariance I - (1 - epsilon) n n^T of a point with plane n
 // (x y z w), the identity where it has none.

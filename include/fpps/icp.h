@@ -190,8 +190,11 @@ class IterativeClosestPoint {
   std::unique_ptr<NormalField> spare_field_;   // the last target's, for its memory
   std::vector<Eigen::Vector3f> user_normals_;
   bool normals_dirty_ = true;
-  bool fused_plane_ = false;               // the backend accumulates the point-to-plane system itself
-  Normals source_planes_, target_planes_;  // GICP: each point's plane (empty: to compute)
+  bool fused_plane_ = false;  // the backend accumulates the point-to-plane system itself
+  // GICP: each source point's plane (empty: to compute), the target's on
+  // demand (only where a correspondence needs one; null: to start).
+  Normals source_planes_;
+  std::unique_ptr<NormalField> target_planes_;
   bool source_dirty_ = false, target_dirty_ = false, have_source_ = false, have_target_ = false;
 
   Eigen::Matrix4f guess_ = Eigen::Matrix4f::Identity();

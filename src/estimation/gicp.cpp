@@ -10,12 +10,16 @@
 
 namespace fpps {
 
-Normals gicpPlanes(const PointCloud& cloud, const GicpOptions& o, int threads) {
+NormalOptions gicpPlaneOptions(const GicpOptions& o, int threads) {
   NormalOptions n;
   n.neighbors = o.neighbors;
   n.min_neighbors = 3;
   n.threads = threads;
-  return estimateNormals(cloud, n);  // the sign toward the viewpoint does not matter: n n^T
+  return n;  // the sign toward the viewpoint does not matter: n n^T
+}
+
+Normals gicpPlanes(const PointCloud& cloud, const GicpOptions& o, int threads) {
+  return estimateNormals(cloud, gicpPlaneOptions(o, threads));
 }
 
 Eigen::Matrix3d gicpCovariance(const float* plane, double epsilon) {

@@ -50,6 +50,14 @@ Sums sumOverMatches(const Correspondences& matches, const float* source, const k
   return sums;
 }
 
+// A field's values at the correspondences' target points (each computed once).
+void requireAt(NormalField& field, const Correspondences& matches) {
+  std::vector<std::uint32_t> targets;
+  targets.reserve(matches.size());
+  for (const Correspondence& c : matches) targets.push_back(c.target_index);
+  field.require(targets);
+}
+
 }  // namespace
 
 IterativeClosestPoint::IterativeClosestPoint() : IterativeClosestPoint(defaultBackendName()) {}
@@ -148,7 +156,10 @@ void IterativeClosestPoint::setGicpOptions(const GicpOptions& o) {
                                 std::to_string(o.neighbors) + ")");
   if (!(o.epsilon > 0 && o.epsilon <= 1)) throw std::invalid_argument("fpps: GICP epsilon must be in (0, 1]");
   if (o.optimizer_iterations < 1) throw std::invalid_argument("fpps: GICP optimizer iterations must be at least 1");
-  if (o.neighbors != settings_.gicp.neighbors) source_planes_ = target_planes_ = Normals();
+  if (o.neighbors != settings_.gicp.neighbors) {
+    source_planes_ = Normals();
+    target_planes_.reset();
+  }
   settings_.gicp = o;
 }
 
@@ -203,7 +214,7 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
                                              : "fpps: no target cloud set");
   hardwareInitialize();
   PhaseClock clock;  // a phase with nothing to do takes no time
-  if (target_dirty_) target_planes_ = Normals();
+  if (target_dirty_) target_planes_.reset();
   if (source_dirty_) source_planes_ = Normals();
   if (target_dirty_) {
     normals_dirty_ = true;  // the backend forgets its normals with its target
@@ -247,7 +258,8 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
   }
   if (settings_.method == Method::Gicp) {  // each cloud's covariances once, whatever the backend
     const int threads = settings_.normals.threads;
-    if (target_planes_.nxyz.empty()) target_planes_ = gicpPlanes(target_.finite(), settings_.gicp, threads);
+    if (!target_planes_)
+      target_planes_ = std::make_unique<NormalField>(target_.finite(), gicpPlaneOptions(settings_.gicp, threads));
     if (source_planes_.nxyz.empty()) source_planes_ = gicpPlanes(source_.finite(), settings_.gicp, threads);
     into.normals_ms += clock.lap();
   }
@@ -345,11 +357,7 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
   if (!normal_field_ && !normalsGiven())  // the backend declined this time (a brute-force fallback)
     startNormalField();
   const Correspondences matches = backend_->correspondences(Tf, max_sq);
-  if (normal_field_) {
-    std::vector<std::uint32_t> targets;
-    for (const Correspondence& c : matches) targets.push_back(c.target_index);
-    normal_field_->require(targets);
-  }
+  if (normal_field_) requireAt(*normal_field_, matches);
   const float* normals = normal_field_ ? normal_field_->normal(0) : normals_.nxyz.data();
   const float* target = target_.finite().data();
   const PlaneSums sums = sumOverMatches<PlaneSums>(matches, source_.finite().data(), m, settings_.normals.threads,
@@ -364,6 +372,7 @@ IterativeClosestPoint::Step IterativeClosestPoint::gicpStep(const Eigen::Matrix4
   const Correspondences matches = backend_->correspondences(T.cast<float>(), max_sq);
   Step step{matches.size()};
   if (matches.size() < 3) return step;
+  requireAt(*target_planes_, matches);
   Eigen::Matrix4d at = T;
   for (int k = 0; k < settings_.gicp.optimizer_iterations; ++k) {
     const GicpSystem system = gicpSystem(matches, at, max_sq);
@@ -400,7 +409,7 @@ GicpSystem IterativeClosestPoint::gicpSystem(const Correspondences& matches, con
                                                  [&](GicpSums& part, const float* s, const Correspondence& c) {
                                                    addGicp(part, k, R, s, target + 4 * c.target_index,
                                                            source_planes_.nxyz.data() + 4 * c.source_index,
-                                                           target_planes_.nxyz.data() + 4 * c.target_index, epsilon);
+                                                           target_planes_->normal(c.target_index), epsilon);
                                                  });
   return toGicpSystem(sums, k);
 }
@@ -456,7 +465,9 @@ EstimateCovariance IterativeClosestPoint::getCovariance() {
     return covarianceOf(p.AtA, p.sum_squared_residual, p.count);
   }
   if (settings_.method == Method::Gicp) {
-    const GicpSystem g = gicpSystem(backend_->correspondences(final_.cast<float>(), max_sq), final_, max_sq);
+    const Correspondences matches = backend_->correspondences(final_.cast<float>(), max_sq);
+    requireAt(*target_planes_, matches);
+    const GicpSystem g = gicpSystem(matches, final_, max_sq);
     return sandwichCovarianceOf(g.H, g.gradient_spread, g.sum_weighted, 3 * g.count);
   }
   Correspondences c = backend_->correspondences(final_.cast<float>(), max_sq);
