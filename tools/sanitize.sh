@@ -10,7 +10,10 @@ flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-fr
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFPPS_BUILD_BENCH=OFF -DFPPS_REQUIRE_OPENCL=ON \
   "-DCMAKE_CXX_FLAGS=$flags" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" >/dev/null
 cmake --build "$build" -j2
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1
+# intercept_tls_get_addr=0: LeakSanitizer's scan of the dynamic TLS of dlopen'd libraries (PoCL's)
+# reads a bogus range and crashes at exit after PCL's GICP and PoCL ran in one process (a tracer
+# SIGSEGV, "DTLS ... at 0xc72-0x800001d74", every run of PclDropInGicp.BunnyPair; not a leak).
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:intercept_tls_get_addr=0
 export LSAN_OPTIONS=suppressions=$PWD/tools/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # The installed-package test links uninstrumented consumers: it runs in the plain suite.
