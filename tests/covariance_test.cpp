@@ -78,8 +78,15 @@ Eigen::Matrix<double, 6, 1> leftError(const Eigen::Matrix4d& estimate) {
   return d;
 }
 
-IterativeClosestPoint converging(const std::string& backend, Method method) {
-  IterativeClosestPoint icp(backend);
+// threads 0: all cores. One keeps the 200-draw tests fast beside other
+// processes (ctest -j): OpenMP's spinning threads would share cores.
+IterativeClosestPoint converging(const std::string& backend, Method method, int threads = 0) {
+  BackendOptions options;
+  options.threads = threads;
+  IterativeClosestPoint icp(backend, options);
+  NormalOptions normals = icp.getNormalOptions();
+  normals.threads = threads;
+  icp.setNormalOptions(normals);
   icp.setMethod(method);
   icp.setMaxCorrespondenceDistance(0.5);
   icp.setMaximumIterations(100);
@@ -103,7 +110,7 @@ PointCloud noisySource(const std::vector<Eigen::Vector3d>& points, std::mt19937&
 // parameters over the draws: within 30 %; and their correlations within 0.15.
 void expectPredictedSpread(Method method, const PointCloud& target,
                            const std::function<std::vector<Eigen::Vector3d>(std::mt19937&)>& scene) {
-  IterativeClosestPoint icp = converging("cpu", method);
+  IterativeClosestPoint icp = converging("cpu", method, 1);
   icp.setInputTarget(target);
   std::mt19937 draw(7);
   std::vector<Eigen::Matrix<double, 6, 1>> errors;

@@ -180,8 +180,12 @@ class IterativeClosestPoint {
   GicpSystem gicpSystem(const Correspondences& matches, const Eigen::Matrix4d& T, double max_sq) const;
   // Normals on demand for the current target (on the backend's grid where it serves).
   void startNormalField();
+  // The normal options with the host's thread count: NormalOptions::threads,
+  // or where that is 0 the backend's (its options' threads; 0: all cores).
+  NormalOptions hostNormalOptions() const;
 
   std::unique_ptr<Backend> backend_;
+  int backend_threads_ = 0;  // BackendOptions::threads as given
   bool initialized_ = false;
   FiniteCloud source_, target_;  // as given (for output) and their finite points
   IcpSettings settings_ = IcpSettings::pcl();

@@ -62,7 +62,9 @@ void requireAt(NormalField& field, const Correspondences& matches) {
 
 IterativeClosestPoint::IterativeClosestPoint() : IterativeClosestPoint(defaultBackendName()) {}
 IterativeClosestPoint::IterativeClosestPoint(const std::string& backend, const BackendOptions& options)
-    : IterativeClosestPoint(makeBackend(backend, options)) {}
+    : IterativeClosestPoint(makeBackend(backend, options)) {
+  backend_threads_ = options.threads;
+}
 IterativeClosestPoint::IterativeClosestPoint(std::unique_ptr<Backend> backend) : backend_(std::move(backend)) {
   if (!backend_) throw std::invalid_argument("fpps: null backend");
 }
@@ -79,6 +81,7 @@ void IterativeClosestPoint::hardwareInitialize() {
 void IterativeClosestPoint::hardwareInitialize(const std::string& binary_path) {
   BackendOptions options;
   options.binary = binary_path;
+  options.threads = backend_threads_;
   backend_ = makeBackend(backend_->name(), options);
   initialized_ = false;
   source_dirty_ = have_source_;
@@ -247,7 +250,7 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
         ++normals_.valid;
       }
     } else if (settings_.normals.neighbors > 0) {
-      normals_ = estimateNormals(target_.finite(), settings_.normals);  // from the host's k-d tree, for every backend
+      normals_ = estimateNormals(target_.finite(), hostNormalOptions());  // from the host's k-d tree, for every backend
     }
     // The backend's own fused pass where it has one (normals estimated there
     // now, unless given), else normals on demand on the host.
@@ -257,7 +260,7 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
     into.normals_ms = clock.lap();
   }
   if (settings_.method == Method::Gicp) {  // each cloud's covariances once, whatever the backend
-    const int threads = settings_.normals.threads;
+    const int threads = hostNormalOptions().threads;
     if (!target_planes_)
       target_planes_ = std::make_unique<NormalField>(target_.finite(), gicpPlaneOptions(settings_.gicp, threads));
     if (source_planes_.nxyz.empty()) source_planes_ = gicpPlanes(source_.finite(), settings_.gicp, threads);
@@ -360,7 +363,7 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
   if (normal_field_) requireAt(*normal_field_, matches);
   const float* normals = normal_field_ ? normal_field_->normal(0) : normals_.nxyz.data();
   const float* target = target_.finite().data();
-  const PlaneSums sums = sumOverMatches<PlaneSums>(matches, source_.finite().data(), m, settings_.normals.threads,
+  const PlaneSums sums = sumOverMatches<PlaneSums>(matches, source_.finite().data(), m, hostNormalOptions().threads,
                                                    [&](PlaneSums& part, const float* s, const Correspondence& c) {
                                                      addPlane(part, k, s, target + 4 * c.target_index,
                                                               normals + 4 * c.target_index, c.squared_distance);
@@ -405,7 +408,7 @@ GicpSystem IterativeClosestPoint::gicpSystem(const Correspondences& matches, con
   const GicpScales k = GicpScales::choose(target_.maxNorm() + std::min(reach, 2 * target_.maxNorm() + 1e3),
                                           reach * reach, matches.size(), epsilon);
   const float* target = target_.finite().data();
-  const GicpSums sums = sumOverMatches<GicpSums>(matches, source_.finite().data(), m, settings_.normals.threads,
+  const GicpSums sums = sumOverMatches<GicpSums>(matches, source_.finite().data(), m, hostNormalOptions().threads,
                                                  [&](GicpSums& part, const float* s, const Correspondence& c) {
                                                    addGicp(part, k, R, s, target + 4 * c.target_index,
                                                            source_planes_.nxyz.data() + 4 * c.source_index,
@@ -414,12 +417,18 @@ GicpSystem IterativeClosestPoint::gicpSystem(const Correspondences& matches, con
   return toGicpSystem(sums, k);
 }
 
+NormalOptions IterativeClosestPoint::hostNormalOptions() const {
+  NormalOptions o = settings_.normals;
+  if (o.threads == 0) o.threads = backend_threads_;
+  return o;
+}
+
 void IterativeClosestPoint::startNormalField() {
   if (!spare_field_) {
-    normal_field_ = std::make_unique<NormalField>(target_.finite(), settings_.normals, backend_->searchGrid());
+    normal_field_ = std::make_unique<NormalField>(target_.finite(), hostNormalOptions(), backend_->searchGrid());
     return;
   }
-  spare_field_->reset(target_.finite(), settings_.normals, backend_->searchGrid());
+  spare_field_->reset(target_.finite(), hostNormalOptions(), backend_->searchGrid());
   normal_field_ = std::move(spare_field_);
 }
 
