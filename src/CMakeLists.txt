@@ -6,7 +6,7 @@ add_library(fpps
   backend/moments.cpp backend/fixed_point_moments.cpp backend/registry.cpp backend/flann_backend.cpp backend/target_grid.cpp backend/cpu_grid_backend.cpp
   estimation/umeyama.cpp estimation/point_to_plane.cpp estimation/covariance.cpp estimation/gicp.cpp
   convergence/convergence.cpp
-  registration/icp.cpp registration/icp_settings.cpp registration/anderson.cpp registration/odometry.cpp registration/deskew.cpp registration/adaptive_threshold.cpp registration/motion_prior.cpp localization/localizer.cpp
+  registration/icp.cpp registration/target_normals.cpp registration/icp_settings.cpp registration/anderson.cpp registration/odometry.cpp registration/deskew.cpp registration/adaptive_threshold.cpp registration/motion_prior.cpp localization/localizer.cpp
   map/local_map.cpp map/map_tiles.cpp map/tile_cache.cpp
   evaluation/trajectory_metrics.cpp evaluation/svg_plot.cpp)
 add_library(fpps::fpps ALIAS fpps)

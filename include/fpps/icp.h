@@ -31,7 +31,8 @@
 
 namespace fpps {
 
-class PhaseClock;  // src/registration/phase_clock.h
+class PhaseClock;     // src/registration/phase_clock.h
+class TargetNormals;  // src/registration/target_normals.h
 
 class IterativeClosestPoint {
  public:
@@ -89,7 +90,7 @@ class IterativeClosestPoint {
   // Point-to-plane: target normals are estimated (at the next align, timed as
   // preparation) with these options unless given with setTargetNormals, one
   // per point of the cloud passed to setInputTarget (zero or NaN: none).
-  void setNormalOptions(const NormalOptions& o) { settings_.normals = o, normals_dirty_ = true; }
+  void setNormalOptions(const NormalOptions& o);
   const NormalOptions& getNormalOptions() const { return settings_.normals; }
   // Point-to-plane: a Huber robust kernel on the residuals n.(t - s) (m);
   // rows beyond it weigh delta / |residual| (iteratively reweighted least
@@ -159,9 +160,6 @@ class IterativeClosestPoint {
  private:
   void prepare(AlignProfile& into);          // times its phases into `into`
   void applySettings(const IcpSettings& s);  // setSettings' setters, unguarded
-  // The normals in normals_ serve every backend: the user's, or estimated
-  // from k nearest neighbours (a host k-d tree's).
-  bool normalsGiven() const { return !user_normals_.empty() || settings_.normals.neighbors > 0; }
   // One iteration's increment from the correspondences at T.
   struct Step {
     std::uint64_t correspondences = 0;
@@ -178,8 +176,6 @@ class IterativeClosestPoint {
   Step gicpStep(const Eigen::Matrix4d& T, double max_sq);
   // The GICP system of `matches` with the source moved by T.
   GicpSystem gicpSystem(const Correspondences& matches, const Eigen::Matrix4d& T, double max_sq) const;
-  // Normals on demand for the current target (on the backend's grid where it serves).
-  void startNormalField();
   // The normal options with the host's thread count: NormalOptions::threads,
   // or where that is 0 the backend's (its options' threads; 0: all cores).
   NormalOptions hostNormalOptions() const;
@@ -189,12 +185,7 @@ class IterativeClosestPoint {
   bool initialized_ = false;
   FiniteCloud source_, target_;  // as given (for output) and their finite points
   IcpSettings settings_ = IcpSettings::pcl();
-  Normals normals_;                            // user-supplied
-  std::unique_ptr<NormalField> normal_field_;  // estimated on demand
-  std::unique_ptr<NormalField> spare_field_;   // the last target's, for its memory
-  std::vector<Eigen::Vector3f> user_normals_;
-  bool normals_dirty_ = true;
-  bool fused_plane_ = false;  // the backend accumulates the point-to-plane system itself
+  std::unique_ptr<TargetNormals> target_normals_;  // point-to-plane's
   // GICP: each source point's plane (empty: to compute), the target's on
   // demand (only where a correspondence needs one; null: to start).
   Normals source_planes_;

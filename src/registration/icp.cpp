@@ -13,6 +13,7 @@
 #include "fpps/estimation.h"
 #include "registration/anderson.h"
 #include "registration/phase_clock.h"
+#include "registration/target_normals.h"
 
 namespace fpps {
 
@@ -50,14 +51,6 @@ Sums sumOverMatches(const Correspondences& matches, const float* source, const k
   return sums;
 }
 
-// A field's values at the correspondences' target points (each computed once).
-void requireAt(NormalField& field, const Correspondences& matches) {
-  std::vector<std::uint32_t> targets;
-  targets.reserve(matches.size());
-  for (const Correspondence& c : matches) targets.push_back(c.target_index);
-  field.require(targets);
-}
-
 }  // namespace
 
 IterativeClosestPoint::IterativeClosestPoint() : IterativeClosestPoint(defaultBackendName()) {}
@@ -65,7 +58,8 @@ IterativeClosestPoint::IterativeClosestPoint(const std::string& backend, const B
     : IterativeClosestPoint(makeBackend(backend, options)) {
   backend_threads_ = options.threads;
 }
-IterativeClosestPoint::IterativeClosestPoint(std::unique_ptr<Backend> backend) : backend_(std::move(backend)) {
+IterativeClosestPoint::IterativeClosestPoint(std::unique_ptr<Backend> backend)
+    : backend_(std::move(backend)), target_normals_(std::make_unique<TargetNormals>()) {
   if (!backend_) throw std::invalid_argument("fpps: null backend");
 }
 IterativeClosestPoint::~IterativeClosestPoint() = default;
@@ -95,7 +89,8 @@ void IterativeClosestPoint::setInputSource(const PointCloud& cloud) {
 }
 void IterativeClosestPoint::setInputTarget(const PointCloud& cloud) {
   target_.set(cloud, "target");
-  normals_dirty_ = have_target_ = target_dirty_ = true;
+  target_normals_->invalidate();
+  have_target_ = target_dirty_ = true;
 }
 
 void IterativeClosestPoint::setInputSource(PointCloud&& cloud) {
@@ -105,7 +100,8 @@ void IterativeClosestPoint::setInputSource(PointCloud&& cloud) {
 
 void IterativeClosestPoint::setInputTarget(PointCloud&& cloud) {
   target_.set(std::move(cloud), "target");
-  normals_dirty_ = have_target_ = target_dirty_ = true;
+  target_normals_->invalidate();
+  have_target_ = target_dirty_ = true;
 }
 
 void IterativeClosestPoint::setInputSource(std::shared_ptr<const PointCloud> cloud) {
@@ -115,12 +111,17 @@ void IterativeClosestPoint::setInputSource(std::shared_ptr<const PointCloud> clo
 
 void IterativeClosestPoint::setInputTarget(std::shared_ptr<const PointCloud> cloud) {
   target_.set(std::move(cloud), "target");
-  normals_dirty_ = have_target_ = target_dirty_ = true;
+  target_normals_->invalidate();
+  have_target_ = target_dirty_ = true;
 }
 
 void IterativeClosestPoint::setTargetNormals(const std::vector<Eigen::Vector3f>& normals) {
-  user_normals_ = normals;
-  normals_dirty_ = true;
+  target_normals_->setGiven(normals);
+}
+
+void IterativeClosestPoint::setNormalOptions(const NormalOptions& o) {
+  settings_.normals = o;
+  target_normals_->invalidate();
 }
 
 void IterativeClosestPoint::setSettings(const IcpSettings& s) {
@@ -220,7 +221,7 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
   if (target_dirty_) target_planes_.reset();
   if (source_dirty_) source_planes_ = Normals();
   if (target_dirty_) {
-    normals_dirty_ = true;  // the backend forgets its normals with its target
+    target_normals_->invalidate();  // the backend forgets its normals with its target
     backend_->setTarget(target_.finite());
     into.target_ms = clock.lap();
   }
@@ -232,31 +233,8 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
     backend_->prepareSearch(settings_.max_correspondence_distance * settings_.max_correspondence_distance);
     into.search_prep_ms = clock.lap();
   }
-  if (settings_.method == Method::PointToPlane && normals_dirty_) {
-    if (normal_field_) spare_field_ = std::move(normal_field_);
-    normals_ = Normals();
-    if (!user_normals_.empty()) {
-      if (user_normals_.size() != target_.given().size())
-        throw std::invalid_argument("fpps: " + std::to_string(user_normals_.size()) + " normals for a target of " +
-                                    std::to_string(target_.given().size()) + " points");
-      normals_.nxyz.assign(4 * target_.finite().size(), 0.0f);
-      normals_.valid = 0;
-      for (std::size_t i = 0; i < target_.finite().size(); ++i) {
-        const Eigen::Vector3f n = user_normals_[target_.givenIndex(i)];
-        if (!n.allFinite() || n.squaredNorm() < 1e-12f) continue;
-        const Eigen::Vector3f u = n.normalized();
-        for (int a = 0; a < 3; ++a) normals_.nxyz[4 * i + std::size_t(a)] = u(a);
-        normals_.nxyz[4 * i + 3] = 1.0f;
-        ++normals_.valid;
-      }
-    } else if (settings_.normals.neighbors > 0) {
-      normals_ = estimateNormals(target_.finite(), hostNormalOptions());  // from the host's k-d tree, for every backend
-    }
-    // The backend's own fused pass where it has one (normals estimated there
-    // now, unless given), else normals on demand on the host.
-    fused_plane_ = backend_->setPlaneNormals(normalsGiven() ? &normals_ : nullptr, settings_.normals);
-    if (!fused_plane_ && !normalsGiven()) startNormalField();
-    normals_dirty_ = false;
+  if (settings_.method == Method::PointToPlane && target_normals_->dirty()) {
+    target_normals_->prepare(target_, hostNormalOptions(), *backend_);
     into.normals_ms = clock.lap();
   }
   if (settings_.method == Method::Gicp) {  // each cloud's covariances once, whatever the backend
@@ -356,12 +334,9 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
                                       max_sq, source_.finite().size());
   k.huber = float(settings_.huber);
   PlaneSums fused{};
-  if (fused_plane_ && backend_->accumulatePlane(Tf, max_sq, k, fused)) return toPlaneSystem(fused, k);
-  if (!normal_field_ && !normalsGiven())  // the backend declined this time (a brute-force fallback)
-    startNormalField();
+  if (target_normals_->fused() && backend_->accumulatePlane(Tf, max_sq, k, fused)) return toPlaneSystem(fused, k);
   const Correspondences matches = backend_->correspondences(Tf, max_sq);
-  if (normal_field_) requireAt(*normal_field_, matches);
-  const float* normals = normal_field_ ? normal_field_->normal(0) : normals_.nxyz.data();
+  const float* normals = target_normals_->at(matches, *backend_);
   const float* target = target_.finite().data();
   const PlaneSums sums = sumOverMatches<PlaneSums>(matches, source_.finite().data(), m, hostNormalOptions().threads,
                                                    [&](PlaneSums& part, const float* s, const Correspondence& c) {
@@ -423,19 +398,8 @@ NormalOptions IterativeClosestPoint::hostNormalOptions() const {
   return o;
 }
 
-void IterativeClosestPoint::startNormalField() {
-  if (!spare_field_) {
-    normal_field_ = std::make_unique<NormalField>(target_.finite(), hostNormalOptions(), backend_->searchGrid());
-    return;
-  }
-  spare_field_->reset(target_.finite(), hostNormalOptions(), backend_->searchGrid());
-  normal_field_ = std::move(spare_field_);
-}
-
 const Normals& IterativeClosestPoint::getTargetNormals() {
-  if (normal_field_) return normal_field_->normals();
-  if (fused_plane_ && !normalsGiven()) normals_ = backend_->planeNormals();
-  return normals_;
+  return target_normals_->known(*backend_);
 }
 
 Eigen::Matrix4f IterativeClosestPoint::align(PointCloud& output) {

@@ -1,0 +1,51 @@
+#pragma once
+// Point-to-plane's target normals, however they come: the user's (one per
+// given point), estimated on the host from the k nearest points (the same
+// for every backend), estimated by the backend for its own fused pass, or
+// on demand on the host where correspondences need them (radius normals,
+// on the backend's grid where it serves).
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "fpps/backend.h"
+#include "fpps/finite_cloud.h"
+#include "fpps/normals.h"
+
+namespace fpps {
+
+class TargetNormals {
+ public:
+  // One per point of the cloud given as target (zero or NaN: none).
+  void setGiven(std::vector<Eigen::Vector3f> normals);
+  void invalidate() { dirty_ = true; }  // a new target, or new options
+  bool dirty() const { return dirty_; }
+  // Computes what is computed up front and hands `backend` (its target
+  // set) what its fused pass needs; options.threads: the host's.
+  void prepare(const FiniteCloud& target, const NormalOptions& options, Backend& backend);
+  // Whether the backend's fused pass is to be asked for the system.
+  bool fused() const { return fused_; }
+  // The normals (4 floats a finite target point), known at least at the
+  // matches' target points: those not yet known are computed now.
+  const float* at(const Correspondences& matches, Backend& backend);
+  // The normals known so far (on demand: those computed yet).
+  const Normals& known(Backend& backend);
+
+ private:
+  // Ones the host holds whole: the user's or the k nearest points'.
+  bool whole() const { return !given_.empty() || options_.neighbors > 0; }
+  void startField(Backend& backend);
+
+  const PointCloud* cloud_ = nullptr;  // the target's finite points
+  NormalOptions options_;
+  std::vector<Eigen::Vector3f> given_;
+  Normals normals_;                     // whole() ones, or read back from the backend
+  std::unique_ptr<NormalField> field_;  // on demand
+  std::unique_ptr<NormalField> spare_;  // the last target's, for its memory
+  bool dirty_ = true, fused_ = false;
+};
+
+// A field's values at the matches' target points (each computed once).
+void requireAt(NormalField& field, const Correspondences& matches);
+
+}  // namespace fpps
