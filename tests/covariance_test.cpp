@@ -83,10 +83,7 @@ Eigen::Matrix<double, 6, 1> leftError(const Eigen::Matrix4d& estimate) {
 IterativeClosestPoint converging(const std::string& backend, Method method, int threads = 0) {
   BackendOptions options;
   options.threads = threads;
-  IterativeClosestPoint icp(backend, options);
-  NormalOptions normals = icp.getNormalOptions();
-  normals.threads = threads;
-  icp.setNormalOptions(normals);
+  IterativeClosestPoint icp(backend, options);  // the host's sums and normals take the same threads
   icp.setMethod(method);
   icp.setMaxCorrespondenceDistance(0.5);
   icp.setMaximumIterations(100);
