@@ -92,8 +92,7 @@ int main(int argc, char** argv) {
   for (Backend* b : {static_cast<Backend*>(&grid), static_cast<Backend*>(&cpu)}) {
     b->setTarget(target);
     b->setSource(source);
-    b->prepareSearch(1.0);
-    b->accumulate(pose(0), 1.0);  // warm-up
+    b->accumulate(pose(0), 1.0);  // warm-up: the grid built
   }
   kernel.clear(), call.clear(), native.clear();
   for (int r = 1; r <= repeats; ++r) {

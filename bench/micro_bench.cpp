@@ -33,7 +33,7 @@ void BM_OpenClKernel(benchmark::State& state, const char* search) {
   OpenClBackend cl(o);
   cl.setTarget(target());
   cl.setSource(source());
-  cl.prepareSearch(1.0);
+  cl.accumulate(Eigen::Matrix4f::Identity(), 1.0);  // the grid built before the timing
   for (auto _ : state) benchmark::DoNotOptimize(cl.accumulate(Eigen::Matrix4f::Identity(), 1.0));
   pairsCounter(state);
 }
@@ -58,7 +58,7 @@ void BM_BackendQuery(benchmark::State& state, const char* name) {
   auto b = makeBackend(name);
   b->setTarget(target());
   b->setSource(source());
-  b->prepareSearch(1.0);
+  b->accumulate(Eigen::Matrix4f::Identity(), 1.0);  // the grid built before the timing
   for (auto _ : state) benchmark::DoNotOptimize(b->accumulate(Eigen::Matrix4f::Identity(), 1.0));
 }
 BENCHMARK_CAPTURE(BM_BackendQuery, flann, "flann")->Unit(benchmark::kMillisecond)->UseRealTime();

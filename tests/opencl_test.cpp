@@ -199,10 +199,12 @@ TEST(OpenCl, NormalsKernelEqualsTheHostReference) {
   const PointCloud target = readCloud(test::kittiScan("07", 0));
   NormalOptions o;
   const Normals host = estimateNormals(target, o);
+  TargetModel model(target);
+  model.cost = Method::PointToPlane;  // no normals given: the backend estimates them
+  model.normal_options = o;
   OpenClBackend cl(variant(""));
-  cl.setTarget(target);
-  ASSERT_TRUE(cl.setPlaneNormals(nullptr, o));
-  const Normals device = cl.planeNormals();
+  cl.setTarget(model);
+  const Normals device = cl.targetNormals();
   ASSERT_EQ(device.nxyz.size(), host.nxyz.size());
   EXPECT_EQ(device.valid, host.valid);
   std::size_t exact = 0;
@@ -214,9 +216,8 @@ TEST(OpenCl, NormalsKernelEqualsTheHostReference) {
   EXPECT_GT(host.valid, target.size() * 9 / 10);
   // Both kernel structures.
   OpenClBackend task(variant("task"));
-  task.setTarget(target);
-  ASSERT_TRUE(task.setPlaneNormals(nullptr, o));
-  EXPECT_EQ(task.planeNormals().nxyz, device.nxyz);
+  task.setTarget(model);
+  EXPECT_EQ(task.targetNormals().nxyz, device.nxyz);
 }
 
 // The fused point-to-plane pass against the host's system built from the
@@ -226,14 +227,22 @@ TEST(OpenCl, FusedPlaneSumsEqualTheHostSystem) {
   const Normals normals = estimateNormals(target, NormalOptions{});
   const Eigen::Matrix4f T = rigidMotion(0.01, 0.002, 0, {0.1, 0.05, 0});
   const double max_sq = 1.0;
-  const PlaneScales k = PlaneScales::choose(100, max_sq, source.size());
+  Pass pass;
+  pass.T = T;
+  pass.max_squared_distance = max_sq;
+  pass.cost = Method::PointToPlane;
+  pass.plane = PlaneScales::choose(100, max_sq, source.size());
+  const PlaneScales& k = pass.plane;
+  TargetModel model(target);
+  model.cost = Method::PointToPlane;
+  model.normals = &normals;
   for (const char* v : {"", "task"}) {
     OpenClBackend cl(variant(v));
-    cl.setTarget(target);
+    cl.setTarget(model);
     cl.setSource(source);
-    ASSERT_TRUE(cl.setPlaneNormals(&normals, NormalOptions{}));
-    PlaneSums fused{};
-    ASSERT_TRUE(cl.accumulatePlane(T, max_sq, k, fused));
+    PassSums sums;
+    ASSERT_TRUE(cl.accumulate(pass, sums));
+    const PlaneSums& fused = sums.plane;
     PlaneSums host{};
     for (const Correspondence& c : cl.correspondences(T, max_sq)) {
       const Eigen::Vector3f s = T.topLeftCorner<3, 3>() * source.point(c.source_index) + T.topRightCorner<3, 1>();
@@ -251,8 +260,10 @@ TEST(OpenCl, FusedPlaneSumsEqualTheHostSystem) {
   }
   // Brute force has no fused pass: the caller is told to build the system itself.
   OpenClBackend brute(variant("", 0, 0, "brute"));
-  brute.setTarget(target);
-  EXPECT_FALSE(brute.setPlaneNormals(nullptr, NormalOptions{}));
+  brute.setTarget(model);
+  brute.setSource(source);
+  PassSums none;
+  EXPECT_FALSE(brute.accumulate(pass, none));
 }
 
 TEST(OpenCl, ErrorPathsNameTheProblem) {

@@ -118,7 +118,8 @@ TEST(Normals, ReuseASearchGridOnlyWhenItIsTheirGrid) {
   icp.setInputTarget(cloud);
   icp.setInputSource(sampleStreetScene(2000, 5, 2));
   icp.align();
-  EXPECT_EQ(icp.backend().searchGrid().use_count(), 3) << "backend, normal field and this copy";
+  EXPECT_EQ(icp.targetModel().grid.use_count(), 4)
+      << "the model, the backend (as its model's and as the one it searches) and the normal field";
 }
 
 TEST(Normals, JacobiEigenvectorsEqualEigens) {

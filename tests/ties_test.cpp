@@ -45,7 +45,6 @@ class Ties : public ::testing::TestWithParam<Searcher> {
     auto backend = makeBackend(GetParam().backend, options);
     backend->setTarget(target);
     backend->setSource(source);
-    backend->prepareSearch(1.0);
     return backend;
   }
 };

@@ -30,10 +30,10 @@ struct SearchCounts {
 };
 
 struct AlignProfile {
-  double target_ms = 0;       // the backend takes the target (grid build, upload, tree)
+  double target_ms = 0;       // the backend takes the target model (upload, tree, the normals it estimates)
   double source_ms = 0;       // the backend takes the source (spatial order, upload)
-  double search_prep_ms = 0;  // what the search needs for this distance, when not built with the target
-  double normals_ms = 0;      // point-to-plane: target normals estimated during preparation
+  double search_prep_ms = 0;  // the target model's grid for this distance
+  double normals_ms = 0;      // point-to-plane's target normals on the host (given, k nearest); GICP's covariances
   double search_ms = 0;       // every iteration's transform, search and sums (normals on demand included)
   double solve_ms = 0;        // every iteration's estimate (SVD / LLS) and convergence test
   int iterations = 0;

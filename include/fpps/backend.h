@@ -13,12 +13,11 @@
 #include "fpps/align_profile.h"
 #include "fpps/moments.h"
 #include "fpps/normals.h"
-#include "fpps/plane_system.h"
+#include "fpps/pass.h"
 #include "fpps/point_cloud.h"
+#include "fpps/target_model.h"
 
 namespace fpps {
-
-struct TargetGrid;  // the exact search's grid (internal)
 
 struct BackendOptions {
   std::string device;               // OpenCL: platform/device name or substring ("" = FPPS_OPENCL_DEVICE or first)
@@ -38,37 +37,24 @@ class Backend {
   // Prepares the hardware (contexts, programs). Called once; align() calls it
   // when the user did not.
   virtual void initialize() {}
-  // Clouds hold finite points only; each is prepared (tree build, upload)
-  // once per call, not per iteration.
-  virtual void setTarget(const PointCloud& target) = 0;
+  // The target model and the source (finite points only), each prepared
+  // (upload, tree, normals its cost asks for) once per call, not per pass.
+  virtual void setTarget(const TargetModel& target) = 0;
   virtual void setSource(const PointCloud& source) = 0;
-  // Builds what the search needs for this distance (a grid, ...) before the
-  // first iteration, so target preparation is timed as preparation.
-  virtual void prepareSearch(double /*max_squared_distance*/) {}
-  // Moments of the correspondences (s = T*source_i, its nearest target t)
-  // with |t - s|^2 <= max_squared_distance.
-  virtual Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) = 0;
-  // The same correspondences one by one, in source order (for tests and tools).
+  // Whether its search uses a model's grid (TargetModel::grid): a caller
+  // builds one only for backends that do.
+  virtual bool searchesGrid() const { return false; }
+  // One pass: s = T*source_i, t its nearest target point, kept where
+  // |t - s|^2 <= max_squared_distance, the pass's cost summed over them.
+  // False where the backend cannot fuse that cost (this time, or at all):
+  // the caller then sums correspondences() on the host (the host adapter).
+  virtual bool accumulate(const Pass& pass, PassSums& sums) = 0;
+  // Point-to-point's moments: a pass every backend fuses.
+  Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance);
+  // The same correspondences one by one, in source order (for the host adapter, tests and tools).
   virtual Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) = 0;
-  // Point-to-plane in the backend's own fused pass (transform, search and
-  // the linear system's sums), where it can. setPlaneNormals gives the
-  // target's normals (given: 4 floats per target point, w = 0 where none;
-  // null: the backend estimates them with `options`, now, so the caller
-  // times it as preparation) and says whether the backend takes the method
-  // on; accumulatePlane then fills `sums` (same layout and scales as
-  // addPlane) or returns false where it cannot this time (a brute-force
-  // fallback, say): the caller builds the system from correspondences().
-  virtual bool setPlaneNormals(const Normals* /*given*/, const NormalOptions& /*options*/) { return false; }
-  virtual bool accumulatePlane(const Eigen::Matrix4f& /*T*/, double /*max_squared_distance*/, const PlaneScales& /*k*/,
-                               PlaneSums& /*sums*/) {
-    return false;
-  }
-  // The grid the backend searches the current target with, on the host,
-  // where it has one: normal estimation over the same cloud reuses it when
-  // it is the grid it would build itself (no second build of a large map).
-  virtual std::shared_ptr<const TargetGrid> searchGrid() const { return nullptr; }
-  // The normals setPlaneNormals made the backend use (read back).
-  virtual Normals planeNormals() { return {}; }
+  // The normals it estimated for its model's cost (read back; none where it estimated none).
+  virtual Normals targetNormals() { return {}; }
   // What its searches did so far (zeros where the backend does not count).
   virtual SearchCounts searchCounts() const { return {}; }
   // A line describing what runs (device name, variant), for reports.

@@ -156,6 +156,8 @@ class IterativeClosestPoint {
   const AlignProfile& getLastProfile() const { return profile_; }
 
   Backend& backend() { return *backend_; }
+  // What the backend was handed for the target (grid, cost, normals), as of the last align.
+  const TargetModel& targetModel() const { return model_; }
 
  private:
   void prepare(AlignProfile& into);          // times its phases into `into`
@@ -179,12 +181,17 @@ class IterativeClosestPoint {
   // The normal options with the host's thread count: NormalOptions::threads,
   // or where that is 0 the backend's (its options' threads; 0: all cores).
   NormalOptions hostNormalOptions() const;
+  // The target model's grid for this distance, where the backend searches
+  // one, in the memory of the grid two targets back (no one holds it now).
+  void buildModelGrid(double max_sq);
 
   std::unique_ptr<Backend> backend_;
   int backend_threads_ = 0;  // BackendOptions::threads as given
   bool initialized_ = false;
   FiniteCloud source_, target_;  // as given (for output) and their finite points
   IcpSettings settings_ = IcpSettings::pcl();
+  TargetModel model_;                              // handed to the backend whole
+  std::shared_ptr<const TargetGrid> spare_grid_;   // the last target's, for its memory
   std::unique_ptr<TargetNormals> target_normals_;  // point-to-plane's
   // GICP: each source point's plane (empty: to compute), the target's on
   // demand (only where a correspondence needs one; null: to start).

@@ -38,32 +38,28 @@ std::string CpuGridBackend::description() const {
   return d + ")";
 }
 
-void CpuGridBackend::setTarget(const PointCloud& target) {
-  if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
+void CpuGridBackend::setTarget(const TargetModel& model) {
+  const PointCloud& target = modelPoints(model);
   flann_.reset();
   target_ = PointCloud();
-  // With a radius known from before (ICP keeps its max distance), the grid
-  // is built now, from the caller's cloud, and no copy is kept: the grid
-  // holds the same points (target() recovers them). Else a copy waits for
-  // the first search's radius.
-  if (grid_ && grid_->radius > 0) try {
+  model_grid_ = model.grid;
+  // The model's grid, or a bare target's at the radius known from before,
+  // holds the same points: no copy is kept (target() recovers them). Else
+  // a copy waits for the first search's radius.
+  if (!model_grid_ && grid_) try {
       const double radius = grid_->radius;
       const int reach = grid_->reach;
-      auto built = std::make_shared<TargetGrid>(buildDensityGrid(target, radius, reach, recycle(grid_)));
-      bounds_.setTargetBox(built->lo, built->hi);  // the grid's pass measured the box
-      grid_ = std::move(built);
-      resetMatches();
-      return;
+      model_grid_ = std::make_shared<TargetGrid>(buildDensityGrid(target, radius, reach, recycle(grid_)));
     } catch (const std::length_error&) {
-      grid_.reset();
     }
+  grid_ = model_grid_;
+  resetMatches();
+  if (grid_) {
+    bounds_.setTargetBox(grid_->lo, grid_->hi);  // the grid's pass measured the box
+    return;
+  }
   bounds_.setTarget(target);
   target_ = target;
-  if (grid_) grid_->radius = 0;  // stale: rebuilt in its own memory
-}
-
-std::shared_ptr<const TargetGrid> CpuGridBackend::searchGrid() const {
-  return grid_ && grid_->radius > 0 ? grid_ : nullptr;  // radius 0: stale, of an earlier target
 }
 
 const PointCloud& CpuGridBackend::target() {
@@ -163,22 +159,21 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
 bool CpuGridBackend::gridUsable(double max_squared_distance) {
   std::string why;
   // The target itself is needed only for a rebuild (target() may recover it from the grid).
-  const bool same = grid_ && grid_->radius == std::sqrt(max_squared_distance);
-  const GridState state = ensureGrid(grid_, same ? target_ : target(), max_squared_distance, why);
+  const double r = std::sqrt(max_squared_distance);
+  const bool same = (grid_ && grid_->radius == r) || (model_grid_ && model_grid_->radius == r);
+  const GridState state = ensureGrid(grid_, model_grid_, same ? target_ : target(), max_squared_distance, why);
   if (state == GridState::Rebuilt) resetMatches();
   fallback_reason_ = state == GridState::Unusable ? why + ": FLANN fallback" : "";  // of the latest call
   if (state == GridState::Unusable) cache_answers_ = -1;
   return state != GridState::Unusable;
 }
 
-void CpuGridBackend::prepareSearch(double max_squared_distance) {
-  gridUsable(max_squared_distance);
-}
-
-Moments CpuGridBackend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {
-  if (!gridUsable(max_squared_distance)) return fallback().accumulate(T, max_squared_distance);
-  const FixedPointScales k = bounds_.scales(T, max_squared_distance);
-  return toMoments(search(T, max_squared_distance, k), k);
+bool CpuGridBackend::accumulate(const Pass& pass, PassSums& sums) {
+  if (pass.cost != Method::PointToPoint) return false;
+  if (!gridUsable(pass.max_squared_distance)) return fallback().accumulate(pass, sums);
+  const FixedPointScales k = bounds_.scales(pass.T, pass.max_squared_distance);
+  sums.moments = toMoments(search(pass.T, pass.max_squared_distance, k), k);
+  return true;
 }
 
 Correspondences CpuGridBackend::correspondences(const Eigen::Matrix4f& T, double max_squared_distance) {

@@ -20,13 +20,13 @@ class CpuGridBackend : public Backend {
   explicit CpuGridBackend(const BackendOptions& options);
   std::string name() const override { return "cpu"; }
   std::string description() const override;
-  void setTarget(const PointCloud& target) override;
+  void setTarget(const TargetModel& target) override;
   void setSource(const PointCloud& source) override;
-  void prepareSearch(double max_squared_distance) override;
-  Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) override;
+  bool searchesGrid() const override { return true; }
+  bool accumulate(const Pass& pass, PassSums& sums) override;  // point-to-point only
+  using Backend::accumulate;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
   const TargetGrid* grid() const { return grid_.get(); }
-  std::shared_ptr<const TargetGrid> searchGrid() const override;
   SearchCounts searchCounts() const override { return counts_; }
 
  private:
@@ -51,9 +51,10 @@ class CpuGridBackend : public Backend {
   const PointCloud& target();                // the target as given (from the grid when no copy is kept)
 
   int threads_;
-  PointCloud target_;  // empty while the grid holds the target
+  PointCloud target_;  // empty while a grid holds the target
   MomentBounds bounds_;
-  std::shared_ptr<TargetGrid> grid_;
+  std::shared_ptr<const TargetGrid> model_grid_;  // the target's: its model's, or built at once
+  std::shared_ptr<const TargetGrid> grid_;        // the one searched: the model's, or one for another distance
   std::unique_ptr<FlannBackend> flann_;
   std::string fallback_reason_;
   long cache_answers_ = -1;  // of the latest search (-1: none yet)

@@ -19,8 +19,8 @@ std::string FlannBackend::description() const {
   return "flann (k-d tree, leaf 15, " + std::to_string(threads_) + " thread" + (threads_ > 1 ? "s)" : ")");
 }
 
-void FlannBackend::setTarget(const PointCloud& target) {
-  if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
+void FlannBackend::setTarget(const TargetModel& model) {
+  const PointCloud& target = modelPoints(model);
   bounds_.setTarget(target);
   target_ = target;
   // The tree holds each position once: a stack of repeats would otherwise
@@ -91,7 +91,13 @@ void FlannBackend::resolveTies(std::vector<std::size_t> tied) {
   }
 }
 
-Moments FlannBackend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {
+bool FlannBackend::accumulate(const Pass& pass, PassSums& sums) {
+  if (pass.cost != Method::PointToPoint) return false;
+  sums.moments = moments(pass.T, pass.max_squared_distance);
+  return true;
+}
+
+Moments FlannBackend::moments(const Eigen::Matrix4f& T, double max_squared_distance) {
   search(T);
   const float limit = floatThreshold(max_squared_distance);
   const FixedPointScales scales = bounds_.scales(T, max_squared_distance);

@@ -14,12 +14,14 @@ class FlannBackend : public Backend {
   explicit FlannBackend(const BackendOptions& options);
   std::string name() const override { return "flann"; }
   std::string description() const override;
-  void setTarget(const PointCloud& target) override;
+  void setTarget(const TargetModel& target) override;
   void setSource(const PointCloud& source) override;
-  Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) override;
+  bool accumulate(const Pass& pass, PassSums& sums) override;  // point-to-point only
+  using Backend::accumulate;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
 
  private:
+  Moments moments(const Eigen::Matrix4f& T, double max_squared_distance);
   // Transforms the source by T and fills nearest_/distances_ for every point.
   void search(const Eigen::Matrix4f& T);
   // FLANN's exact k nearest of each query, sorted by distance (k per query).

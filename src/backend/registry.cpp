@@ -15,6 +15,20 @@
 
 namespace fpps {
 
+const PointCloud& modelPoints(const TargetModel& model) {
+  if (!model.points || model.points->empty()) throw std::invalid_argument("fpps: target cloud is empty");
+  return *model.points;
+}
+
+Moments Backend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {
+  Pass pass;
+  pass.T = T;
+  pass.max_squared_distance = max_squared_distance;
+  PassSums sums;
+  if (!accumulate(pass, sums)) throw std::logic_error("fpps: backend " + name() + " declined a point-to-point pass");
+  return sums.moments;
+}
+
 std::vector<std::string> availableBackends() {
   std::vector<std::string> names{"flann", "cpu"};
 #ifdef FPPS_HAVE_OPENCL

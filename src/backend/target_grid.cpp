@@ -367,8 +367,9 @@ TargetGrid buildTargetGrid(const PointCloud& target, double radius, int reach, T
   return g;
 }
 
-TargetGrid recycle(std::shared_ptr<TargetGrid>& grid) {
-  TargetGrid memory = grid && grid.use_count() == 1 ? std::move(*grid) : TargetGrid{};
+TargetGrid recycle(std::shared_ptr<const TargetGrid>& grid) {
+  // Every grid is made non-const (make_shared<TargetGrid>); its one holder may take its arrays.
+  TargetGrid memory = grid && grid.use_count() == 1 ? std::move(const_cast<TargetGrid&>(*grid)) : TargetGrid{};
   grid.reset();
   return memory;
 }
@@ -452,23 +453,33 @@ bool sameGrid(const TargetGrid& g, double radius, int reach) {
   return g.radius > 0 && g.repeats.empty() && g.cell == gridCell(radius, reach, g.extent());
 }
 
-GridState ensureGrid(std::shared_ptr<TargetGrid>& grid, const PointCloud& target, double max_squared_distance,
-                     std::string& why) {
+std::shared_ptr<const TargetGrid> searchGridFor(const PointCloud& target, double max_squared_distance, int reach,
+                                                TargetGrid memory, std::string& why) {
   if (!std::isfinite(max_squared_distance) || max_squared_distance >= 1e300) {
     why = "no finite max distance";
-    return GridState::Unusable;
+    return nullptr;
   }
-  const double r = std::sqrt(max_squared_distance);
-  if (grid && grid->radius == r) return GridState::Reused;
   try {
-    const int reach = grid ? grid->reach : kDefaultReach;  // the last target's density, a first guess
-    grid = std::make_shared<TargetGrid>(buildDensityGrid(target, r, reach, recycle(grid)));
-    return GridState::Rebuilt;
+    return std::make_shared<TargetGrid>(
+        buildDensityGrid(target, std::sqrt(max_squared_distance), reach, std::move(memory)));
   } catch (const std::length_error& e) {
     why = e.what();
-    grid.reset();
-    return GridState::Unusable;
+    return nullptr;
   }
+}
+
+GridState ensureGrid(std::shared_ptr<const TargetGrid>& grid, const std::shared_ptr<const TargetGrid>& model,
+                     const PointCloud& target, double max_squared_distance, std::string& why) {
+  const double r = std::sqrt(max_squared_distance);
+  if (grid && grid->radius == r) return GridState::Reused;
+  if (model && model->radius == r) {
+    grid = model;
+    return GridState::Rebuilt;
+  }
+  const int reach = grid ? grid->reach : model ? model->reach : kDefaultReach;
+  if (grid == model) grid.reset();  // the model's is kept by the model
+  grid = searchGridFor(target, max_squared_distance, reach, recycle(grid), why);
+  return grid ? GridState::Rebuilt : GridState::Unusable;
 }
 
 }  // namespace fpps

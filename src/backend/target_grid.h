@@ -62,7 +62,7 @@ constexpr std::size_t kGridMemoryLimit = std::size_t(2) << 30;
 // `recycled` lends its arrays' memory (a grid being replaced).
 // A grid's arrays to build the next one in, unless another holder (normal
 // estimation) still reads it; `grid` is left empty.
-TargetGrid recycle(std::shared_ptr<TargetGrid>& grid);
+TargetGrid recycle(std::shared_ptr<const TargetGrid>& grid);
 
 // Reach 2: the fastest on KITTI scans and local maps alike (fewer cells a
 // query visits; the same answers at any reach; docs/performance.md#tuning-choices).
@@ -100,13 +100,22 @@ float gridCell(double radius, int reach, double extent);
 // would build from that cloud for (radius, reach) (not one without repeats).
 bool sameGrid(const TargetGrid& grid, double radius, int reach);
 
-// Keeps `grid` fit for an exact search within sqrt(max_squared_distance) of
-// `target` (a grid with radius 0 is stale: callers mark it so on a new
-// target, keeping its memory unless another holder shares it): Reused, Rebuilt (callers reset what refers to sorted
-// positions), or Unusable with `why` set (no finite distance, or too large: callers fall back to another search and
-// report `why`).
+// A target model's grid (TargetModel::grid): for an exact search within
+// sqrt(max_squared_distance) of `target`, at `reach` first (the last
+// target's density, a guess), in `memory`'s arrays; null with `why` set
+// where none can serve (no finite distance, or too large).
+std::shared_ptr<const TargetGrid> searchGridFor(const PointCloud& target, double max_squared_distance, int reach,
+                                                TargetGrid memory, std::string& why);
+
+// Keeps `grid`, the one a backend searches with, fit for an exact search
+// within sqrt(max_squared_distance) of `target`: the model's grid where it
+// was built for that distance, else one of its own (recycling the memory of
+// its last own one). Reused, Rebuilt (another grid: callers reset what refers
+// to sorted positions), or Unusable with `why` set (no finite distance, or
+// too large: callers fall back to another search and report `why`).
+// `target` is read only to build one.
 enum class GridState { Reused, Rebuilt, Unusable };
-GridState ensureGrid(std::shared_ptr<TargetGrid>& grid, const PointCloud& target, double max_squared_distance,
-                     std::string& why);
+GridState ensureGrid(std::shared_ptr<const TargetGrid>& grid, const std::shared_ptr<const TargetGrid>& model,
+                     const PointCloud& target, double max_squared_distance, std::string& why);
 
 }  // namespace fpps

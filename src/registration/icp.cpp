@@ -9,9 +9,10 @@
 #include <string>
 
 #include "backend/kernel_math.h"
-#include "backend/thread_count.h"
+#include "backend/target_grid.h"
 #include "fpps/estimation.h"
 #include "registration/anderson.h"
+#include "registration/host_sums.h"
 #include "registration/phase_clock.h"
 #include "registration/target_normals.h"
 
@@ -26,29 +27,6 @@ void checkRigid(const Eigen::Matrix4f& T) {
   if (orth > 1e-3 || R.determinant() < 0 || T.row(3) != Eigen::RowVector4f(0, 0, 0, 1))
     throw std::invalid_argument("fpps: initial transformation is not a rigid motion (|R^T R - I| = " +
                                 std::to_string(orth) + ", det R = " + std::to_string(R.determinant()) + ")");
-}
-
-// Integer sums over the correspondences, each term from the source point
-// moved by m as the backend moved it: any split over threads gives the same total.
-template <typename Sums, typename Add>
-Sums sumOverMatches(const Correspondences& matches, const float* source, const kernel::RowMajorTransform& m,
-                    int threads, Add add) {
-  Sums sums{};
-  const long n = long(matches.size());
-#pragma omp parallel num_threads(threadCount(threads)) if (n > 2048)
-  {
-    Sums part{};
-#pragma omp for schedule(static)
-    for (long i = 0; i < n; ++i) {
-      const Correspondence& c = matches[std::size_t(i)];
-      float s[3];
-      kernel::fpps_move(m.data(), source + 4 * c.source_index, s);
-      add(part, s, c);
-    }
-#pragma omp critical
-    for (std::size_t j = 0; j < sums.size(); ++j) sums[j] += part[j];
-  }
-  return sums;
 }
 
 }  // namespace
@@ -220,22 +198,28 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
   PhaseClock clock;  // a phase with nothing to do takes no time
   if (target_dirty_) target_planes_.reset();
   if (source_dirty_) source_planes_ = Normals();
-  if (target_dirty_) {
-    target_normals_->invalidate();  // the backend forgets its normals with its target
-    backend_->setTarget(target_.finite());
+  // The target model: its grid for this distance, the normals the cost
+  // asks for, handed to the backend whole.
+  const double max_sq = settings_.max_correspondence_distance * settings_.max_correspondence_distance;
+  bool model_changed = target_dirty_ || model_.cost != settings_.method;
+  if (target_dirty_ || (backend_->searchesGrid() && model_.max_squared_distance != max_sq)) {
+    buildModelGrid(max_sq);
+    into.search_prep_ms = clock.lap();
+    model_changed = true;
+  }
+  if (settings_.method == Method::PointToPlane && target_normals_->dirty()) {
+    target_normals_->prepare(target_, hostNormalOptions(), model_);
+    into.normals_ms = clock.lap();
+    model_changed = true;
+  }
+  if (model_changed) {
+    model_.cost = settings_.method;
+    backend_->setTarget(model_);
     into.target_ms = clock.lap();
   }
   if (source_dirty_) {
     backend_->setSource(source_.finite());
     into.source_ms = clock.lap();
-  }
-  if (target_dirty_ || source_dirty_) {
-    backend_->prepareSearch(settings_.max_correspondence_distance * settings_.max_correspondence_distance);
-    into.search_prep_ms = clock.lap();
-  }
-  if (settings_.method == Method::PointToPlane && target_normals_->dirty()) {
-    target_normals_->prepare(target_, hostNormalOptions(), *backend_);
-    into.normals_ms = clock.lap();
   }
   if (settings_.method == Method::Gicp) {  // each cloud's covariances once, whatever the backend
     const int threads = hostNormalOptions().threads;
@@ -245,6 +229,17 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
     into.normals_ms += clock.lap();
   }
   target_dirty_ = source_dirty_ = false;
+}
+
+void IterativeClosestPoint::buildModelGrid(double max_sq) {
+  model_.points = &target_.finite();
+  model_.max_squared_distance = max_sq;
+  TargetGrid memory = recycle(spare_grid_);
+  spare_grid_ = std::move(model_.grid);
+  if (!backend_->searchesGrid()) return;
+  const int reach = spare_grid_ ? spare_grid_->reach : kDefaultReach;  // the last target's density, a first guess
+  std::string why;  // the backend meets it again, falls back and reports it
+  model_.grid = searchGridFor(target_.finite(), max_sq, reach, std::move(memory), why);
 }
 
 Eigen::Matrix4f IterativeClosestPoint::align() {
@@ -328,17 +323,22 @@ IterativeClosestPoint::Step IterativeClosestPoint::iterate(const Eigen::Matrix4d
 
 PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double max_sq) {
   const Eigen::Matrix4f Tf = T.cast<float>();
-  const kernel::RowMajorTransform m = kernel::toRowMajor(Tf);
   // |s| <= |t| + d for every correspondence: the bound that keeps the sums in range.
   PlaneScales k = PlaneScales::choose(target_.maxNorm() + std::min(std::sqrt(max_sq), 2 * target_.maxNorm() + 1e3),
                                       max_sq, source_.finite().size());
   k.huber = float(settings_.huber);
-  PlaneSums fused{};
-  if (target_normals_->fused() && backend_->accumulatePlane(Tf, max_sq, k, fused)) return toPlaneSystem(fused, k);
+  Pass pass;
+  pass.T = Tf;
+  pass.max_squared_distance = max_sq;
+  pass.cost = Method::PointToPlane;
+  pass.plane = k;
+  PassSums fused;
+  if (backend_->accumulate(pass, fused)) return toPlaneSystem(fused.plane, k);
+  // The host adapter: the backend's correspondences, the sums here.
   const Correspondences matches = backend_->correspondences(Tf, max_sq);
-  const float* normals = target_normals_->at(matches, *backend_);
+  const float* normals = target_normals_->at(matches, model_);
   const float* target = target_.finite().data();
-  const PlaneSums sums = sumOverMatches<PlaneSums>(matches, source_.finite().data(), m, hostNormalOptions().threads,
+  const PlaneSums sums = sumOverMatches<PlaneSums>(matches, source_.finite().data(), Tf, hostNormalOptions().threads,
                                                    [&](PlaneSums& part, const float* s, const Correspondence& c) {
                                                      addPlane(part, k, s, target + 4 * c.target_index,
                                                               normals + 4 * c.target_index, c.squared_distance);
@@ -375,7 +375,6 @@ IterativeClosestPoint::Step IterativeClosestPoint::gicpStep(const Eigen::Matrix4
 GicpSystem IterativeClosestPoint::gicpSystem(const Correspondences& matches, const Eigen::Matrix4d& T,
                                              double max_sq) const {
   const Eigen::Matrix4f Tf = T.cast<float>();
-  const kernel::RowMajorTransform m = kernel::toRowMajor(Tf);
   const Eigen::Matrix3d R = Tf.topLeftCorner<3, 3>().cast<double>();
   const double epsilon = settings_.gicp.epsilon;
   // |d| grows by the inner steps' motion: the bound allows for 1 m more than the search's.
@@ -383,7 +382,7 @@ GicpSystem IterativeClosestPoint::gicpSystem(const Correspondences& matches, con
   const GicpScales k = GicpScales::choose(target_.maxNorm() + std::min(reach, 2 * target_.maxNorm() + 1e3),
                                           reach * reach, matches.size(), epsilon);
   const float* target = target_.finite().data();
-  const GicpSums sums = sumOverMatches<GicpSums>(matches, source_.finite().data(), m, hostNormalOptions().threads,
+  const GicpSums sums = sumOverMatches<GicpSums>(matches, source_.finite().data(), Tf, hostNormalOptions().threads,
                                                  [&](GicpSums& part, const float* s, const Correspondence& c) {
                                                    addGicp(part, k, R, s, target + 4 * c.target_index,
                                                            source_planes_.nxyz.data() + 4 * c.source_index,

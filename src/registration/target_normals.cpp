@@ -31,7 +31,7 @@ void TargetNormals::setGiven(std::vector<Eigen::Vector3f> normals) {
   dirty_ = true;
 }
 
-void TargetNormals::prepare(const FiniteCloud& target, const NormalOptions& options, Backend& backend) {
+void TargetNormals::prepare(const FiniteCloud& target, const NormalOptions& options, TargetModel& model) {
   if (field_) spare_ = std::move(field_);
   cloud_ = &target.finite();
   options_ = options;
@@ -40,24 +40,24 @@ void TargetNormals::prepare(const FiniteCloud& target, const NormalOptions& opti
     normals_ = finiteNormals(given_, target);
   else if (options.neighbors > 0)
     normals_ = estimateNormals(*cloud_, options);  // from the host's k-d tree, for every backend
-  // The backend's own fused pass where it has one (normals estimated there
-  // now, unless whole here), else normals on demand on the host.
-  fused_ = backend.setPlaneNormals(whole() ? &normals_ : nullptr, options);
-  if (!fused_ && !whole()) startField(backend);
+  // A backend that fuses the cost takes these, or estimates its own; else
+  // the host's come on demand.
+  model.normals = whole() ? &normals_ : nullptr;
+  model.normal_options = options;
   dirty_ = false;
 }
 
-void TargetNormals::startField(Backend& backend) {
+void TargetNormals::startField(const TargetModel& model) {
   if (!spare_) {
-    field_ = std::make_unique<NormalField>(*cloud_, options_, backend.searchGrid());
+    field_ = std::make_unique<NormalField>(*cloud_, options_, model.grid);
     return;
   }
-  spare_->reset(*cloud_, options_, backend.searchGrid());
+  spare_->reset(*cloud_, options_, model.grid);
   field_ = std::move(spare_);
 }
 
-const float* TargetNormals::at(const Correspondences& matches, Backend& backend) {
-  if (!field_ && !whole()) startField(backend);  // the backend declined its pass (a brute-force fallback)
+const float* TargetNormals::at(const Correspondences& matches, const TargetModel& model) {
+  if (!field_ && !whole()) startField(model);  // the backend declined the pass: the host adapter sums
   if (!field_) return normals_.nxyz.data();
   requireAt(*field_, matches);
   return field_->normal(0);
@@ -72,7 +72,7 @@ void requireAt(NormalField& field, const Correspondences& matches) {
 
 const Normals& TargetNormals::known(Backend& backend) {
   if (field_) return field_->normals();
-  if (fused_ && !whole()) normals_ = backend.planeNormals();
+  if (!whole()) normals_ = backend.targetNormals();
   return normals_;
 }
 

@@ -2,8 +2,8 @@
 // Point-to-plane's target normals, however they come: the user's (one per
 // given point), estimated on the host from the k nearest points (the same
 // for every backend), estimated by the backend for its own fused pass, or
-// on demand on the host where correspondences need them (radius normals,
-// on the backend's grid where it serves).
+// on demand on the host where the host adapter's correspondences need them
+// (radius normals, on the target model's grid where it serves).
 #include <Eigen/Core>
 #include <memory>
 #include <vector>
@@ -20,21 +20,21 @@ class TargetNormals {
   void setGiven(std::vector<Eigen::Vector3f> normals);
   void invalidate() { dirty_ = true; }  // a new target, or new options
   bool dirty() const { return dirty_; }
-  // Computes what is computed up front and hands `backend` (its target
-  // set) what its fused pass needs; options.threads: the host's.
-  void prepare(const FiniteCloud& target, const NormalOptions& options, Backend& backend);
-  // Whether the backend's fused pass is to be asked for the system.
-  bool fused() const { return fused_; }
+  // Computes what is computed up front and puts into `model` what a
+  // backend's fused pass needs; options.threads: the host's.
+  void prepare(const FiniteCloud& target, const NormalOptions& options, TargetModel& model);
   // The normals (4 floats a finite target point), known at least at the
-  // matches' target points: those not yet known are computed now.
-  const float* at(const Correspondences& matches, Backend& backend);
-  // The normals known so far (on demand: those computed yet).
+  // matches' target points: those not yet known are computed now (on
+  // `model`'s grid where it is the one they need).
+  const float* at(const Correspondences& matches, const TargetModel& model);
+  // The normals known so far (on demand: those computed yet; else those
+  // `backend` estimated for its pass).
   const Normals& known(Backend& backend);
 
  private:
   // Ones the host holds whole: the user's or the k nearest points'.
   bool whole() const { return !given_.empty() || options_.neighbors > 0; }
-  void startField(Backend& backend);
+  void startField(const TargetModel& model);
 
   const PointCloud* cloud_ = nullptr;  // the target's finite points
   NormalOptions options_;
@@ -42,7 +42,7 @@ class TargetNormals {
   Normals normals_;                     // whole() ones, or read back from the backend
   std::unique_ptr<NormalField> field_;  // on demand
   std::unique_ptr<NormalField> spare_;  // the last target's, for its memory
-  bool dirty_ = true, fused_ = false;
+  bool dirty_ = true;
 };
 
 // A field's values at the matches' target points (each computed once).

@@ -46,6 +46,10 @@ cl::Buffer readOnly(const cl::Context& c, const std::vector<T>& v) {
   return cl::Buffer(c, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(T), const_cast<T*>(v.data()));
 }
 
+cl_float4 row(const Eigen::Matrix4f& T, int r) {
+  return cl_float4{{T(r, 0), T(r, 1), T(r, 2), T(r, 3)}};
+}
+
 DeviceGrid toDevice(const cl::Context& c, const TargetGrid& g) {
   return {readOnly(c, g.seg_table), readOnly(c, g.seg_keys), readOnly(c, g.span_start), readOnly(c, g.x),
           readOnly(c, g.y),         readOnly(c, g.z),        readOnly(c, g.original)};
@@ -60,6 +64,32 @@ void bindGrid(ocl::KernelArgs& args, const TargetGrid& g, int reach, const Devic
 }
 
 }  // namespace
+
+// One pass's per-call arguments, as the kernels take them.
+struct OpenClBackend::PassArgs {
+  cl_float4 rows[3], origin, scales;
+  const cl::Buffer* normals;  // point-to-plane's; null: point-to-point
+  float huber;
+};
+
+// grid_accumulate's signature, in order (kernels/cl/grid_accumulate.cl).
+void OpenClBackend::bindGridAccumulate(ocl::KernelArgs& args, const PassArgs& p, const TargetGrid& g,
+                                       const DeviceGrid& d) const {
+  args << source_ << cl_uint(n_source_);
+  bindGrid(args, g, g.reach, d);
+  args << p.rows[0] << p.rows[1] << p.rows[2] << p.origin << p.scales;
+  if (p.normals)
+    args << *p.normals;
+  else
+    args.absentBuffer();
+  args << p.huber << partials_ << hints_ << cache_f_ << cache_i_ << best_index_ << best_dist_;
+}
+
+// nn_accumulate's (FPPS_ARGS in kernels/cl/nn_accumulate.cl).
+void OpenClBackend::bindNnAccumulate(ocl::KernelArgs& args, const PassArgs& p, std::size_t blocks) const {
+  args << source_ << cl_uint(n_source_) << brute_x_ << brute_y_ << brute_z_ << cl_uint(blocks) << p.rows[0] << p.rows[1]
+       << p.rows[2] << p.origin << p.scales << partials_ << best_index_ << best_dist_;
+}
 
 OpenClBackend::OpenClBackend(const BackendOptions& options) : options_(options) {
   if (!options_.variant.empty() && options_.variant != "ndrange" && options_.variant != "task")
@@ -137,18 +167,27 @@ cl::Buffer OpenClBackend::upload(const void* data, std::size_t bytes, const char
   });
 }
 
-void OpenClBackend::setTarget(const PointCloud& target) {
-  if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
+void OpenClBackend::setTarget(const TargetModel& model) {
+  const PointCloud& target = modelPoints(model);
   if (target.size() >= std::size_t(std::numeric_limits<int>::max()) - kTargetBlock)
     throw std::invalid_argument("fpps: target cloud too large for 32-bit indices");
   initialize();
   bounds_.setTarget(target);
   target_ = target;
   brute_x_ = brute_y_ = brute_z_ = cl::Buffer();
-  if (grid_) grid_->radius = 0;  // stale: rebuilt in its own memory
-  plane_ready_ = false;
+  model_grid_ = model.grid;
+  grid_.reset();
   plane_normals_ = cl::Buffer();
   resetHints();  // they refer to positions in the old target
+  if (model.max_squared_distance > 0 && !useGrid(model.max_squared_distance)) prepareBrute();
+  plane_ = model.cost == Method::PointToPlane && options_.search == "grid";
+  if (!plane_) return;
+  if (model.normals && model.normals->nxyz.size() != 4 * target.size())
+    throw std::invalid_argument("fpps: " + std::to_string(model.normals->nxyz.size() / 4) +
+                                " normals for a target of " + std::to_string(target.size()) + " points");
+  given_normals_ = model.normals ? model.normals->nxyz : std::vector<float>();
+  normal_options_ = model.normal_options;
+  estimatePlaneNormals();
 }
 
 void OpenClBackend::setSource(const PointCloud& source) {
@@ -200,7 +239,7 @@ void OpenClBackend::uploadGrid() {
 bool OpenClBackend::useGrid(double max_squared_distance) {
   if (options_.search != "grid") return false;
   std::string why;
-  GridState state = ensureGrid(grid_, target_, max_squared_distance, why);
+  GridState state = ensureGrid(grid_, model_grid_, target_, max_squared_distance, why);
   if (state == GridState::Rebuilt) try {
       uploadGrid();
     } catch (const std::length_error& e) {
@@ -212,10 +251,6 @@ bool OpenClBackend::useGrid(double max_squared_distance) {
   return state != GridState::Unusable;
 }
 
-void OpenClBackend::prepareSearch(double max_squared_distance) {
-  if (!useGrid(max_squared_distance)) prepareBrute();
-}
-
 FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared_distance, const PlaneScales* plane) {
   if (!n_source_ || target_.empty()) throw std::logic_error("fpps: opencl backend needs a source and a target");
   const auto start = std::chrono::steady_clock::now();
@@ -225,29 +260,19 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
   if (!grid) prepareBrute();
   last_search_ = grid ? "grid" : "brute";
   cl::Kernel& kn = grid ? kernel("grid_accumulate.cl", "grid_accumulate") : kernel("nn_accumulate.cl", "nn_accumulate");
-  const auto row = [&](int r) { return cl_float4{{T(r, 0), T(r, 1), T(r, 2), T(r, 3)}}; };
-  const cl_float4 origin{{k.origin.x(), k.origin.y(), k.origin.z(), 0.0f}};
   const float limit = floatThreshold(max_squared_distance);
-  const cl_float4 scales = plane ? cl_float4{{plane->quadratic, plane->linear, plane->squared, limit}}
-                                 : cl_float4{{k.linear, k.product, k.squared, limit}};
+  const PassArgs pass{{row(T, 0), row(T, 1), row(T, 2)},
+                      cl_float4{{k.origin.x(), k.origin.y(), k.origin.z(), 0.0f}},
+                      plane ? cl_float4{{plane->quadratic, plane->linear, plane->squared, limit}}
+                            : cl_float4{{k.linear, k.product, k.squared, limit}},
+                      plane ? &plane_normals_ : nullptr,
+                      plane ? plane->huber : 0.0f};
   ocl::guarded("running the " + last_search_ + " kernel", [&] {
-    ocl::KernelArgs args(kn);  // grid_accumulate's or nn_accumulate's signature, in order
-    args << source_ << cl_uint(n_source_);
+    ocl::KernelArgs args(kn);
     if (grid)
-      bindGrid(args, *grid_, grid_->reach, device_grid_);
+      bindGridAccumulate(args, pass, *grid_, device_grid_);
     else
-      args << brute_x_ << brute_y_ << brute_z_ << cl_uint(n_blocks_);
-    args << row(0) << row(1) << row(2) << origin << scales;
-    if (grid) {
-      if (plane)
-        args << plane_normals_;
-      else
-        args.absentBuffer();  // point-to-point
-      args << (plane ? plane->huber : 0.0f);
-    }
-    args << partials_;
-    if (grid) args << hints_ << cache_f_ << cache_i_;
-    args << best_index_ << best_dist_;
+      bindNnAccumulate(args, pass, n_blocks_);
     const std::size_t global = (items_ + work_group_ - 1) / work_group_ * work_group_;
     cl::Event done;
     session_->queue.enqueueNDRangeKernel(kn, cl::NullRange, cl::NDRange(global), cl::NDRange(work_group_), nullptr,
@@ -265,12 +290,15 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
   return k;
 }
 
-Moments OpenClBackend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {
-  const FixedPointScales k = run(T, max_squared_distance);
-  FixedPointSums sums{};
+bool OpenClBackend::accumulate(const Pass& pass, PassSums& sums) {
+  if (pass.cost == Method::PointToPlane) return accumulatePlane(pass, sums.plane);
+  if (pass.cost != Method::PointToPoint) return false;
+  const FixedPointScales k = run(pass.T, pass.max_squared_distance);
+  FixedPointSums fixed{};
   for (std::size_t item = 0; item < items_; ++item)  // integer sums: any order gives the same result
-    for (int s = 0; s < kMomentSlots; ++s) sums[s] += partials_host_[item * kMomentSlots + s];
-  return toMoments(sums, k);
+    for (int s = 0; s < kMomentSlots; ++s) fixed[s] += partials_host_[item * kMomentSlots + s];
+  sums.moments = toMoments(fixed, k);
+  return true;
 }
 
 Correspondences OpenClBackend::correspondences(const Eigen::Matrix4f& T, double max_squared_distance) {
@@ -285,26 +313,10 @@ Correspondences OpenClBackend::correspondences(const Eigen::Matrix4f& T, double 
   return inlierCorrespondences(index, dist, target_.size(), floatThreshold(max_squared_distance));
 }
 
-bool OpenClBackend::setPlaneNormals(const Normals* given, const NormalOptions& options) {
-  if (options_.search != "grid") return false;  // brute force: the caller accumulates on the host
-  if (given && given->nxyz.size() != 4 * target_.size())
-    throw std::invalid_argument("fpps: " + std::to_string(given->nxyz.size() / 4) + " normals for a target of " +
-                                std::to_string(target_.size()) + " points");
-  given_normals_ = given ? given->nxyz : std::vector<float>();
-  normal_options_ = options;
-  plane_ = true;
-  plane_ready_ = false;
-  estimatePlaneNormals();
-  return true;
-}
-
 void OpenClBackend::estimatePlaneNormals() {
-  if (plane_ready_) return;
-  if (target_.empty()) throw std::logic_error("fpps: opencl backend needs a target before its normals");
   const std::size_t n = target_.size(), bytes = 4 * n * sizeof(float);
   if (!given_normals_.empty()) {
     plane_normals_ = upload(given_normals_.data(), bytes, "target normals");
-    plane_ready_ = true;
     return;
   }
   // The host's NormalField grid (the same sums): the search grid, already on
@@ -331,24 +343,20 @@ void OpenClBackend::estimatePlaneNormals() {
     session_->queue.finish();
     return 0;
   });
-  plane_ready_ = true;
 }
 
-bool OpenClBackend::accumulatePlane(const Eigen::Matrix4f& T, double max_squared_distance, const PlaneScales& k,
-                                    PlaneSums& sums) {
-  if (!plane_ || !useGrid(max_squared_distance)) return false;
-  estimatePlaneNormals();
-  run(T, max_squared_distance, &k);
+bool OpenClBackend::accumulatePlane(const Pass& pass, PlaneSums& sums) {
+  if (!plane_ || !useGrid(pass.max_squared_distance)) return false;  // the caller sums on the host
+  run(pass.T, pass.max_squared_distance, &pass.plane);
   sums.fill(0);
   for (std::size_t item = 0; item < items_; ++item)  // integer sums: any order gives the same result
     for (int s = 0; s < FPPS_PLANE_SLOTS; ++s) sums[std::size_t(s)] += partials_host_[item * FPPS_PLANE_SLOTS + s];
   return true;
 }
 
-Normals OpenClBackend::planeNormals() {
+Normals OpenClBackend::targetNormals() {
   Normals out;
   if (!plane_) return out;
-  estimatePlaneNormals();
   out.nxyz.resize(4 * target_.size());
   ocl::guarded("reading target normals", [&] {
     session_->queue.enqueueReadBuffer(plane_normals_, CL_TRUE, 0, out.nxyz.size() * sizeof(float), out.nxyz.data());

@@ -28,18 +28,17 @@ class OpenClBackend : public Backend {
   std::string name() const override { return "opencl"; }
   std::string description() const override;
   void initialize() override;
-  void setTarget(const PointCloud& target) override;
+  // A point-to-plane model on the grid search: its normals uploaded, or
+  // estimated by kernels/cl/normals.cl, now.
+  void setTarget(const TargetModel& target) override;
   void setSource(const PointCloud& source) override;
-  void prepareSearch(double max_squared_distance) override;
-  Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) override;
+  bool searchesGrid() const override { return options_.search == "grid"; }
+  // Point-to-point on either search; point-to-plane on the grid kernel, the
+  // system's sums in the same pass as transform and search.
+  bool accumulate(const Pass& pass, PassSums& sums) override;
+  using Backend::accumulate;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
-  // Point-to-plane on the grid kernel: normals estimated by
-  // kernels/cl/normals.cl (or the given ones uploaded), the system's sums
-  // accumulated in the same pass as transform and search.
-  bool setPlaneNormals(const Normals* given, const NormalOptions& options) override;
-  bool accumulatePlane(const Eigen::Matrix4f& T, double max_squared_distance, const PlaneScales& k,
-                       PlaneSums& sums) override;
-  Normals planeNormals() override;
+  Normals targetNormals() override;
 
   // Of the last call: device time of the kernel (profiling events), wall time
   // from argument setting to read-back, and the search that ran.
@@ -61,7 +60,11 @@ class OpenClBackend : public Backend {
   void uploadGrid();
   // Runs the search kernel: point-to-point with `plane` null, else point-to-plane with those scales.
   FixedPointScales run(const Eigen::Matrix4f& T, double max_squared_distance, const PlaneScales* plane = nullptr);
+  struct PassArgs;
+  void bindGridAccumulate(ocl::KernelArgs& args, const PassArgs& pass, const TargetGrid& g, const DeviceGrid& d) const;
+  void bindNnAccumulate(ocl::KernelArgs& args, const PassArgs& pass, std::size_t blocks) const;
   void estimatePlaneNormals();
+  bool accumulatePlane(const Pass& pass, PlaneSums& sums);
 
   BackendOptions options_;
   std::unique_ptr<ocl::Session> session_;
@@ -73,15 +76,15 @@ class OpenClBackend : public Backend {
   PointCloud target_;
   std::size_t n_source_ = 0, n_blocks_ = 0;
   cl::Buffer source_, partials_, best_index_, best_dist_, hints_;
-  cl::Buffer cache_f_, cache_i_;            // per source point (fpps_match_cache.h), with the hints
-  cl::Buffer brute_x_, brute_y_, brute_z_;  // padded SoA, when brute force has run
-  std::shared_ptr<TargetGrid> grid_;
+  cl::Buffer cache_f_, cache_i_;                         // per source point (fpps_match_cache.h), with the hints
+  cl::Buffer brute_x_, brute_y_, brute_z_;               // padded SoA, when brute force has run
+  std::shared_ptr<const TargetGrid> model_grid_, grid_;  // the target model's; the one searched
   DeviceGrid device_grid_;
   std::string fallback_reason_, last_search_;
   std::vector<cl_long> partials_host_;
   std::vector<float> given_normals_;  // point-to-plane: uploaded as they are, if given
   NormalOptions normal_options_;
-  bool plane_ = false, plane_ready_ = false;
+  bool plane_ = false;  // the model's cost is point-to-plane, on the grid
   cl::Buffer plane_normals_;
   double kernel_ms_ = 0, call_ms_ = 0;
 };

@@ -88,8 +88,8 @@ void XrtBackend::initialize() {
   card_ = xrt_card::openXrtCard(options_);
 }
 
-void XrtBackend::setTarget(const PointCloud& target) {
-  if (target.empty()) throw std::invalid_argument("fpps: target cloud is empty");
+void XrtBackend::setTarget(const TargetModel& model) {
+  const PointCloud& target = modelPoints(model);
   initialize();
   bounds_.setTarget(target);
   const auto xyz = paddedTarget(target);
@@ -160,10 +160,12 @@ FixedPointSums XrtBackend::run(const Eigen::Matrix4f& T, double max_squared_dist
   return total;
 }
 
-Moments XrtBackend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {
+bool XrtBackend::accumulate(const Pass& pass, PassSums& sums) {
+  if (pass.cost != Method::PointToPoint) return false;
   FixedPointScales k;
-  const FixedPointSums sums = run(T, max_squared_distance, k);
-  return toMoments(sums, k);
+  const FixedPointSums fixed = run(pass.T, pass.max_squared_distance, k);
+  sums.moments = toMoments(fixed, k);
+  return true;
 }
 
 Correspondences XrtBackend::correspondences(const Eigen::Matrix4f& T, double max_squared_distance) {

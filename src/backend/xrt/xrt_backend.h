@@ -28,9 +28,10 @@ class XrtBackend : public Backend {
   std::string name() const override { return "xrt"; }
   std::string description() const override;
   void initialize() override;
-  void setTarget(const PointCloud& target) override;
+  void setTarget(const TargetModel& target) override;
   void setSource(const PointCloud& source) override;
-  Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance) override;
+  bool accumulate(const Pass& pass, PassSums& sums) override;  // point-to-point only
+  using Backend::accumulate;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
   std::size_t computeUnits() const;
 

@@ -1,0 +1,38 @@
+#pragma once
+// What a target needs, built once and handed whole to a backend
+// (Backend::setTarget): its points, the exact search's grid for the maximum
+// correspondence distance, and the per-point attributes its cost asks for.
+// A bare cloud converts to a model without a grid or attributes: the
+// backend then builds what its search needs at the first pass's distance.
+#include <memory>
+
+#include "fpps/icp_settings.h"
+#include "fpps/normals.h"
+#include "fpps/point_cloud.h"
+
+namespace fpps {
+
+struct TargetGrid;  // the exact search's grid (internal: src/backend/target_grid.h)
+
+struct TargetModel {
+  TargetModel() = default;
+  TargetModel(const PointCloud& cloud) : points(&cloud) {}  // NOLINT: a bare target converts implicitly
+
+  const PointCloud* points = nullptr;  // finite points; read while setTarget runs (backends keep what they need)
+  // Built for sqrt(max_squared_distance) from `points`, for backends that
+  // search a grid (Backend::searchesGrid); null: none (no finite distance,
+  // too large, or a bare target).
+  std::shared_ptr<const TargetGrid> grid;
+  double max_squared_distance = 0;     // what `grid` was asked for (0: not known)
+  Method cost = Method::PointToPoint;  // the cost the passes will run
+  // Point-to-plane: one normal per point (4 floats, w = 0 where none), or
+  // null: a backend that fuses the cost estimates them with normal_options
+  // (its own pass, while setTarget runs: preparation).
+  const Normals* normals = nullptr;
+  NormalOptions normal_options;
+};
+
+// The model's points; std::invalid_argument naming an empty target.
+const PointCloud& modelPoints(const TargetModel& model);
+
+}  // namespace fpps
