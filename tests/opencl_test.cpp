@@ -32,6 +32,7 @@ BackendOptions variant(const std::string& v, std::size_t wg = 0, std::size_t row
   o.search = search;
   o.work_group_size = wg;
   o.rows_per_item = rows;
+  o.fused_plane = "on";  // the device's point-to-plane pass, on PoCL too
   return o;
 }
 

@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
 #include <optional>
 #include <random>
 
@@ -21,8 +22,19 @@
 namespace fpps {
 namespace {
 
-IterativeClosestPoint planeIcp(const std::string& backend) {
-  return test::paperIcp(backend, Method::PointToPlane);
+// Every backend, and opencl's fused point-to-plane pass beside its host
+// sums (a CPU device, PoCL, takes the host's unless told).
+std::vector<std::string> planeEngines() {
+  std::vector<std::string> out = test::runnableBackends();
+  if (std::find(out.begin(), out.end(), "opencl") != out.end()) out.push_back("opencl-fused");
+  return out;
+}
+
+IterativeClosestPoint planeIcp(const std::string& engine) {
+  if (engine != "opencl-fused") return test::paperIcp(engine, Method::PointToPlane);
+  BackendOptions o;
+  o.fused_plane = "on";
+  return test::paperIcp("opencl", Method::PointToPlane, o);
 }
 
 TEST(Normals, PlanesSpheresAndDegenerateNeighbourhoods) {
@@ -224,7 +236,7 @@ TEST(PointToPlane, BackendsAgree) {
                    source = transformed(sampleStreetScene(2000, 4, 2), rigidMotion(0.01, 0, 0, {0.2, 0, 0}));
   Eigen::Matrix4f ref;
   int ref_iterations = -1;
-  for (const auto& backend : test::runnableBackends()) {
+  for (const auto& backend : planeEngines()) {
     IterativeClosestPoint icp = planeIcp(backend);
     icp.setInputSource(source);
     icp.setInputTarget(target);
@@ -237,6 +249,9 @@ TEST(PointToPlane, BackendsAgree) {
     // sums (fused on the device or built on the host): the same bits.
     EXPECT_EQ(icp.getIterations(), ref_iterations) << backend;
     EXPECT_EQ(T, ref) << backend;
+    if (backend == "opencl-fused")
+      EXPECT_NE(icp.backend().description().find("point-to-plane fused"), std::string::npos)
+          << icp.backend().description();
   }
 }
 
@@ -246,7 +261,7 @@ TEST(PointToPlane, KNearestNormalsGiveTheSameBitsOnEveryBackend) {
   const PointCloud target = sampleStreetScene(30000, 4, 1),
                    source = transformed(sampleStreetScene(2000, 4, 2), rigidMotion(0.01, 0, 0, {0.2, 0, 0}));
   std::optional<Eigen::Matrix4f> ref, radius;
-  for (const auto& backend : test::runnableBackends()) {
+  for (const auto& backend : planeEngines()) {
     IterativeClosestPoint icp = planeIcp(backend);
     icp.setInputSource(source);
     icp.setInputTarget(target);
@@ -287,7 +302,7 @@ TEST(PointToPlane, HuberResistsOutliers) {
   };
   Eigen::Matrix4f ref;
   bool first = true;
-  for (const auto& backend : test::runnableBackends()) {
+  for (const auto& backend : planeEngines()) {
     IterativeClosestPoint plain = planeIcp(backend), robust = planeIcp(backend);
     robust.setHuberThreshold(0.05);
     for (IterativeClosestPoint* icp : {&plain, &robust}) {

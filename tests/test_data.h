@@ -66,8 +66,9 @@ inline PointCloud nearTargets(const PointCloud& target, std::size_t count, std::
 }
 
 // The paper's settings (50 iterations, 1.0 m, 1e-5; the C++ defaults are PCL's).
-inline IterativeClosestPoint paperIcp(const std::string& backend, Method method = Method::PointToPoint) {
-  IterativeClosestPoint icp(backend);
+inline IterativeClosestPoint paperIcp(const std::string& backend, Method method = Method::PointToPoint,
+                                      const BackendOptions& options = {}) {
+  IterativeClosestPoint icp(backend, options);
   icp.setMethod(method);
   icp.setMaximumIterations(50);
   icp.setMaxCorrespondenceDistance(1.0);

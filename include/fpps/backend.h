@@ -28,6 +28,11 @@ struct BackendOptions {
   std::size_t rows_per_item = 0;    // source points per work-item; 0 = chosen per device
   int threads = 0;                  // CPU threads: 0 = the backend's default (flann: 1, as PCL 1.13; cpu: all cores)
   std::string search;               // opencl: "grid" (default; exact within the max distance) or "brute"
+  // opencl, point-to-plane: "on" (the device estimates every target normal
+  // and sums the system in its pass), "off" (normals on demand and the sums
+  // on the host: the same bits) or "" (on, except on CPU devices, where
+  // every normal of a new target costs more than the whole alignment).
+  std::string fused_plane;
 };
 
 class Backend {

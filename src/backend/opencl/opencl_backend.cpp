@@ -94,6 +94,9 @@ void OpenClBackend::bindNnAccumulate(ocl::KernelArgs& args, const PassArgs& p, s
 OpenClBackend::OpenClBackend(const BackendOptions& options) : options_(options) {
   if (!options_.variant.empty() && options_.variant != "ndrange" && options_.variant != "task")
     throw std::invalid_argument("fpps: unknown OpenCL kernel variant '" + options_.variant + "' (ndrange or task)");
+  if (!options_.fused_plane.empty() && options_.fused_plane != "on" && options_.fused_plane != "off")
+    throw std::invalid_argument("fpps: unknown fused point-to-plane setting '" + options_.fused_plane +
+                                "' (on, off, or empty: per device)");
   options_.search = searchMode(options_);
 }
 
@@ -103,6 +106,7 @@ std::string OpenClBackend::description() const {
                   (task_ ? "task" : "ndrange") + ", " + std::to_string(rows_) + " rows/item, work-group " +
                   std::to_string(work_group_);
   if (grid_) d += "; " + grid_->describe();
+  if (options_.search == "grid") d += fusesPlane() ? "; point-to-plane fused" : "; point-to-plane summed on the host";
   if (!fallback_reason_.empty()) d += "; " + fallback_reason_;
   return d + ")";
 }
@@ -180,7 +184,7 @@ void OpenClBackend::setTarget(const TargetModel& model) {
   plane_normals_ = cl::Buffer();
   resetHints();  // they refer to positions in the old target
   if (model.max_squared_distance > 0 && !useGrid(model.max_squared_distance)) prepareBrute();
-  plane_ = model.cost == Method::PointToPlane && options_.search == "grid";
+  plane_ = model.cost == Method::PointToPlane && options_.search == "grid" && fusesPlane();
   if (!plane_) return;
   if (model.normals && model.normals->nxyz.size() != 4 * target.size())
     throw std::invalid_argument("fpps: " + std::to_string(model.normals->nxyz.size() / 4) +
@@ -343,6 +347,11 @@ void OpenClBackend::estimatePlaneNormals() {
     session_->queue.finish();
     return 0;
   });
+}
+
+bool OpenClBackend::fusesPlane() const {
+  if (!options_.fused_plane.empty()) return options_.fused_plane == "on";
+  return !session_->device.is_cpu();  // docs/performance.md: on demand on the host is faster there
 }
 
 bool OpenClBackend::accumulatePlane(const Pass& pass, PlaneSums& sums) {

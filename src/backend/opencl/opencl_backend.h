@@ -65,6 +65,7 @@ class OpenClBackend : public Backend {
   void bindNnAccumulate(ocl::KernelArgs& args, const PassArgs& pass, std::size_t blocks) const;
   void estimatePlaneNormals();
   bool accumulatePlane(const Pass& pass, PlaneSums& sums);
+  bool fusesPlane() const;  // BackendOptions::fused_plane, or by device
 
   BackendOptions options_;
   std::unique_ptr<ocl::Session> session_;
