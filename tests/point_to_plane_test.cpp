@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <algorithm>
+#include <limits>
 #include <optional>
 #include <random>
 
@@ -321,4 +322,25 @@ TEST(PointToPlane, HuberResistsOutliers) {
 }
 
 }  // namespace
+// An ICP moved between aligns, its target with non-finite points (kept
+// apart from the given cloud): the normals on demand, the model and GICP's
+// covariances follow it, and it gives the answer it would have given.
+TEST(PointToPlane, AMovedIcpKeepsItsTarget) {
+  PointCloud target = sampleStreetScene(30000, 4, 1);
+  for (std::size_t i = 0; i < target.size(); i += 97) target.data()[4 * i] = std::numeric_limits<float>::quiet_NaN();
+  const PointCloud first = transformed(sampleStreetScene(2000, 4, 2), rigidMotion(0.01, 0, 0, {0.2, 0, 0})),
+                   second = transformed(sampleStreetScene(2000, 4, 3), rigidMotion(0, 0.01, 0, {0, 0.2, 0}));
+  for (Method method : {Method::PointToPlane, Method::Gicp}) {
+    IterativeClosestPoint kept = test::paperIcp("cpu", method), moved = test::paperIcp("cpu", method);
+    for (IterativeClosestPoint* icp : {&kept, &moved}) {
+      icp->setInputTarget(target);
+      icp->setInputSource(first);
+      icp->align();
+      icp->setInputSource(second);
+    }
+    IterativeClosestPoint there = std::move(moved);
+    EXPECT_EQ(there.align(), kept.align()) << int(method);
+  }
+}
+
 }  // namespace fpps

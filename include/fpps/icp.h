@@ -146,8 +146,8 @@ class IterativeClosestPoint {
   // every backend.
   EstimateCovariance getCovariance();
   // Number of non-finite points dropped from the last source / target.
-  std::size_t getSkippedSourcePoints() const { return source_.skipped(); }
-  std::size_t getSkippedTargetPoints() const { return target_.skipped(); }
+  std::size_t getSkippedSourcePoints() const { return source_->skipped(); }
+  std::size_t getSkippedTargetPoints() const { return target_->skipped(); }
 
   // Milliseconds the last align() spent preparing the clouds (uploads, tree or
   // grid builds) before its first iteration; 0 when nothing had changed.
@@ -188,7 +188,9 @@ class IterativeClosestPoint {
   std::unique_ptr<Backend> backend_;
   int backend_threads_ = 0;  // BackendOptions::threads as given
   bool initialized_ = false;
-  FiniteCloud source_, target_;  // as given (for output) and their finite points
+  // As given (for output) and their finite points; held apart so that what
+  // points at them (normals on demand, covariances) follows a move.
+  std::unique_ptr<FiniteCloud> source_ = std::make_unique<FiniteCloud>(), target_ = std::make_unique<FiniteCloud>();
   IcpSettings settings_ = IcpSettings::pcl();
   TargetModel model_;                              // handed to the backend whole
   std::shared_ptr<const TargetGrid> spare_grid_;   // the last target's, for its memory

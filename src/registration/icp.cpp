@@ -62,33 +62,33 @@ void IterativeClosestPoint::hardwareInitialize(const std::string& binary_path) {
 }
 
 void IterativeClosestPoint::setInputSource(const PointCloud& cloud) {
-  source_.set(cloud, "source");
+  source_->set(cloud, "source");
   have_source_ = source_dirty_ = true;
 }
 void IterativeClosestPoint::setInputTarget(const PointCloud& cloud) {
-  target_.set(cloud, "target");
+  target_->set(cloud, "target");
   target_normals_->invalidate();
   have_target_ = target_dirty_ = true;
 }
 
 void IterativeClosestPoint::setInputSource(PointCloud&& cloud) {
-  source_.set(std::move(cloud), "source");
+  source_->set(std::move(cloud), "source");
   have_source_ = source_dirty_ = true;
 }
 
 void IterativeClosestPoint::setInputTarget(PointCloud&& cloud) {
-  target_.set(std::move(cloud), "target");
+  target_->set(std::move(cloud), "target");
   target_normals_->invalidate();
   have_target_ = target_dirty_ = true;
 }
 
 void IterativeClosestPoint::setInputSource(std::shared_ptr<const PointCloud> cloud) {
-  source_.set(std::move(cloud), "source");
+  source_->set(std::move(cloud), "source");
   have_source_ = source_dirty_ = true;
 }
 
 void IterativeClosestPoint::setInputTarget(std::shared_ptr<const PointCloud> cloud) {
-  target_.set(std::move(cloud), "target");
+  target_->set(std::move(cloud), "target");
   target_normals_->invalidate();
   have_target_ = target_dirty_ = true;
 }
@@ -186,13 +186,13 @@ void IterativeClosestPoint::setEuclideanFitnessEpsilon(double e) {
 }
 
 void IterativeClosestPoint::prepare(AlignProfile& into) {
-  if (!have_source_ || source_.finite().empty())
+  if (!have_source_ || source_->finite().empty())
     throw std::invalid_argument(have_source_ ? "fpps: source cloud has no finite points (" +
-                                                   std::to_string(source_.given().size()) + " given)"
+                                                   std::to_string(source_->given().size()) + " given)"
                                              : "fpps: no source cloud set");
-  if (!have_target_ || target_.finite().empty())
+  if (!have_target_ || target_->finite().empty())
     throw std::invalid_argument(have_target_ ? "fpps: target cloud has no finite points (" +
-                                                   std::to_string(target_.given().size()) + " given)"
+                                                   std::to_string(target_->given().size()) + " given)"
                                              : "fpps: no target cloud set");
   hardwareInitialize();
   PhaseClock clock;  // a phase with nothing to do takes no time
@@ -208,7 +208,7 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
     model_changed = true;
   }
   if (settings_.method == Method::PointToPlane && target_normals_->dirty()) {
-    target_normals_->prepare(target_, hostNormalOptions(), model_);
+    target_normals_->prepare(*target_, hostNormalOptions(), model_);
     into.normals_ms = clock.lap();
     model_changed = true;
   }
@@ -218,28 +218,28 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
     into.target_ms = clock.lap();
   }
   if (source_dirty_) {
-    backend_->setSource(source_.finite());
+    backend_->setSource(source_->finite());
     into.source_ms = clock.lap();
   }
   if (settings_.method == Method::Gicp) {  // each cloud's covariances once, whatever the backend
     const int threads = hostNormalOptions().threads;
     if (!target_planes_)
-      target_planes_ = std::make_unique<NormalField>(target_.finite(), gicpPlaneOptions(settings_.gicp, threads));
-    if (source_planes_.nxyz.empty()) source_planes_ = gicpPlanes(source_.finite(), settings_.gicp, threads);
+      target_planes_ = std::make_unique<NormalField>(target_->finite(), gicpPlaneOptions(settings_.gicp, threads));
+    if (source_planes_.nxyz.empty()) source_planes_ = gicpPlanes(source_->finite(), settings_.gicp, threads);
     into.normals_ms += clock.lap();
   }
   target_dirty_ = source_dirty_ = false;
 }
 
 void IterativeClosestPoint::buildModelGrid(double max_sq) {
-  model_.points = &target_.finite();
+  model_.points = &target_->finite();
   model_.max_squared_distance = max_sq;
   TargetGrid memory = recycle(spare_grid_);
   spare_grid_ = std::move(model_.grid);
   if (!backend_->searchesGrid()) return;
   const int reach = spare_grid_ ? spare_grid_->reach : kDefaultReach;  // the last target's density, a first guess
   std::string why;  // the backend meets it again, falls back and reports it
-  model_.grid = searchGridFor(target_.finite(), max_sq, reach, std::move(memory), why);
+  model_.grid = searchGridFor(target_->finite(), max_sq, reach, std::move(memory), why);
 }
 
 Eigen::Matrix4f IterativeClosestPoint::align() {
@@ -324,8 +324,8 @@ IterativeClosestPoint::Step IterativeClosestPoint::iterate(const Eigen::Matrix4d
 PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double max_sq) {
   const Eigen::Matrix4f Tf = T.cast<float>();
   // |s| <= |t| + d for every correspondence: the bound that keeps the sums in range.
-  PlaneScales k = PlaneScales::choose(target_.maxNorm() + std::min(std::sqrt(max_sq), 2 * target_.maxNorm() + 1e3),
-                                      max_sq, source_.finite().size());
+  PlaneScales k = PlaneScales::choose(target_->maxNorm() + std::min(std::sqrt(max_sq), 2 * target_->maxNorm() + 1e3),
+                                      max_sq, source_->finite().size());
   k.huber = float(settings_.huber);
   Pass pass;
   pass.T = Tf;
@@ -337,8 +337,8 @@ PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double ma
   // The host adapter: the backend's correspondences, the sums here.
   const Correspondences matches = backend_->correspondences(Tf, max_sq);
   const float* normals = target_normals_->at(matches, model_);
-  const float* target = target_.finite().data();
-  const PlaneSums sums = sumOverMatches<PlaneSums>(matches, source_.finite().data(), Tf, hostNormalOptions().threads,
+  const float* target = target_->finite().data();
+  const PlaneSums sums = sumOverMatches<PlaneSums>(matches, source_->finite().data(), Tf, hostNormalOptions().threads,
                                                    [&](PlaneSums& part, const float* s, const Correspondence& c) {
                                                      addPlane(part, k, s, target + 4 * c.target_index,
                                                               normals + 4 * c.target_index, c.squared_distance);
@@ -379,10 +379,10 @@ GicpSystem IterativeClosestPoint::gicpSystem(const Correspondences& matches, con
   const double epsilon = settings_.gicp.epsilon;
   // |d| grows by the inner steps' motion: the bound allows for 1 m more than the search's.
   const double reach = std::sqrt(max_sq) + 1;
-  const GicpScales k = GicpScales::choose(target_.maxNorm() + std::min(reach, 2 * target_.maxNorm() + 1e3),
+  const GicpScales k = GicpScales::choose(target_->maxNorm() + std::min(reach, 2 * target_->maxNorm() + 1e3),
                                           reach * reach, matches.size(), epsilon);
-  const float* target = target_.finite().data();
-  const GicpSums sums = sumOverMatches<GicpSums>(matches, source_.finite().data(), Tf, hostNormalOptions().threads,
+  const float* target = target_->finite().data();
+  const GicpSums sums = sumOverMatches<GicpSums>(matches, source_->finite().data(), Tf, hostNormalOptions().threads,
                                                  [&](GicpSums& part, const float* s, const Correspondence& c) {
                                                    addGicp(part, k, R, s, target + 4 * c.target_index,
                                                            source_planes_.nxyz.data() + 4 * c.source_index,
@@ -403,7 +403,7 @@ const Normals& IterativeClosestPoint::getTargetNormals() {
 
 Eigen::Matrix4f IterativeClosestPoint::align(PointCloud& output) {
   const Eigen::Matrix4f T = align();
-  output = transformed(source_.given(), T);
+  output = transformed(source_->given(), T);
   return T;
 }
 
@@ -424,7 +424,7 @@ Correspondences IterativeClosestPoint::getCorrespondences() {
   prepare(unused);
   Correspondences c = backend_->correspondences(
       final_.cast<float>(), settings_.max_correspondence_distance * settings_.max_correspondence_distance);
-  for (auto& x : c) x.source_index = static_cast<std::uint32_t>(source_.givenIndex(x.source_index));
+  for (auto& x : c) x.source_index = static_cast<std::uint32_t>(source_->givenIndex(x.source_index));
   return c;
 }
 
@@ -452,8 +452,8 @@ EstimateCovariance IterativeClosestPoint::getCovariance() {
   double sum = 0;
   for (const Correspondence& x : c) {
     float s[3];
-    kernel::fpps_move(m.data(), source_.finite().data() + 4 * x.source_index, s);  // as the backend moved it
-    const float* t = target_.finite().data() + 4 * x.target_index;
+    kernel::fpps_move(m.data(), source_->finite().data() + 4 * x.source_index, s);  // as the backend moved it
+    const float* t = target_->finite().data() + 4 * x.target_index;
     moved.emplace_back(s[0], s[1], s[2]);
     sum += (moved.back() - Eigen::Vector3d(t[0], t[1], t[2])).squaredNorm();
   }
