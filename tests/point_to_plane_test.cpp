@@ -250,9 +250,10 @@ TEST(PointToPlane, BackendsAgree) {
     // sums (fused on the device or built on the host): the same bits.
     EXPECT_EQ(icp.getIterations(), ref_iterations) << backend;
     EXPECT_EQ(T, ref) << backend;
-    if (backend == "opencl-fused")
+    if (backend == "opencl-fused") {
       EXPECT_NE(icp.backend().description().find("point-to-plane fused"), std::string::npos)
           << icp.backend().description();
+    }
   }
 }
 
