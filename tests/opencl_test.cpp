@@ -268,6 +268,14 @@ TEST(OpenCl, FusedPlaneSumsEqualTheHostSystem) {
 }
 
 TEST(OpenCl, ErrorPathsNameTheProblem) {
+  BackendOptions fused;
+  fused.fused_plane = "yes";
+  try {
+    OpenClBackend{fused};
+    FAIL() << "an unknown fused_plane was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("fused point-to-plane setting 'yes'"), std::string::npos) << e.what();
+  }
   BackendOptions nosuch;
   nosuch.device = "no-such-device-xyz";
   try {

@@ -45,8 +45,9 @@ void CpuGridBackend::setTarget(const TargetModel& model) {
   model_grid_ = model.grid;
   // The model's grid, or a bare target's at the radius known from before,
   // holds the same points: no copy is kept (target() recovers them). Else
-  // a copy waits for the first search's radius.
-  if (!model_grid_ && grid_) try {
+  // (a bare target first, or a model no grid serves) a copy.
+  const bool bare = model.max_squared_distance == 0;
+  if (!model_grid_ && bare && grid_) try {
       const double radius = grid_->radius;
       const int reach = grid_->reach;
       model_grid_ = std::make_shared<TargetGrid>(buildDensityGrid(target, radius, reach, recycle(grid_)));

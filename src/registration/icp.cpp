@@ -201,19 +201,21 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
   // The target model: its grid for this distance, the normals the cost
   // asks for, handed to the backend whole.
   const double max_sq = settings_.max_correspondence_distance * settings_.max_correspondence_distance;
-  bool model_changed = target_dirty_ || model_.cost != settings_.method;
+  // Of the costs, only point-to-plane asks a backend for more (its normals).
+  const bool plane = settings_.method == Method::PointToPlane;
+  bool model_changed = target_dirty_ || (model_.cost == Method::PointToPlane) != plane;
   if (target_dirty_ || (backend_->searchesGrid() && model_.max_squared_distance != max_sq)) {
     buildModelGrid(max_sq);
     into.search_prep_ms = clock.lap();
     model_changed = true;
   }
-  if (settings_.method == Method::PointToPlane && target_normals_->dirty()) {
+  if (plane && target_normals_->dirty()) {
     target_normals_->prepare(*target_, hostNormalOptions(), model_);
     into.normals_ms = clock.lap();
     model_changed = true;
   }
+  model_.cost = settings_.method;
   if (model_changed) {
-    model_.cost = settings_.method;
     backend_->setTarget(model_);
     into.target_ms = clock.lap();
   }
