@@ -68,28 +68,38 @@ TEST(Bench, SmokeRunOnTwoSyntheticFramesWithEveryEngine) {
 }
 
 #ifdef FPPS_TEST_HAVE_PCL
-// PCL's ICP in double beside PCL's own (float): on this synthetic pair they
-// stop at different counts (27 and 28), and the stop decision is reported
-// with each side's criterion at the earlier count: <= 1 for the side that
-// stopped there, > 1 for the other.
+// PCL's ICP in double beside PCL's own (float), and every stop decision
+// apart from PCL's reported with each side's criterion at the earlier count:
+// <= 1 for the side that stopped there, > 1 for the other. Which pairs
+// differ is PCL's float rounding on this CPU (pair 6 takes 27 and 28
+// iterations in float and double on a Zen 3, 28 and 28 on a Zen 5, where
+// cpu stops one iteration after PCL on pair 22): 29 pairs give rows on both.
 TEST(Bench, PclInDoubleAndTheStopDecisionsApartFromPcls) {
-  const auto r = test::runCli("bench --engines pcl,pcl-double,cpu --synthetic-frames 12 --frames 6:7");
+  const auto r = test::runCli("bench --engines pcl,pcl-double,cpu --synthetic-frames 30");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("PCL 1.13 IterativeClosestPoint in double (Scalar = double)"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("## Against PCL in double"), std::string::npos) << r.out;
-  const std::string head = "| 00 | 6 | pcl-double | ";
-  const std::size_t at = r.out.find(head);
-  ASSERT_NE(at, std::string::npos) << r.out;
-  std::istringstream row(r.out.substr(at + head.size(), r.out.find('\n', at) - at - head.size()));
-  int pcl_iterations = 0, double_iterations = 0;
-  double pcl_criterion = 0, double_criterion = 0;
-  char bar = 0;
-  row >> pcl_iterations >> bar >> double_iterations >> bar >> pcl_criterion >> bar >> double_criterion;
-  ASSERT_NE(pcl_iterations, double_iterations) << r.out;
-  const bool pcl_stopped_first = pcl_iterations < double_iterations;
-  EXPECT_LE(pcl_stopped_first ? pcl_criterion : double_criterion, 1.0) << r.out;
-  EXPECT_GT(pcl_stopped_first ? double_criterion : pcl_criterion, 1.0) << r.out;
-  EXPECT_EQ(r.out.find("| 00 | 6 | cpu | "), r.out.rfind("| 00 | 6 | cpu | ")) << "cpu takes PCL's count: no row";
+  const std::size_t table = r.out.find("## Stop decisions apart from PCL's");
+  ASSERT_NE(table, std::string::npos) << r.out;
+  std::istringstream lines(r.out.substr(table));
+  int rows = 0;
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("| 00 | ", 0) != 0) continue;
+    std::istringstream row(line.substr(7));
+    int pair = 0, pcl_iterations = 0, engine_iterations = 0;
+    double pcl_criterion = 0, engine_criterion = 0;
+    std::string engine;
+    char bar = 0;
+    row >> pair >> bar >> engine >> bar >> pcl_iterations >> bar >> engine_iterations >> bar >> pcl_criterion >> bar >>
+        engine_criterion;
+    ASSERT_TRUE(row) << line;
+    ++rows;
+    ASSERT_NE(pcl_iterations, engine_iterations) << line;
+    const bool pcl_stopped_first = pcl_iterations < engine_iterations;
+    EXPECT_LE(pcl_stopped_first ? pcl_criterion : engine_criterion, 1.0) << line;
+    EXPECT_GT(pcl_stopped_first ? engine_criterion : pcl_criterion, 1.0) << line;
+  }
+  EXPECT_GE(rows, 1) << "no stop decision apart from PCL's in 29 pairs: nothing was checked\n" << r.out;
 }
 #endif
 

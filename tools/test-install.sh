@@ -24,8 +24,15 @@ cmake -S "$root/examples" -B "$work/cmake" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE
   { cat "$work/configure.log"; exit 1; }
 cmake --build "$work/cmake" -j2 >"$work/build.log" || { cat "$work/build.log"; exit 1; }
 
-kitti="$data/kitti/sequences/07/velodyne"
-test -f "$kitti/000001.bin" || { echo "test-install: no KITTI seq 07 under $data"; exit 1; }
+seq07="$data/kitti/sequences/07"
+kitti="$seq07/velodyne"
+if [ ! -f "$kitti/000001.bin" ]; then  # a user's clone: the consumers run on the synthetic scans instead
+  [ "${FPPS_REQUIRE_DATA:-0}" = "1" ] && { echo "test-install: no KITTI seq 07 under $data (FPPS_REQUIRE_DATA=1)"; exit 1; }
+  echo "test-install: no KITTI seq 07 under $data: the consumers run on synthetic scans"
+  "$build/fpps" synth --out "$work/synth" --frames 4 --seed 1 >/dev/null
+  seq07="$work/synth/sequences/00"
+  kitti="$seq07/velodyne"
+fi
 # The library's own answer: the build tree's tool, the example's settings.
 "$build/fpps" align --source "$kitti/000001.bin" --target "$kitti/000000.bin" --sample 4096 --seed 1 --json \
   --backend cpu >"$work/library.json"
@@ -49,7 +56,7 @@ for b in $backends; do
   grep -q "^backend $b," "$work/cmake.$b.out" || { echo "align_files ran no $b backend"; exit 1; }
   same_as_library "$work/cmake.$b.out"
 done
-"$work/cmake/odometry_loop" "$data/kitti/sequences/07" 3 | tail -1
+"$work/cmake/odometry_loop" "$seq07" 3 | tail -1
 
 mkdir -p "$work/pc"
 PKG_CONFIG_PATH="$prefix/lib/pkgconfig" make -s -C "$work/pc" -f "$root/examples/pkg-config/Makefile" \
@@ -72,8 +79,11 @@ echo "installed headers compiled alone: $headers${skipped:+ (no PCL here for:$sk
 if [ -n "$skipped" ] && [ "${FPPS_REQUIRE_PCL:-0}" = "1" ]; then echo "PCL's headers missing"; exit 1; fi
 
 
-if [ -x "$work/cmake/register_fpps" ]; then
-  b0="$data/pcl/bun0.pcd" b4="$data/pcl/bun4.pcd"
+b0="$data/pcl/bun0.pcd" b4="$data/pcl/bun4.pcd"
+if [ -x "$work/cmake/register_fpps" ] && [ ! -f "$b0" ]; then
+  [ "${FPPS_REQUIRE_DATA:-0}" = "1" ] && { echo "test-install: no PCL bunny under $data (FPPS_REQUIRE_DATA=1)"; exit 1; }
+  echo "test-install: no PCL bunny under $data: the PCL drop-in comparison skipped"
+elif [ -x "$work/cmake/register_fpps" ]; then
   "$work/cmake/register_pcl" "$b4" "$b0" >"$work/pcl.out"
   "$work/cmake/register_fpps" "$b4" "$b0" >"$work/fpps.out"
   paste "$work/pcl.out" "$work/fpps.out"
