@@ -294,9 +294,13 @@ TEST(CliFlags, OdometryFlagsReachTheEngine) {
   EXPECT_LT(odometry("--points-per-voxel 1").target_points, odometry("--points-per-voxel 4").target_points);
   EXPECT_LT(odometry("--map-radius 20").target_points, base.target_points);
   EXPECT_GT(odometry("--map-voxel 0.3").target_points, base.target_points);
-  const auto sparse = runCli("odometry " + synthSequence() + " --map-voxel 1.0");  // too sparse for 0.5 m normals
-  EXPECT_EQ(sparse.status, 1);
+  // Too sparse for 0.5 m normals: the frames that find none are posed by the prediction, each named with the
+  // cause, and the run goes on to its end.
+  const auto sparse = runCli("odometry " + synthSequence() + " --map-voxel 1.0");
+  EXPECT_EQ(sparse.status, 0) << sparse.err;
+  EXPECT_NE(sparse.err.find("not registered"), std::string::npos) << sparse.err;
   EXPECT_NE(sparse.err.find("lower the map voxel or raise the radius"), std::string::npos) << sparse.err;
+  EXPECT_NE(sparse.out.find("not (posed by the prediction)"), std::string::npos) << sparse.out;
   EXPECT_LT(odometry("--map-voxel 1.0 --normal-radius 1.5").target_points, base.target_points);
   EXPECT_GT(odometry("--with-last-scan").target_points, base.target_points);
   EXPECT_NE(odometry("--voxel-size 0.5").target_points, base.target_points);

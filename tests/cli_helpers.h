@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -25,19 +26,35 @@ inline std::string slurp(const std::string& path) {
 }
 
 // One column of a CSV file with a header row, by name; empty if it has none.
+// One CSV line's cells, quoted ones unquoted (RFC 4180).
+inline std::vector<std::string> csvCells(const std::string& line) {
+  std::vector<std::string> cells(1);
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"')
+      cells.back() += '"', ++i;
+    else if (c == '"')
+      quoted = !quoted;
+    else if (c == ',' && !quoted)
+      cells.emplace_back();
+    else
+      cells.back() += c;
+  }
+  return cells;
+}
+
 inline std::vector<std::string> csvColumn(const std::string& path, const std::string& name) {
   std::istringstream lines(slurp(path));
-  std::string line, cell;
+  std::string line;
   std::getline(lines, line);
-  std::istringstream header(line);
-  std::size_t at = 0;
-  while (std::getline(header, cell, ',') && cell != name) ++at;
+  const std::vector<std::string> header = csvCells(line);
+  const auto at = std::size_t(std::find(header.begin(), header.end(), name) - header.begin());
   std::vector<std::string> column;
-  if (cell != name) return column;
+  if (at == header.size()) return column;
   while (std::getline(lines, line)) {
-    std::istringstream cells(line);
-    for (std::size_t c = 0; c <= at; ++c) std::getline(cells, cell, ',');
-    column.push_back(cell);
+    const std::vector<std::string> cells = csvCells(line);
+    column.push_back(at < cells.size() ? cells[at] : std::string());
   }
   return column;
 }

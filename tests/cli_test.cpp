@@ -9,6 +9,7 @@
 
 #include "cli_helpers.h"
 #include "fpps/backend.h"
+#include "fpps/evaluation.h"
 #include "fpps/io.h"
 #include "fpps/normals.h"
 #include "fpps/synthetic.h"
@@ -220,11 +221,37 @@ double numberAfter(const std::string& out, const std::string& label) {
   return at == std::string::npos ? -1.0 : std::stod(out.substr(at + label.size()));
 }
 
+// A scan that cannot be registered (its points a kilometre away) does not
+// end the run: it is posed by the prediction, named on stderr, counted in
+// the summary and flagged in --csv; every frame has a pose.
+TEST(Cli, OdometryGoesOnPastAFrameThatCannotBeRegistered) {
+  const std::string root = ::testing::TempDir() + "fpps_unregistered";
+  std::system(("rm -rf " + root).c_str());
+  ASSERT_EQ(runCli("synth --out " + root + " --frames 8 --seed 3").status, 0);
+  PointCloud away;
+  for (int i = 0; i < 50; ++i) away.push_back(1000.0f + float(i), 1000.0f, 0.0f);
+  writeCloud(root + "/sequences/00/velodyne/000004.bin", away);
+  const auto r = runCli("odometry " + root + "/sequences/00 --csv " + root + "/frames.csv --poses " + root + "/p.txt");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("frame 4 not registered (fewer than 3 correspondences"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("6 frames registered, 1 not (posed by the prediction)"), std::string::npos) << r.out;
+  const auto registered = test::csvColumn(root + "/frames.csv", "registered");
+  ASSERT_EQ(registered.size(), 7u);
+  for (std::size_t i = 0; i < registered.size(); ++i) EXPECT_EQ(registered[i], i == 3 ? "0" : "1") << "frame " << i + 1;
+  EXPECT_EQ(readKittiPoses(root + "/p.txt").size(), 8u);
+}
+
 TEST(Cli, OdometryWithAMotionPriorFollowsASwungSensor) {
   const std::string root = ::testing::TempDir() + "fpps_swung";
   ASSERT_EQ(runCli("synth --out " + root + " --frames 10 --seed 4 --heading-swing 10").status, 0);
   const std::string seq = root + "/sequences/00", ate = "absolute trajectory error (RMSE) ";
-  const auto constant_velocity = runCli("odometry " + seq);
+  // Constant velocity alone mispredicts each +-20 degree step; the coarse
+  // first alignment (on by default) recovers it, as the prior does.
+  const auto constant_velocity = runCli("odometry " + seq + " --coarse-to-fine off");
+  const auto coarse_to_fine = runCli("odometry " + seq);
+  ASSERT_EQ(coarse_to_fine.status, 0) << coarse_to_fine.err;
+  EXPECT_LT(numberAfter(coarse_to_fine.out, ate), 0.03) << coarse_to_fine.out;
+  EXPECT_GE(numberAfter(coarse_to_fine.out, ate), 0.0) << coarse_to_fine.out;
   const auto by_frame = runCli("odometry " + seq + " --prior " + root + "/poses/00.txt --tum " + root + "/out.tum");
   ASSERT_EQ(by_frame.status, 0) << by_frame.err;
   EXPECT_NE(by_frame.out.find("motion prior prediction"), std::string::npos) << by_frame.out;

@@ -124,7 +124,7 @@ TEST(FrameStream, OdometryOverAStreamEqualsTheFolder) {
   Stream in(bytes);
   const Sequence stream = readFrameStream(in.file, "in");
   OdometryOptions o;
-  o.last = 3;
+  o.last = 3;  // times.txt's 10 Hz and the stream's stamps: the same steady rate, the same prediction
   IterativeClosestPoint a("cpu"), b("cpu");
   const OdometryResult x = runOdometry(folder, a, o), y = runOdometry(stream, b, o);
   ASSERT_EQ(x.velodyne_poses.size(), 4u);

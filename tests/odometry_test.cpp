@@ -145,7 +145,92 @@ TEST(AdaptiveThreshold, IsTheRmsOfTheModelDeviationAboveTheMinimumMotion) {
   EXPECT_NEAR(r.sigma(), 2 * 100 * std::sin(0.05 * M_PI / 180), 1e-5);
 }
 
+// With max_range 0 the rotation counts at each frame's own reach.
+TEST(AdaptiveThreshold, MeasuresTheRotationAtTheFramesRangeWhereNoMaxRangeIsSet) {
+  AdaptiveThreshold a(2.0, 0.1, 0.0);
+  Pose yaw = Pose::Identity();
+  yaw.topLeftCorner<3, 3>() = Eigen::AngleAxisd(1.0 * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  a.update(yaw, 20.0);
+  EXPECT_NEAR(a.sigma(), 2 * 20 * std::sin(0.5 * M_PI / 180), 1e-12);
+  EXPECT_THROW(a.update(yaw), std::invalid_argument);  // no range given, none set
+}
+
+TEST(ScaledMotion, IsThatShareOfTheRotationAndTranslation) {
+  Pose m = Pose::Identity();
+  m.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  m.topRightCorner<3, 1>() = Eigen::Vector3d(1, -2, 0.5);
+  const Pose half = scaledMotion(m, 0.5);
+  const Eigen::AngleAxisd turn(Eigen::Matrix3d(half.topLeftCorner<3, 3>()));
+  EXPECT_NEAR(turn.angle(), 0.2, 1e-12);
+  EXPECT_TRUE(turn.axis().isApprox(Eigen::Vector3d(1, 2, 3).normalized(), 1e-12));
+  EXPECT_TRUE((half.topRightCorner<3, 1>().isApprox(Eigen::Vector3d(0.5, -1, 0.25), 1e-15)));
+  EXPECT_TRUE(scaledMotion(m, 0).isApprox(Pose::Identity(), 1e-15));
+  EXPECT_TRUE(scaledMotion(m, 1).isApprox(m, 1e-12));
+}
+
 using test::paperIcp;
+
+// A frame that cannot be registered (its points on one line: degenerate) is
+// posed by the prediction, flagged, kept out of the map, and the frames
+// after it register as before.
+TEST(Odometry, AFrameThatCannotBeRegisteredIsFlaggedAndTheRunGoesOn) {
+  SyntheticLidarOptions sim;
+  sim.frames = 8;
+  sim.seed = 2;
+  const SyntheticSequence drive = simulateLidarSequence(sim);
+  IterativeClosestPoint icp = paperIcp("cpu", Method::PointToPlane);
+  Odometry odometry(icp);
+  PointCloud away;
+  for (int i = 0; i < 200; ++i) away.push_back(2.0f + 0.1f * float(i), 0.0f, -1.73f);  // along the road
+  std::size_t map_before = 0;
+  for (std::size_t k = 0; k < drive.scans.size(); ++k) {
+    if (k == 4) map_before = odometry.localMap().size();
+    const Pose pose = odometry.registerFrame(k == 4 ? away : drive.scans[k]);
+    if (k == 4) {
+      const Pose prediction = odometry.poses()[3] * odometry.frames()[2].motion;
+      EXPECT_TRUE(pose.isApprox(prediction, 1e-12)) << "posed by the constant-velocity prediction";
+      EXPECT_EQ(odometry.localMap().size(), map_before) << "kept out of the map";
+    }
+  }
+  ASSERT_EQ(odometry.frames().size(), 7u);
+  EXPECT_EQ(odometry.unregisteredFrames(), 1u);
+  EXPECT_FALSE(odometry.frames()[3].registered);
+  EXPECT_EQ(odometry.frames()[3].stop, StopReason::Degenerate);
+  EXPECT_FALSE(odometry.frames()[3].converged);
+  for (std::size_t k : {5u, 6u, 7u}) {
+    EXPECT_TRUE(odometry.frames()[k - 1].registered) << k;
+    const Pose e = drive.velodyne_poses[k].inverse() * odometry.poses()[k];
+    EXPECT_LT((e.topRightCorner<3, 1>().norm()), 0.05) << "frame " << k << " after the unregistered one";
+  }
+}
+
+// Constant velocity by time: after a gap half the last, half the last motion;
+// the same scans at a steady rate (or without stamps) predict by frame.
+TEST(Odometry, PredictsByTimeWhereScansHaveStamps) {
+  SyntheticLidarOptions sim;
+  sim.frames = 4;
+  const SyntheticSequence drive = simulateLidarSequence(sim);
+  auto run = [&](const std::vector<double>& stamps, bool by_time) {
+    IterativeClosestPoint icp = paperIcp("cpu", Method::PointToPlane);
+    OdometryOptions o;
+    o.by_time = by_time;
+    o.coarse_to_fine = false;
+    Odometry odometry(icp, o);
+    for (std::size_t k = 0; k < drive.scans.size(); ++k)
+      odometry.registerFrame(drive.scans[k], {}, std::nullopt,
+                             stamps.empty() ? std::nullopt : std::optional<double>(stamps[k]));
+    return odometry.poses();
+  };
+  const Trajectory plain = run({}, true);
+  EXPECT_EQ(run({0.0, 0.1, 0.2, 0.3}, true), plain) << "a steady rate is constant velocity by frame";
+  EXPECT_EQ(run({0.0, 0.1, 0.15, 0.2}, false), plain) << "by frame when asked";
+  const Trajectory irregular = run({0.0, 0.1, 0.15, 0.2}, true);
+  EXPECT_NE(irregular, plain);
+  for (std::size_t k = 0; k < 4; ++k) {  // the synthetic scans are where they are, whatever the stamps say
+    const Pose e = drive.velodyne_poses[k].inverse() * irregular[k];
+    EXPECT_LT((e.topRightCorner<3, 1>().norm()), 0.05) << k;
+  }
+}
 
 TEST(Odometry, FrameToFrameEqualsThePlainIcpLoop) {
   const std::string dir = test::dataDir() + "/kitti_raw_0005/sequences/00";
@@ -154,6 +239,7 @@ TEST(Odometry, FrameToFrameEqualsThePlainIcpLoop) {
   OdometryOptions o;
   o.map = MapMode::Frame;
   o.last = 4;
+  o.coarse_to_fine = false;  // the plain loop: one align a frame
   IterativeClosestPoint icp = paperIcp("cpu");
   const OdometryResult r = runOdometry(seq, icp, o);
   ASSERT_EQ(r.frames.size(), 4u);

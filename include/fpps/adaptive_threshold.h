@@ -4,6 +4,10 @@
 // constant-velocity prediction was from the registered pose, its rotation
 // measured at the sensor's range), over frames that moved at all; the
 // registration then takes 3 sigma as its maximum correspondence distance.
+// KISS-ICP measures the rotation at the sensor's nominal max range (100 m);
+// with max_range 0 it is measured at each frame's own reach instead (the
+// range given to update(): odometry passes the scan's 95th percentile), so
+// a handheld 70-degree sensor indoors is not judged as a car's 360-degree one.
 #include "fpps/sequence.h"
 
 namespace fpps {
@@ -11,8 +15,9 @@ namespace fpps {
 class AdaptiveThreshold {
  public:
   AdaptiveThreshold(double initial_sigma = 2.0, double min_motion = 0.1, double max_range = 100.0);
-  // The deviation of one frame: prediction^-1 * registered pose.
-  void update(const Pose& model_deviation);
+  // The deviation of one frame: prediction^-1 * registered pose; `range`
+  // (m, > 0) is the lever arm for its rotation where max_range is 0.
+  void update(const Pose& model_deviation, double range = 0);
   double sigma() const;
   std::size_t samples() const { return samples_; }
 

@@ -13,6 +13,12 @@
 
 namespace fpps {
 
+// The pose s of the way from a to b (0 <= s <= 1): rotation by slerp,
+// translation linear.
+Pose interpolate(const Pose& a, const Pose& b, double s);
+// The motion s times as far (0 <= s <= 1): interpolate(identity, motion, s).
+Pose scaledMotion(const Pose& motion, double s);
+
 class MotionPrior {
  public:
   // Reads `path` (12 numbers a line: KITTI; 8: TUM); IoError naming it when malformed.

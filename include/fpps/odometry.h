@@ -32,7 +32,19 @@ struct OdometryOptions {
   bool with_last_scan = false;      // the local map plus the previous scan at full resolution
   double map_voxel = 0.4;           // a scan enters the map downsampled to voxels of this size (m)
   bool adaptive_threshold = false;  // max correspondence distance 3 sigma of the model deviation (KISS-ICP)
-  double initial_sigma = 2.0, min_motion = 0.1, max_range = 100.0;  // its parameters (m)
+  // The model deviation's parameters (m): the first sigma, the least motion
+  // that counts, and the range its rotation is measured at (0: each scan's
+  // 95th percentile range, its reach; KISS-ICP: 100).
+  double initial_sigma = 2.0, min_motion = 0.1, max_range = 0.0;
+  // Where the prediction's measured error (3 sigma of the model deviation)
+  // exceeds the max correspondence distance, a first alignment at 3 sigma
+  // brings the scan within it (a handheld sensor turning 5-15 degrees between
+  // keyframes); KITTI's predictions stay within 1 m and skip it.
+  bool coarse_to_fine = true;
+  // Constant velocity in time where the frames have stamps: the last motion
+  // scaled by this gap over the last, at most 1 (keyframes taken by distance
+  // after a stop move no farther); by frame without stamps.
+  bool by_time = true;
   bool fitness = false;     // fill FrameResult::fitness (PCL's score: an unbounded pass, a k-d tree per target)
   bool covariance = false;  // fill FrameResult::covariance (one more pass, kept out of the latency)
   std::size_t first = 0, last = std::numeric_limits<std::size_t>::max();  // frames [first, last] (runOdometry)
@@ -47,7 +59,12 @@ struct OdometryOptions {
 constexpr double kWeakConditioning = 0.004;
 
 struct FrameResult {
-  std::size_t frame;  // the registered frame
+  std::size_t frame;  // the frame
+  // False: registration failed (StopReason in `stop`: too few or degenerate
+  // correspondences, from the prediction and from the last pose): the frame
+  // is posed by the prediction and does not enter the map.
+  bool registered = true;
+  StopReason stop = StopReason::NotStarted;
   double latency_ms;  // the whole frame: deskew, sampling, align (target preparation included), map update
   double map_ms;      // of it: the map's update and the target's setting, beside the source's (0 frame to frame)
   int iterations;
@@ -68,26 +85,39 @@ class Odometry {
   // it must outlive the Odometry.
   Odometry(IterativeClosestPoint& icp, const OdometryOptions& options = {});
   // Registers the next scan (sensor frame) and returns its pose, world <-
-  // sensor; the first scan defines the world. Throws std::runtime_error when
-  // registration fails (fewer than 3 correspondences, degenerate).
+  // sensor; the first scan defines the world. A scan that cannot be
+  // registered is posed by the prediction and flagged
+  // (FrameResult::registered); only invalid arguments throw.
   // `times`, one per point of the scan (s, any origin), are its points'
   // capture times for the deskew; without them it goes by azimuth.
   // `prior`, the motion since the previous scan from another source (IMU,
   // wheels, GNSS; it maps this scan's points into the previous scan's frame,
   // as FrameResult::motion), is the prediction in place of constant velocity.
+  // `stamp` (s, any origin), the scan's time, makes constant velocity go by time.
   Pose registerFrame(const PointCloud& scan, const std::vector<float>& times = {},
-                     const std::optional<Pose>& prior = std::nullopt);
+                     const std::optional<Pose>& prior = std::nullopt, std::optional<double> stamp = std::nullopt);
   const Trajectory& poses() const { return poses_; }
   const std::vector<FrameResult>& frames() const { return frames_; }
   const LocalMap& localMap() const;  // with the latest scan entered
   const OdometryOptions& options() const { return o_; }
+  std::size_t unregisteredFrames() const;  // frames posed by the prediction
+  // Why point-to-plane may find no normals in the map ("" when not that):
+  // for the message on a frame that failed to register.
+  std::string sparseMapHint() const;
 
  private:
+  // The constant-velocity guess for a scan at `stamp`.
+  Pose predictedMotion(std::optional<double> stamp) const;
+  // Aligns the source from `start` (world or previous-scan frame), coarse
+  // then fine where the prediction's error calls for it; false when
+  // registration failed (`why` says how).
+  bool alignFrom(const Pose& start, double distance, Pose& registered, StopReason& why);
+  // The ICP's final pose scored as a truncated square: each source point's
+  // squared distance to its nearest target point, at most distance^2.
+  double truncatedFit(double distance);
   // The registered scan becomes the next target: itself, or its part of the
   // map (`thinned`: the scan in map voxels).
   void keepAsTarget(const PointCloud& scan, PointCloud thinned, const Pose& pose);
-  // Why point-to-plane may find no normals in the map ("" when not that).
-  std::string sparseMapHint() const;
   // The latest scan's share of the map (map voxels, its pose), entered when
   // the map is next needed.
   struct Pending {
@@ -104,7 +134,9 @@ class Odometry {
   Trajectory poses_;
   std::vector<FrameResult> frames_;
   Pose velocity_ = Pose::Identity();
-  std::size_t target_points_ = 0;  // frame to frame: the previous scan's
+  std::optional<double> last_stamp_, last_gap_;  // the last scan's time, and the gap before it
+  std::size_t target_points_ = 0;                // frame to frame: the previous scan's
+  std::size_t source_points_ = 0;                // this frame's
   PointCloud last_scan_world_;
   std::shared_ptr<PointCloud> target_, spare_target_;  // the map's points: this frame's target, the last one's
 };
@@ -113,6 +145,7 @@ struct OdometryResult {
   Trajectory velodyne_poses;  // world <- Velodyne, starting at the identity
   std::vector<FrameResult> frames;
   std::vector<double> times;  // each pose's time (s): the scans' stamps, else times.txt's, else empty
+  std::string failure_hint;   // Odometry::sparseMapHint(), for the frames that failed to register
 };
 
 // The last frame of [first, last] in the sequence (a range past the end ends
@@ -122,7 +155,8 @@ struct OdometryResult {
 std::size_t lastFrameOf(std::size_t first, std::size_t last, const Sequence& seq, const std::string& who);
 
 // `progress(done, total)` is called after each frame. Throws on unreadable
-// scans and failed alignments: odometry cannot continue then.
+// scans (odometry cannot continue then); frames that fail to register are
+// flagged in the result and the run goes on.
 OdometryResult runOdometry(const Sequence& sequence, IterativeClosestPoint& icp, const OdometryOptions& options,
                            const std::function<void(std::size_t, std::size_t)>& progress = {});
 

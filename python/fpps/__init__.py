@@ -192,14 +192,24 @@ class Odometry:
                                normal_radius, huber, normal_neighbors=normal_neighbors),
             _backend_options(device, None, threads), o)
 
-    def register(self, points, prior=None, times=None):
+    def register(self, points, prior=None, times=None, stamp=None):
         """Registers the next scan ((N, 3) or (N, 4) array) and returns its 4 x 4 pose. Releases the GIL.
 
+        A scan that cannot be registered (too few or degenerate correspondences) is posed by the
+        prediction and listed in `unregistered`; the run goes on.
         prior: the motion since the previous scan from another source (IMU, wheels, GNSS; 4 x 4, mapping this
         scan's points into the previous scan's frame) as the prediction in place of constant velocity.
         times: each point's capture time (s, any origin), for deskew=True; without them it goes by azimuth.
+        stamp: the scan's time (s, any origin): constant velocity then goes by time (keyframes at
+        irregular times), as `fpps odometry` does with times.txt or a recording's stamps.
         """
-        return self._odometry.register(points, None if times is None else np.asarray(times, np.float32), prior)
+        return self._odometry.register(points, None if times is None else np.asarray(times, np.float32), prior,
+                                       None if stamp is None else float(stamp))
+
+    @property
+    def unregistered(self) -> List[int]:
+        """The frames that could not be registered (posed by the prediction, kept out of the map)."""
+        return self._odometry.unregistered
 
     @property
     def poses(self):

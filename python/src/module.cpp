@@ -212,7 +212,7 @@ class PyOdometry {
              const OdometryOptions& o)
       : icp_(backend, s, b), odometry_(icp_.engine(), o) {}
   py::array_t<double> registerFrame(const py::handle& points, const std::optional<std::vector<float>>& times,
-                                    const py::handle& prior_motion) {
+                                    const py::handle& prior_motion, std::optional<double> stamp) {
     PointCloud c = toCloud(points, "points");
     std::optional<Pose> prior;
     if (!prior_motion.is_none()) prior = toMatrix(prior_motion, "prior");
@@ -223,7 +223,7 @@ class PyOdometry {
     Pose p;
     {
       py::gil_scoped_release release;
-      p = odometry_.registerFrame(c, t, prior);
+      p = odometry_.registerFrame(c, t, prior, stamp);
     }
     return toArray(p);
   }
@@ -234,6 +234,12 @@ class PyOdometry {
     return v;
   }
   std::size_t mapPoints() const { return odometry_.localMap().size(); }
+  std::vector<std::size_t> unregistered() const {
+    std::vector<std::size_t> v;
+    for (const auto& f : odometry_.frames())
+      if (!f.registered) v.push_back(f.frame);
+    return v;
+  }
 
  private:
   Icp icp_;
@@ -376,7 +382,8 @@ PYBIND11_MODULE(_fpps, m) {
   py::class_<PyOdometry>(m, "Odometry")
       .def(py::init<std::optional<std::string>, Settings, BackendOptions, OdometryOptions>())
       .def("register", &PyOdometry::registerFrame, py::arg("points"), py::arg("times") = py::none(),
-           py::arg("prior") = py::none())
+           py::arg("prior") = py::none(), py::arg("stamp") = py::none())
+      .def_property_readonly("unregistered", &PyOdometry::unregistered)
       .def_property_readonly("poses", &PyOdometry::poses)
       .def_property_readonly("latencies_ms", &PyOdometry::latencies)
       .def_property_readonly("map_points", &PyOdometry::mapPoints);

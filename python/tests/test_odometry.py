@@ -46,8 +46,11 @@ def test_odometry_errors():
         fpps.Odometry(map="global")
     odo = fpps.Odometry()
     odo.register(street(seed=11))
-    with pytest.raises(RuntimeError, match="lost track"):
-        odo.register(street(seed=11) + np.float32(500))
+    # 500 m away, no correspondence: posed by the prediction (the identity motion), flagged, and the run goes on.
+    np.testing.assert_array_equal(odo.register(street(seed=11) + np.float32(500)), np.eye(4))
+    assert odo.unregistered == [1]
+    odo.register(street(seed=11))
+    assert odo.unregistered == [1] and len(odo.poses) == 3
     with pytest.raises(ValueError):
         odo.register(np.zeros((5, 5), np.float32))
 

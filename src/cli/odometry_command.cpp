@@ -25,12 +25,21 @@ namespace {
 
 struct OdometryFlags {
   std::string dir, topic, prior, poses, tum, csv, frames, init_model = "constant-velocity", map = "local",
-                                                          deskew = "off", threshold = "fixed";
+                                                          deskew = "off", threshold = "fixed", velocity_by = "time",
+                                                          coarse_to_fine = "on";
   OdometryOptions options;
   SequenceOptions sequence;
   std::size_t synthetic_frames = 100;
   IcpFlags icp{IcpSettings::odometry()};  // align and bench keep the paper's point-to-point
 };
+
+// A CSV field: quoted where it holds a comma or a quote (RFC 4180).
+std::string csvField(const std::string& x) {
+  if (x.find_first_of(",\"") == std::string::npos) return x;
+  std::string q = "\"";
+  for (char c : x) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
 
 std::string settings(const OdometryFlags& f) {
   std::ostringstream distance;
@@ -43,22 +52,49 @@ std::string settings(const OdometryFlags& f) {
          (f.threshold == "adaptive" ? "adaptive max distance" : distance.str());
 }
 
+// Each frame that failed to register, one line on stderr: the run went on
+// with the prediction as its pose.
+std::size_t reportUnregistered(const std::vector<FrameResult>& frames, const std::string& hint) {
+  std::size_t n = 0;
+  for (const auto& fr : frames)
+    if (!fr.registered) {
+      ++n;
+      std::cerr << "fpps: warning: frame " << fr.frame << " not registered (" << toString(fr.stop) << hint
+                << "): posed by the prediction, kept out of the map\n";
+    }
+  return n;
+}
+
 // Registration's own conditioning, where it says some motion was barely
 // fixed by the scans: on stderr, before the summary.
+// Runs of consecutive frames as "3-7, 12, 15-16".
+std::string frameRanges(const std::vector<std::size_t>& frames) {
+  std::ostringstream s;
+  for (std::size_t i = 0; i < frames.size();) {
+    std::size_t j = i;
+    while (j + 1 < frames.size() && frames[j + 1] == frames[j] + 1) ++j;
+    s << (i ? ", " : "") << frames[i];
+    if (j > i) s << "-" << frames[j];
+    i = j + 1;
+  }
+  return s.str();
+}
+
 void warnOfWeakFrames(const std::vector<FrameResult>& frames) {
-  std::size_t weak = 0;
+  std::vector<std::size_t> weak;
   const FrameResult* worst = nullptr;
   for (const auto& fr : frames)
     if (fr.weaklyConstrained()) {
-      ++weak;
+      weak.push_back(fr.frame);
       if (!worst || fr.conditioning.ratio < worst->conditioning.ratio) worst = &fr;
     }
   if (!worst) return;
-  std::cerr << "fpps: warning: " << weak << " of " << frames.size()
+  std::cerr << "fpps: warning: " << weak.size() << " of " << frames.size()
             << " frames weakly constrained (conditioning down to " << worst->conditioning.ratio << " at frame "
             << worst->frame << ", under " << kWeakConditioning << "): least fixed " << worst->conditioning.weakestName()
             << ", of the translations " << worst->conditioning.weakestTranslationName()
-            << "; the poses along it rest on the prediction (a corridor, a tunnel?): see --csv's conditioning\n";
+            << "; the poses along it rest on the prediction (a corridor, a tunnel?): see --csv's conditioning\n"
+            << "fpps: weakly constrained frames: " << frameRanges(weak) << "\n";
 }
 
 int run(OdometryFlags& f) {
@@ -74,6 +110,8 @@ int run(OdometryFlags& f) {
   f.options.map = f.map == "local" ? MapMode::Local : MapMode::Frame;
   f.options.deskew = f.deskew == "on";
   f.options.adaptive_threshold = f.threshold == "adaptive";
+  f.options.by_time = f.velocity_by == "time";
+  f.options.coarse_to_fine = f.coarse_to_fine == "on";
   f.options.fitness = f.options.covariance = !f.csv.empty();  // only the CSV reports them
   const Sequence seq = openSequence(f.dir, f.topic, "odometry", f.sequence);
   if (!f.prior.empty()) f.options.prior = std::make_shared<MotionPrior>(MotionPrior::read(f.prior, seq.velo_to_cam));
@@ -83,6 +121,7 @@ int run(OdometryFlags& f) {
   icp.hardwareInitialize();
   ProgressBar bar("odometry");
   const OdometryResult r = runOdometry(seq, icp, f.options, [&](std::size_t d, std::size_t t) { bar.update(d, t); });
+  const std::size_t unregistered = reportUnregistered(r.frames, r.failure_hint);
 
   const std::size_t first = f.options.first;
   const Pose anchor = seq.ground_truth ? (*seq.ground_truth)[first] : Pose::Identity();
@@ -103,14 +142,15 @@ int run(OdometryFlags& f) {
   }
   if (!f.csv.empty()) {
     std::ofstream csv(f.csv);
-    csv << "frame,latency_ms,map_ms,iterations,converged,fitness,rmse,max_distance,conditioning,weakest,weakest_"
-           "translation,std_rx_rad,std_ry_rad,std_rz_rad,std_tx_m,std_ty_m,std_tz_m"
+    csv << "frame,registered,latency_ms,map_ms,iterations,converged,fitness,rmse,max_distance,conditioning,weakest,"
+           "weakest_translation,std_rx_rad,std_ry_rad,std_rz_rad,std_tx_m,std_ty_m,std_tz_m"
         << (gt.empty() ? "" : ",trans_err_m,rot_err_deg") << "\n";
     for (std::size_t i = 0; i < r.frames.size(); ++i) {
       const auto& fr = r.frames[i];
-      csv << fr.frame << "," << fr.latency_ms << "," << fr.map_ms << "," << fr.iterations << "," << fr.converged << ","
-          << fr.fitness << "," << fr.rmse << "," << fr.max_correspondence_distance << "," << fr.conditioning.ratio
-          << "," << fr.conditioning.weakestName() << "," << fr.conditioning.weakestTranslationName();
+      csv << fr.frame << "," << fr.registered << "," << fr.latency_ms << "," << fr.map_ms << "," << fr.iterations << ","
+          << fr.converged << "," << fr.fitness << "," << fr.rmse << "," << fr.max_correspondence_distance << ","
+          << fr.conditioning.ratio << "," << csvField(fr.conditioning.weakestName()) << ","
+          << csvField(fr.conditioning.weakestTranslationName());
       const Eigen::Matrix<double, 6, 1> sd = fr.covariance.matrix.diagonal().cwiseSqrt();
       for (int k = 0; k < 6; ++k) csv << "," << (fr.covariance.valid ? sd(k) : NAN);
       if (!gt.empty()) csv << "," << errors[i].translation_m << "," << errors[i].rotation_deg;
@@ -130,8 +170,9 @@ int run(OdometryFlags& f) {
     mean_ms += latency[i] / double(latency.size());
     mean_map += map_ms[i] / double(latency.size());
   }
-  std::cout << "sequence " << seq.name << ", " << r.frames.size() << " frames registered, backend "
-            << icp.backend().description() << "\n"
+  std::cout << "sequence " << seq.name << ", " << r.frames.size() - unregistered << " frames registered"
+            << (unregistered ? ", " + std::to_string(unregistered) + " not (posed by the prediction)" : "")
+            << ", backend " << icp.backend().description() << "\n"
             << "odometry: " << settings(f) << "\n"
             << "latency per frame: mean " << mean_ms << " ms, median " << quantile(latency, 0.5) << " ms, "
             << (latency.size() >= kP99Samples ? "p99 " + std::to_string(quantile(latency, 0.99)) + " ms"
@@ -164,6 +205,14 @@ Verb addOdometry(CLI::App& app) {
                   "camera frame as --poses writes) instead of --init-model");
   cmd->add_option("--init-model", f->init_model, "initial guess per frame (default constant-velocity)")
       ->check(CLI::IsMember({"none", "constant-velocity"}));
+  cmd->add_option("--velocity-by", f->velocity_by,
+                  "constant velocity per second where the scans have stamps or times.txt (time, default) or per "
+                  "frame")
+      ->check(CLI::IsMember({"time", "frame"}));
+  cmd->add_option("--coarse-to-fine", f->coarse_to_fine,
+                  "first align at 3 sigma of the prediction's measured error where that exceeds the max distance "
+                  "(on, default; off)")
+      ->check(CLI::IsMember({"on", "off"}));
   cmd->add_option(
          "--map", f->map,
          "register against a local voxel map of the previous scans (local, default) or the previous scan (frame)")

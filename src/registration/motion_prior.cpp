@@ -22,6 +22,8 @@ std::size_t firstRecordWidth(const std::string& text) {
   return 0;
 }
 
+}  // namespace
+
 Pose interpolate(const Pose& a, const Pose& b, double s) {
   const Eigen::Quaterniond qa(Eigen::Matrix3d(a.topLeftCorner<3, 3>())), qb(Eigen::Matrix3d(b.topLeftCorner<3, 3>()));
   Pose P = Pose::Identity();
@@ -30,7 +32,9 @@ Pose interpolate(const Pose& a, const Pose& b, double s) {
   return P;
 }
 
-}  // namespace
+Pose scaledMotion(const Pose& motion, double s) {
+  return interpolate(Pose::Identity(), motion, s);
+}
 
 MotionPrior MotionPrior::read(const std::string& path, const Eigen::Matrix4d& velo_to_cam) {
   const std::string text = readFileBytes(path, std::size_t(1) << 30);

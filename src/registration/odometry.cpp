@@ -12,6 +12,7 @@
 #include "fpps/deskew.h"
 #include "fpps/io.h"
 #include "fpps/sampling.h"
+#include "fpps/scan_range.h"
 
 namespace fpps {
 
@@ -54,7 +55,8 @@ Odometry::Odometry(IterativeClosestPoint& icp, const OdometryOptions& o)
   if (!(o.map_voxel > 0)) throw std::invalid_argument("fpps: odometry map voxel must be > 0");
 }
 
-Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& times, const std::optional<Pose>& prior) {
+Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& times, const std::optional<Pose>& prior,
+                             std::optional<double> stamp) {
   if (!times.empty() && times.size() != raw.size())
     throw std::invalid_argument("fpps: odometry: " + std::to_string(times.size()) + " capture times for a scan of " +
                                 std::to_string(raw.size()) + " points");
@@ -63,7 +65,10 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   // Predict: x_pred = x_{t-1} * velocity (constant velocity), or the prior's motion ...
   const Pose& last = poses_.empty() ? Pose::Identity() : poses_.back();
   if (prior && !prior->allFinite()) throw std::invalid_argument("fpps: odometry: the motion prior is not finite");
-  const Pose guess = prior ? *prior : o_.constant_velocity ? velocity_ : Pose::Identity();
+  if (stamp && !std::isfinite(*stamp)) throw std::invalid_argument("fpps: odometry: the scan's stamp is not finite");
+  const Pose guess = prior ? *prior : o_.constant_velocity ? predictedMotion(stamp) : Pose::Identity();
+  if (stamp) last_gap_ = last_stamp_ ? std::optional<double>(*stamp - *last_stamp_) : std::nullopt;
+  last_stamp_ = stamp;
   // ... deskew with the predicted motion over the scan (its finite points:
   // the scan itself when all are).
   const bool local = o_.map == MapMode::Local;
@@ -78,7 +83,6 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
     return poses_.back();
   }
   const double distance = o_.adaptive_threshold ? 3.0 * threshold_.sigma() : fixed_distance_;
-  icp_.setMaxCorrespondenceDistance(distance);
   // Independent preparations, one per core: the source (a voxel grid first
   // spreads it evenly, as far points constrain rotation; then the sample)
   // and the scan's share of the map; the target (the map's points, in world
@@ -105,43 +109,103 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
         icp_.setInputTarget(std::shared_ptr<const PointCloud>(target_));
         map_ms += msSince(t);
       });
+  source_points_ = source.size();
   icp_.setInputSource(std::move(source));
   // Register: against the map in world coordinates, or the previous scan.
+  // From the prediction; failing that, from the last pose (the prediction
+  // may be what failed); failing both, the frame is posed by the prediction.
   const Pose prediction = local ? Pose(last * guess) : guess;
-  icp_.setTransformationMatrix(prediction.cast<float>());
-  const Pose registered = icp_.align().cast<double>();
+  Pose registered = prediction;
+  StopReason why = StopReason::NotStarted;
+  const bool ok = alignFrom(prediction, distance, registered, why) ||
+                  (!guess.isIdentity() && alignFrom(local ? last : Pose(Pose::Identity()), distance, registered, why));
+  if (!ok) registered = prediction;
   map_ms += local ? icp_.getLastPreparationMs() : 0;  // the map's grid build
-  const StopReason why = icp_.getStopReason();
-  if (why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate)
-    throw std::runtime_error("fpps: odometry lost track at frame " + std::to_string(index) + ": " + toString(why) +
-                             sparseMapHint());
   const Pose pose = local ? registered : Pose(last * registered);
   const Pose motion = local ? Pose(last.inverse() * pose) : registered;
-  if (o_.adaptive_threshold) threshold_.update((last * guess).inverse() * pose);
+  // The first motion, predicted by no velocity yet, counts too: the coarse stage is then on for a
+  // swung sensor's second frame (and for KITTI's first few, until the RMS falls under a third of 1 m).
+  const double reach = !ok ? 0 : o_.max_range > 0 ? o_.max_range : rangeQuantile(scan, 0.95);
+  if (reach > 0) threshold_.update((last * guess).inverse() * pose, reach);
   // Diagnostics against this frame's target, kept out of the latency: a search pass each.
   const auto diagnostics = std::chrono::steady_clock::now();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   FrameResult r{};
   r.frame = index;
+  r.registered = ok;
+  r.stop = why;
   r.iterations = icp_.getIterations();
-  r.converged = icp_.hasConverged();
-  r.fitness = o_.fitness ? icp_.getFitnessScore() : std::numeric_limits<double>::quiet_NaN();
-  r.rmse = std::sqrt(icp_.getFitnessScore(distance * distance));
+  r.converged = ok && icp_.hasConverged();
+  r.fitness = ok && o_.fitness ? icp_.getFitnessScore() : nan;
+  r.rmse = ok ? std::sqrt(icp_.getFitnessScore(distance * distance)) : nan;
   r.max_correspondence_distance = distance;
   r.conditioning = icp_.getConditioning();
-  if (o_.covariance) r.covariance = icp_.getCovariance();
+  if (ok && o_.covariance) r.covariance = icp_.getCovariance();
   r.motion = motion;
   const double diagnostics_ms = msSince(diagnostics);
 
   // Update: the new scan becomes (part of) the next target.
   const auto t = std::chrono::steady_clock::now();
   r.target_points = local ? target_->size() : target_points_;
-  keepAsTarget(scan, std::move(thinned), pose);
+  // A frame posed by the prediction stays out of the map (a misplaced scan
+  // would misplace the next ones); frame to frame it is the next target all
+  // the same, as the next motion is measured from it.
+  if (ok || !local) keepAsTarget(scan, std::move(thinned), pose);
   r.map_ms = map_ms + (local ? msSince(t) : 0);
   poses_.push_back(pose);
   velocity_ = motion;
   r.latency_ms = msSince(start) - diagnostics_ms;
   frames_.push_back(r);
   return pose;
+}
+
+Pose Odometry::predictedMotion(std::optional<double> stamp) const {
+  if (!o_.by_time || !stamp || !last_stamp_ || !last_gap_ || !(*last_gap_ > 0)) return velocity_;
+  const double ratio = (*stamp - *last_stamp_) / *last_gap_;
+  if (!(ratio < 1 - 1e-4)) return velocity_;  // no farther than the last step; a steady rate's jitter is 1
+  return scaledMotion(velocity_, std::max(ratio, 0.0));
+}
+
+bool Odometry::alignFrom(const Pose& start, double distance, Pose& registered, StopReason& why) {
+  auto failed = [&] {
+    why = icp_.getStopReason();
+    return why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate;
+  };
+  auto alignAt = [&](const Pose& from, double d) {
+    icp_.setMaxCorrespondenceDistance(d);
+    icp_.setTransformationMatrix(from.cast<float>());
+    return Pose(icp_.align().cast<double>());
+  };
+  const double coarse = 3.0 * threshold_.sigma();
+  const bool two_ways = o_.coarse_to_fine && threshold_.samples() > 0 && coarse > distance;
+  // Coarse then fine: the scan brought within the max distance where the prediction's error exceeds it ...
+  Pose from_coarse = start;
+  double coarse_fit = INFINITY;
+  if (two_ways) {
+    const Pose near = alignAt(start, coarse);
+    if (!failed()) {
+      from_coarse = alignAt(near, distance);
+      if (!failed() && from_coarse.allFinite()) coarse_fit = truncatedFit(distance);
+    }
+  }
+  // ... and straight from the start (a coarse pass may slide on a large threshold): the better fit.
+  registered = alignAt(start, distance);
+  const bool direct = !failed() && registered.allFinite();
+  if (!two_ways || (direct && truncatedFit(distance) <= coarse_fit)) return direct;
+  if (!std::isfinite(coarse_fit)) return false;
+  registered = alignAt(from_coarse, distance);  // its state in the ICP (iterations, covariance): one short align
+  return !failed() && registered.allFinite();
+}
+
+double Odometry::truncatedFit(double distance) {
+  const Correspondences near = icp_.getCorrespondences();
+  double sum = 0;
+  for (const Correspondence& c : near) sum += c.squared_distance;
+  return sum + double(source_points_ - std::min(near.size(), source_points_)) * distance * distance;
+}
+
+std::size_t Odometry::unregisteredFrames() const {
+  return std::size_t(std::count_if(frames_.begin(), frames_.end(), [](const FrameResult& f) { return !f.registered; }));
 }
 
 void Odometry::keepAsTarget(const PointCloud& scan, PointCloud thinned, const Pose& pose) {
@@ -183,16 +247,20 @@ OdometryResult runOdometry(const Sequence& seq, IterativeClosestPoint& icp, cons
   Odometry odometry(icp, o);
   std::vector<double> stamps;
   std::optional<double> previous_time;
+  std::optional<std::int64_t> first_stamp_ns;
   for (std::size_t i = o.first; i <= last; ++i) {
     const StampedScan scan = seq.readScan(i);
-    std::optional<double> time;
-    if (scan.stamp_ns)
+    std::optional<double> time, since_first;  // since_first: in ns before seconds, exact at any epoch
+    if (scan.stamp_ns) {
+      if (!first_stamp_ns) first_stamp_ns = *scan.stamp_ns;
       time = double(*scan.stamp_ns) * 1e-9;
-    else if (i < seq.times.size())
-      time = seq.times[i];
+      since_first = double(*scan.stamp_ns - *first_stamp_ns) * 1e-9;
+    } else if (i < seq.times.size()) {
+      time = since_first = seq.times[i];
+    }
     std::optional<Pose> prior;
     if (o.prior && i > o.first) prior = o.prior->motion(i, previous_time, time);
-    odometry.registerFrame(scan.points, scan.times, prior);
+    odometry.registerFrame(scan.points, scan.times, prior, since_first);
     if (scan.stamp_ns) stamps.push_back(*time);
     previous_time = time;
     if (progress && i > o.first) progress(i - o.first, last - o.first);
@@ -200,7 +268,8 @@ OdometryResult runOdometry(const Sequence& seq, IterativeClosestPoint& icp, cons
   const std::size_t n = odometry.poses().size();
   if (stamps.size() != n && seq.times.size() >= o.first + n)
     stamps.assign(seq.times.begin() + long(o.first), seq.times.begin() + long(o.first + n));
-  return {odometry.poses(), odometry.frames(), stamps.size() == n ? stamps : std::vector<double>{}};
+  return {odometry.poses(), odometry.frames(), stamps.size() == n ? stamps : std::vector<double>{},
+          odometry.sparseMapHint()};
 }
 
 Trajectory toCameraPoses(const Trajectory& velodyne, const Eigen::Matrix4d& Tr, const Pose& first) {
