@@ -11,6 +11,7 @@
 #include "cli_helpers.h"
 #include "fpps/deskew.h"
 #include "fpps/evaluation.h"
+#include "fpps/io.h"
 #include "fpps/odometry.h"
 #include "fpps/synthetic_lidar.h"
 
@@ -78,6 +79,39 @@ TEST(SyntheticSensors, EachScanHasItsSensorsBeamsFieldOfViewAndLayout) {
   }
 }
 
+// A Livox Avia-like rosette, counted from the files `fpps synth` writes:
+// its field of view, about 5000 rays a scan, no rings, and a pattern that
+// goes on from scan to scan rather than repeating.
+TEST(SyntheticSensors, TheRosetteIsANarrowNonRepetitiveFieldWithoutRings) {
+  const std::string root = ::testing::TempDir() + "fpps_rosette_layout";
+  std::system(("rm -rf " + root).c_str());
+  ASSERT_EQ(test::runCli("synth --out " + root + " --frames 2 --sensor rosette").status, 0);
+  const PointCloud a = readCloud(root + "/sequences/00/velodyne/000000.bin");
+  const PointCloud b = readCloud(root + "/sequences/00/velodyne/000001.bin");
+  for (const PointCloud* scan : {&a, &b}) {
+    EXPECT_LE(scan->size(), 5000u);
+    EXPECT_GT(scan->size(), 2500u);  // the sky returns nothing
+    double left = 0, right = 0;
+    for (std::size_t i = 0; i < scan->size(); ++i) {
+      const Eigen::Vector3f p = scan->point(i);
+      const double az = std::atan2(double(p.y()), double(p.x())) * 180 / M_PI;
+      EXPECT_GT(p.x(), 0.0f) << "looks forward";
+      left = std::max(left, az), right = std::min(right, az);
+    }
+    EXPECT_NEAR(left - right, 70.4, 1.5);
+    const Beams rows = beamsOf(*scan);
+    EXPECT_NEAR(rows.lowest, -38.6, 1.0);
+    EXPECT_LT(rows.highest, 38.6 + 0.1);
+    std::set<long> elevations;  // a tenth of a degree each: a ring sensor fills one or two per beam
+    for (std::size_t i = 0; i < scan->size(); ++i) {
+      const Eigen::Vector3f p = scan->point(i);
+      elevations.insert(std::lround(std::atan2(double(p.z()), double(p.head<2>().norm())) * 1800 / M_PI));
+    }
+    EXPECT_GT(elevations.size(), 400u) << "elevations fill the field: no rings";
+  }
+  EXPECT_NE(a.point(0), b.point(0)) << "the next scan goes on along the rosette";
+}
+
 double numberAfter(const std::string& out, const std::string& label) {
   const std::size_t at = out.find(label);
   return at == std::string::npos ? -1.0 : std::stod(out.substr(at + label.size()));
@@ -121,6 +155,7 @@ TEST(SyntheticOdometry, ABareCorridorIsReportedAsWeaklyConstrainedAlongIt) {
   const auto r = test::runCli("odometry " + root + "/sequences/00 --csv " + root + "/frames.csv");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("19 of 19 frames weakly constrained"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("weakly constrained frames: 1-19\n"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("of the translations translation along x"), std::string::npos) << r.err;
   EXPECT_NE(test::slurp(root + "/frames.csv").find(",translation along x"), std::string::npos);
 }
@@ -209,6 +244,44 @@ TEST(SyntheticOdometry, CaptureTimesDeskewAMovingSweepAtLeastAsWellAsAzimuth) {
       EXPECT_EQ(off, 0u) << start << ", frame " << f;
     }
   }
+}
+
+}  // namespace
+}  // namespace fpps
+
+namespace fpps {
+namespace {
+
+// FNV-1a over raw bytes: a value that changes with any bit.
+std::uint64_t fnv1a(const void* data, std::size_t bytes, std::uint64_t h = 1469598103934665603ull) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+// fpps's outputs are the same bits on every x86-64 CPU (no code chosen by CPU
+// features changes a result): a hash of a synthetic sequence and of the
+// answers of each method on it, pinned. Measured on a Zen 5 (AVX-512) and the
+// same under valgrind's AVX2 CPU; a differing CPU breaks the bit-identity promise.
+TEST(BitIdentity, TheSyntheticScansAndAnswersAreTheSameBitsOnEveryCpu) {
+  SyntheticLidarOptions o;
+  o.frames = 3;
+  o.sensor = SyntheticSensor::Vlp16;
+  const SyntheticSequence s = simulateLidarSequence(o);
+  std::uint64_t scans = 1469598103934665603ull;
+  for (const PointCloud& scan : s.scans) scans = fnv1a(scan.data(), 4 * sizeof(float) * scan.size(), scans);
+  EXPECT_EQ(scans, 0x75c0593b3647c47full) << std::hex << scans;
+  std::uint64_t answers = 1469598103934665603ull;
+  for (Method m : {Method::PointToPoint, Method::PointToPlane, Method::Gicp}) {
+    IterativeClosestPoint icp("cpu");
+    icp.setSettings(IcpSettings::odometry());
+    icp.setMethod(m);
+    icp.setInputTarget(s.scans[0]);
+    icp.setInputSource(s.scans[1]);
+    const Eigen::Matrix4f T = icp.align();
+    answers = fnv1a(T.data(), sizeof(float) * 16, answers);
+  }
+  EXPECT_EQ(answers, 0x3aece2ad18c95a25ull) << std::hex << answers;
 }
 
 }  // namespace

@@ -17,17 +17,19 @@
 namespace fpps {
 
 enum class SyntheticSensor {
-  Hdl64,  // Velodyne HDL-64E: 64 beams, +2 to -24.9 degrees, 2083 azimuths, 120 m
-  Vlp16,  // Velodyne VLP-16: 16 beams, +-15 degrees, 1800 azimuths (0.2 degrees), 100 m
-  Os128,  // Ouster OS-128: 128 beams, +-22.5 degrees, 1024 azimuths, 120 m; organized, 128 rows of
-          // 1024, with missing returns as (0, 0, 0) as Ouster's driver writes them
+  Hdl64,    // Velodyne HDL-64E: 64 beams, +2 to -24.9 degrees, 2083 azimuths, 120 m
+  Vlp16,    // Velodyne VLP-16: 16 beams, +-15 degrees, 1800 azimuths (0.2 degrees), 100 m
+  Os128,    // Ouster OS-128: 128 beams, +-22.5 degrees, 1024 azimuths, 120 m; organized, 128 rows of
+            // 1024, with missing returns as (0, 0, 0) as Ouster's driver writes them
+  Rosette,  // a Livox Avia-like solid-state sensor: 70.4 x 77.2 degrees looking forward, 5000 rays a
+            // scan along a rosette (two counter-rotating prisms) that never repeats, no rings, 190 m
 };
 enum class SyntheticScene {
   Street,    // the procedural street
   Corridor,  // a long straight corridor, 3.2 m wide and 3 m high, of bare walls: little fixes
              // the position along it
 };
-// "hdl64", "vlp16", "os128"; "street", "corridor" (std::invalid_argument otherwise).
+// "hdl64", "vlp16", "os128", "rosette"; "street", "corridor" (std::invalid_argument otherwise).
 SyntheticSensor syntheticSensor(const std::string& name);
 SyntheticScene syntheticScene(const std::string& name);
 

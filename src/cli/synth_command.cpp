@@ -19,8 +19,9 @@ Verb addSynth(CLI::App& app) {
   auto sensor = std::make_shared<std::string>("hdl64");
   auto scene = std::make_shared<std::string>("street");
   cmd->add_option("--sensor", *sensor,
-                  "hdl64 (Velodyne HDL-64E, default), vlp16 (VLP-16), os128 (Ouster OS-128, organized)")
-      ->check(CLI::IsMember({"hdl64", "vlp16", "os128"}));
+                  "hdl64 (Velodyne HDL-64E, default), vlp16 (VLP-16), os128 (Ouster OS-128, organized), rosette "
+                  "(a Livox Avia-like 70 x 77 degree non-repetitive solid-state sensor, ~5k points a scan)")
+      ->check(CLI::IsMember({"hdl64", "vlp16", "os128", "rosette"}));
   cmd->add_option("--scene", *scene, "street (default) or corridor (bare walls: weakly constrained along it)")
       ->check(CLI::IsMember({"street", "corridor"}));
   cmd->add_option("--heading-swing", o->heading_swing_deg,

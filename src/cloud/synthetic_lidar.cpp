@@ -23,8 +23,34 @@ struct SensorModel {
   bool organized;                       // every ray a point, missing returns at (0, 0, 0), rows by beam
 };
 
+// The rosette's field of view (degrees, full width), rays a scan and prism rates (turns a scan,
+// in a ratio that never repeats: the pattern goes on from scan to scan).
+constexpr double kRosetteAzimuthDeg = 70.4, kRosetteElevationDeg = 77.2, kRosetteRange = 190.0;
+constexpr int kRosetteRays = 5000;
+constexpr double kRosettePrism1 = 7.3, kRosettePrism2 = -11.9 * 1.0007;
+
+// A ray's direction in the sensor frame, its azimuth (for culling) and capture time (0..1 of the scan).
+struct RayDirection {
+  Eigen::Vector3d local;
+  double azimuth, capture;
+  int row, column;  // an organized sensor's cell
+};
+
+// Ray k of scan `frame` along the rosette: the sum of two counter-rotating
+// unit vectors, scaled to the field of view.
+RayDirection rosetteRay(std::size_t frame, int k) {
+  const double t = double(frame) + double(k) / kRosetteRays;  // in scans since the first
+  const double a1 = 2 * kPi * kRosettePrism1 * t, a2 = 2 * kPi * kRosettePrism2 * t;
+  const double u = 0.5 * (std::cos(a1) + std::cos(a2)), v = 0.5 * (std::sin(a1) + std::sin(a2));
+  const double az = u * 0.5 * kRosetteAzimuthDeg * kPi / 180, el = v * 0.5 * kRosetteElevationDeg * kPi / 180;
+  return {Eigen::Vector3d(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el)), az,
+          double(k) / kRosetteRays, 0, k};
+}
+
 SensorModel sensorModel(SyntheticSensor s) {
   switch (s) {
+    case SyntheticSensor::Rosette:
+      return {1, kRosetteRays, 0.0, 0.0, kRosetteRange, false};
     case SyntheticSensor::Vlp16:
       return {16, 1800, 15.0, 30.0, 100.0, false};
     case SyntheticSensor::Os128:
@@ -212,7 +238,8 @@ SyntheticSensor syntheticSensor(const std::string& name) {
   if (name == "hdl64") return SyntheticSensor::Hdl64;
   if (name == "vlp16") return SyntheticSensor::Vlp16;
   if (name == "os128") return SyntheticSensor::Os128;
-  throw std::invalid_argument("fpps: unknown synthetic sensor '" + name + "' (hdl64, vlp16, os128)");
+  if (name == "rosette") return SyntheticSensor::Rosette;
+  throw std::invalid_argument("fpps: unknown synthetic sensor '" + name + "' (hdl64, vlp16, os128, rosette)");
 }
 
 SyntheticScene syntheticScene(const std::string& name) {
@@ -274,40 +301,46 @@ SyntheticSequence simulateLidarSequence(const SyntheticLidarOptions& o) {
       out.reflectance.resize(reflectance_start + scan.size(), 0.0f);
       times.resize(scan.size(), 0.0f);
     }
-    for (int a = 0; a < m.azimuths; ++a) {
-      const double az = 2 * kPi * a / m.azimuths, ca = std::cos(az), sa = std::sin(az);
+    // Capture time in the sweep, 0 to 1, clockwise from its start; where the
+    // sensor is then: the fraction (t - 0.5) of the sweep's motion (deskew's model).
+    auto cast = [&](const RayDirection& r) {
+      const double az = r.azimuth < 0 ? r.azimuth + 2 * kPi : r.azimuth;
       const auto& candidates = bins[std::size_t(int(az * 180 / kPi) % kBins)];
-      // Capture time in the sweep, 0 to 1, clockwise from its start; where the
-      // sensor is then: the fraction (t - 0.5) of the sweep's motion (deskew's model).
-      const double start = o.sweep_start_deg * kPi / 180;
-      const double capture = std::fmod(std::fmod(start - az, 2 * kPi) + 2 * kPi, 2 * kPi) / (2 * kPi);
       const Eigen::Matrix3d R_at =
-          R * Eigen::AngleAxisd((capture - 0.5) * turn.angle(), turn.axis()).toRotationMatrix();
-      const Eigen::Vector3d origin_at = origin + R * ((capture - 0.5) * shift);
-      for (int b = 0; b < m.beams; ++b) {
-        const double el = (m.top_deg - m.span_deg * b / (m.beams - 1)) * kPi / 180;
-        const Eigen::Vector3d local(std::cos(el) * ca, std::cos(el) * sa, std::sin(el));
-        const Ray ray = o.moving_sweep ? Ray{origin_at, R_at * local} : Ray{origin, R * local};
-        // Ground plane z = sx x + sy y.
-        double t = std::numeric_limits<double>::infinity();
-        const double denom = ray.d.z() - world.slope_x * ray.d.x() - world.slope_y * ray.d.y();
-        if (denom < -1e-9) t = (world.ground(ray.o.x(), ray.o.y()) - ray.o.z()) / denom;
-        for (int i : candidates) t = std::min(t, world.solids[std::size_t(i)].hit(ray));
-        const double dropped = u(rng), jitter = noise(rng), refl = 0.15 + 0.5 * u(rng);
-        if (!(t < m.max_range) || dropped < o.dropout) continue;
-        const Eigen::Vector3f p = (local * (t + jitter)).cast<float>();
-        if (m.organized) {
-          const std::size_t at = std::size_t(b) * std::size_t(m.azimuths) + std::size_t(a);
-          std::copy_n(p.data(), 3, scan.data() + 4 * at);
-          out.reflectance[reflectance_start + at] = float(refl);
-          times[at] = float(0.1 * capture);
-        } else {
-          scan.push_back(p);
-          out.reflectance.push_back(float(refl));
-          times.push_back(float(0.1 * capture));
+          R * Eigen::AngleAxisd((r.capture - 0.5) * turn.angle(), turn.axis()).toRotationMatrix();
+      const Eigen::Vector3d origin_at = origin + R * ((r.capture - 0.5) * shift);
+      const Ray ray = o.moving_sweep ? Ray{origin_at, R_at * r.local} : Ray{origin, R * r.local};
+      // Ground plane z = sx x + sy y.
+      double t = std::numeric_limits<double>::infinity();
+      const double denom = ray.d.z() - world.slope_x * ray.d.x() - world.slope_y * ray.d.y();
+      if (denom < -1e-9) t = (world.ground(ray.o.x(), ray.o.y()) - ray.o.z()) / denom;
+      for (int i : candidates) t = std::min(t, world.solids[std::size_t(i)].hit(ray));
+      const double dropped = u(rng), jitter = noise(rng), refl = 0.15 + 0.5 * u(rng);
+      if (!(t < m.max_range) || dropped < o.dropout) return;
+      const Eigen::Vector3f p = (r.local * (t + jitter)).cast<float>();
+      if (m.organized) {
+        const std::size_t at = std::size_t(r.row) * std::size_t(m.azimuths) + std::size_t(r.column);
+        std::copy_n(p.data(), 3, scan.data() + 4 * at);
+        out.reflectance[reflectance_start + at] = float(refl);
+        times[at] = float(0.1 * r.capture);
+      } else {
+        scan.push_back(p);
+        out.reflectance.push_back(float(refl));
+        times.push_back(float(0.1 * r.capture));
+      }
+    };
+    if (o.sensor == SyntheticSensor::Rosette)
+      for (int k = 0; k < kRosetteRays; ++k) cast(rosetteRay(f, k));
+    else
+      for (int a = 0; a < m.azimuths; ++a) {
+        const double az = 2 * kPi * a / m.azimuths, ca = std::cos(az), sa = std::sin(az);
+        const double start = o.sweep_start_deg * kPi / 180;
+        const double capture = std::fmod(std::fmod(start - az, 2 * kPi) + 2 * kPi, 2 * kPi) / (2 * kPi);
+        for (int b = 0; b < m.beams; ++b) {
+          const double el = (m.top_deg - m.span_deg * b / (m.beams - 1)) * kPi / 180;
+          cast({Eigen::Vector3d(std::cos(el) * ca, std::cos(el) * sa, std::sin(el)), az, capture, b, a});
         }
       }
-    }
     out.scans.push_back(std::move(scan));
     out.times.push_back(std::move(times));
   }
