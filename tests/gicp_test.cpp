@@ -182,6 +182,50 @@ TEST(Gicp, AKeptTargetKeepsItsCovariancesAndANewSourceGetsItsOwn) {
   EXPECT_LT(translationError(kept, kMotion * rigidMotion(0, 0, 0, {0, -0.1, 0})), 1e-2);
 }
 
+// One ICP, its target kept, the method switched between aligns (point-to-point,
+// GICP, point-to-plane, point-to-point, point-to-plane): each answer the same
+// bits as a fresh ICP's for that method, on every engine, opencl's fused
+// point-to-plane pass among them. A cost's state left behind by another (a
+// grid, normals, covariances) would move an answer.
+TEST(Gicp, SwitchingTheMethodOnAKeptTargetGivesAFreshIcpsAnswers) {
+  const Pair p = streetPair(3000);
+  struct Engine {
+    std::string backend, fused_plane;
+  };
+  std::vector<Engine> engines;
+  for (const std::string& b : test::runnableBackends()) {
+    engines.push_back({b, ""});
+    if (b == "opencl") engines.push_back({b, "on"});
+  }
+  for (const Engine& e : engines) {
+    BackendOptions options;
+    options.fused_plane = e.fused_plane;
+    auto configured = [&](Method m) {
+      IterativeClosestPoint icp = test::paperIcp(e.backend, m, options);
+      icp.setTransformationEpsilon(1e-10);
+      return icp;
+    };
+    IterativeClosestPoint kept = configured(Method::PointToPoint);
+    kept.setInputTarget(p.target);
+    kept.setInputSource(p.source);
+    for (Method m : {Method::PointToPoint, Method::Gicp, Method::PointToPlane, Method::PointToPoint,
+                     Method::PointToPlane}) {
+      kept.setMethod(m);
+      const Eigen::Matrix4f switched = kept.align();
+      IterativeClosestPoint fresh = configured(m);
+      fresh.setInputTarget(p.target);
+      fresh.setInputSource(p.source);
+      const Eigen::Matrix4f anew = fresh.align();
+      EXPECT_EQ(std::memcmp(switched.data(), anew.data(), sizeof(float) * 16), 0)
+          << e.backend << (e.fused_plane.empty() ? "" : " fused") << ", " << methodName(m) << ":\n"
+          << switched << "\nagainst a fresh ICP's\n"
+          << anew;
+      EXPECT_EQ(kept.getIterations(), fresh.getIterations()) << e.backend << ", " << methodName(m);
+      EXPECT_LT(translationError(switched, kMotion), 0.05) << e.backend << ", " << methodName(m);
+    }
+  }
+}
+
 TEST(Gicp, TooFewCorrespondencesStopWithThatReason) {
   IterativeClosestPoint icp = gicp("cpu");
   icp.setInputTarget(test::randomCloud(100, 1, 1));

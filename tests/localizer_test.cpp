@@ -237,5 +237,43 @@ TEST(Localizer, MapAndLocalizeCommands) {
   EXPECT_NE(missing.err.find("_none.pcd"), std::string::npos) << missing.err;
 }
 
+// The landing test's two thresholds reach the command, and a lost frame is
+// never dropped without a word: each is named on stderr, flagged in --csv,
+// posed by the prediction in --poses (one line a frame), and the exit status
+// is 1.
+TEST(Localizer, TheCommandReportsEveryLostFrameAndKeepsItsLine) {
+  const std::string base = ::testing::TempDir() + "fpps_localize_lost_" + std::to_string(::getpid());
+  const std::string seq = drive().seq.scans.front().substr(0, drive().seq.scans.front().rfind("/velodyne"));
+  ASSERT_EQ(test::runCli("map " + seq + " --poses " + seq + "/../../poses/00.txt --out " + base +
+                         ".pcd --every 2 --voxel 0.1")
+                .status,
+            0);
+  const Pose init = drive().truth[1];
+  writeKittiPoses(base + "_init.txt", {init});
+  auto localize = [&](const std::string& flags) {
+    return test::runCli("localize " + seq + " --map " + base + ".pcd --init " + base +
+                        "_init.txt --frames 1:15 --every 2 --poses " + base + "_poses.txt --csv " + base + ".csv " +
+                        flags);
+  };
+  const auto landed = localize("--min-inlier-share 0.5 --max-rmse 3");
+  EXPECT_EQ(landed.status, 0) << landed.err;
+  EXPECT_NE(landed.out.find("8 frames of 00 against"), std::string::npos) << landed.out;
+  EXPECT_NE(landed.out.find(", 0 lost"), std::string::npos) << landed.out;
+  const auto strict_rmse = localize("--max-rmse 0.001");  // no scan fits the map that closely
+  EXPECT_EQ(strict_rmse.status, 1);
+  EXPECT_NE(strict_rmse.out.find(", 8 lost"), std::string::npos) << strict_rmse.out;
+  for (std::size_t frame = 1; frame <= 15; frame += 2)
+    EXPECT_NE(strict_rmse.err.find("frame " + std::to_string(frame) + " lost: "), std::string::npos) << frame;
+  const Trajectory poses = readKittiPoses(base + "_poses.txt");
+  ASSERT_EQ(poses.size(), 8u) << "a line for every frame, lost or not";
+  for (const Pose& p : poses) EXPECT_LT(translationError(p, init), 1e-6) << "lost from the start: the first pose";
+  const auto lost = test::csvColumn(base + ".csv", "lost");
+  ASSERT_EQ(lost.size(), 8u);
+  for (const std::string& v : lost) EXPECT_EQ(v, "1");
+  const auto strict_share = localize("--min-inlier-share 0.9999");  // some points of every scan are off the map
+  EXPECT_EQ(strict_share.status, 1);
+  EXPECT_EQ(strict_share.out.find(", 0 lost"), std::string::npos) << strict_share.out;
+}
+
 }  // namespace
 }  // namespace fpps

@@ -141,7 +141,7 @@ struct Result {
   std::string stop_reason;
   double rmse, time_ms;
   // PCL's fitness score is a nearest-neighbour pass without a distance limit
-  // (a k-d tree over the target, ~20 ms for a KITTI scan): computed when read.
+  // (a k-d tree over the whole target): computed when read.
   std::shared_ptr<Icp> owner;
   std::uint64_t generation;
   std::optional<double> fitness;

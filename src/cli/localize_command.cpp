@@ -1,5 +1,6 @@
 // fpps localize: every scan of a sequence registered against a prior map
-// (prepared once), from the last good pose; lost frames reported, not written.
+// (prepared once), from the last good pose; a lost frame is posed by the
+// prediction, reported on stderr and in --csv, and the exit status is 1.
 #include <fstream>
 #include <iostream>
 
@@ -67,12 +68,13 @@ int run(LocalizeFlags& f) {
     if (r.lost) {
       ++lost;
       std::cerr << "fpps: frame " << i << " lost: " << fixed(100 * r.inlier_share, 1)
-                << " % of its points near the map, RMSE " << fixed(r.rmse, 3) << " m\n";
+                << " % of its points near the map, RMSE " << fixed(r.rmse, 3)
+                << " m; posed by the prediction (--poses), flagged in --csv\n";
     } else {
       recovered += r.recovered;
       if (r.recovered) std::cerr << "fpps: frame " << i << " found again by the search\n";
-      written.push_back(r.pose);
     }
+    written.push_back(r.pose);  // one pose a frame, a lost one's the prediction: the file's lines stay the frames
   }
   if (!f.poses.empty()) writeKittiPoses(f.poses, written);
   if (!f.csv.empty()) writeCsv(f.csv, localizer.frames(), indices);
