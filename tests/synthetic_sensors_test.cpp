@@ -117,6 +117,29 @@ double numberAfter(const std::string& out, const std::string& label) {
   return at == std::string::npos ? -1.0 : std::stod(out.substr(at + label.size()));
 }
 
+// The narrow-field sensor swung +-4 degrees a frame (constant velocity
+// mispredicts each step by 16 degrees): the default follows it (measured
+// 4.8 cm ATE), constant velocity straight into a 1 m threshold does not
+// (17 m); GICP with the same routes ends under half as far off as without them (0.79 m, 3.5 m).
+TEST(SyntheticOdometry, ASwungNarrowFieldSensorIsFollowed) {
+  const std::string root = ::testing::TempDir() + "fpps_rosette_swung";
+  std::system(("rm -rf " + root).c_str());
+  ASSERT_EQ(test::runCli("synth --out " + root + " --frames 12 --sensor rosette --seed 1 --heading-swing 4").status, 0);
+  const std::string ate = "absolute trajectory error (RMSE) ";
+  auto run = [&](const std::string& flags) {
+    const auto r = test::runCli("odometry " + root + "/sequences/00 " + flags);
+    EXPECT_EQ(r.status, 0) << flags << ": " << r.err;
+    return numberAfter(r.out, ate);
+  };
+  const double default_ate = run(""), straight = run("--coarse-to-fine off");
+  EXPECT_GE(default_ate, 0.0);
+  EXPECT_LT(default_ate, 0.1);
+  EXPECT_GT(straight, 1.0);
+  const double gicp = run("--method gicp"), gicp_straight = run("--method gicp --coarse-to-fine off");
+  EXPECT_GE(gicp, 0.0);
+  EXPECT_LT(gicp, 0.5 * gicp_straight);
+}
+
 struct Measured {
   std::string sensor, scene;
   double ate_m, drift_percent;  // bounds: measured (20 frames, seed 2) and a margin

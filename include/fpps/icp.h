@@ -194,6 +194,7 @@ class IterativeClosestPoint {
   IcpSettings settings_ = IcpSettings::pcl();
   TargetModel model_;                              // handed to the backend whole
   std::shared_ptr<const TargetGrid> spare_grid_;   // the last target's, for its memory
+  bool spare_holds_target_ = false;                // ... or this target's at another distance
   std::unique_ptr<TargetNormals> target_normals_;  // point-to-plane's
   // GICP: each source point's plane (empty: to compute), the target's on
   // demand (only where a correspondence needs one; null: to start).

@@ -108,10 +108,11 @@ class Odometry {
  private:
   // The constant-velocity guess for a scan at `stamp`.
   Pose predictedMotion(std::optional<double> stamp) const;
-  // Aligns the source from `start` (world or previous-scan frame), coarse
-  // then fine where the prediction's error calls for it; false when
-  // registration failed (`why` says how).
-  bool alignFrom(const Pose& start, double distance, Pose& registered, StopReason& why);
+  // Aligns the source along each route (from the prediction or the last
+  // pose `still`, coarse then fine or straight) the prediction's measured
+  // error calls for and returns the best fit's pose; none when every route
+  // failed (`why` says how).
+  std::optional<Pose> bestRoute(const Pose& prediction, const Pose& still, double distance, StopReason& why);
   // The ICP's final pose scored as a truncated square: each source point's
   // squared distance to its nearest target point, at most distance^2.
   double truncatedFit(double distance);

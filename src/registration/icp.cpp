@@ -235,6 +235,14 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
 
 void IterativeClosestPoint::buildModelGrid(double max_sq) {
   model_.points = &target_->finite();
+  // The same target again at the distance the spare grid was built for (odometry's coarse and fine
+  // passes in turn): that grid, the same bits a rebuild would give.
+  if (!target_dirty_ && spare_grid_ && spare_grid_->radius == std::sqrt(max_sq) && spare_holds_target_) {
+    std::swap(model_.grid, spare_grid_);
+    model_.max_squared_distance = max_sq;
+    return;
+  }
+  spare_holds_target_ = !target_dirty_ && model_.grid;  // the grid about to be the spare is this target's
   model_.max_squared_distance = max_sq;
   TargetGrid memory = recycle(spare_grid_);
   spare_grid_ = std::move(model_.grid);

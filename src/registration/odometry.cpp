@@ -111,15 +111,13 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
       });
   source_points_ = source.size();
   icp_.setInputSource(std::move(source));
-  // Register: against the map in world coordinates, or the previous scan.
-  // From the prediction; failing that, from the last pose (the prediction
-  // may be what failed); failing both, the frame is posed by the prediction.
+  // Register: against the map in world coordinates, or the previous scan;
+  // failing every route, the frame is posed by the prediction.
   const Pose prediction = local ? Pose(last * guess) : guess;
-  Pose registered = prediction;
   StopReason why = StopReason::NotStarted;
-  const bool ok = alignFrom(prediction, distance, registered, why) ||
-                  (!guess.isIdentity() && alignFrom(local ? last : Pose(Pose::Identity()), distance, registered, why));
-  if (!ok) registered = prediction;
+  const std::optional<Pose> aligned = bestRoute(prediction, local ? last : Pose(Pose::Identity()), distance, why);
+  const bool ok = aligned.has_value();
+  const Pose registered = ok ? *aligned : prediction;
   map_ms += local ? icp_.getLastPreparationMs() : 0;  // the map's grid build
   const Pose pose = local ? registered : Pose(last * registered);
   const Pose motion = local ? Pose(last.inverse() * pose) : registered;
@@ -166,7 +164,7 @@ Pose Odometry::predictedMotion(std::optional<double> stamp) const {
   return scaledMotion(velocity_, std::max(ratio, 0.0));
 }
 
-bool Odometry::alignFrom(const Pose& start, double distance, Pose& registered, StopReason& why) {
+std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& still, double distance, StopReason& why) {
   auto failed = [&] {
     why = icp_.getStopReason();
     return why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate;
@@ -176,25 +174,44 @@ bool Odometry::alignFrom(const Pose& start, double distance, Pose& registered, S
     icp_.setTransformationMatrix(from.cast<float>());
     return Pose(icp_.align().cast<double>());
   };
+  struct Route {
+    Pose start;
+    bool coarse;
+  };
+  // Where the prediction's measured error exceeds the max distance: coarse then fine, from the
+  // prediction and from the last pose (no motion: a handheld sensor's swing reverses), and straight
+  // from the prediction (a coarse pass may slide on its large threshold). Else straight from the
+  // prediction, and from the last pose only should that fail (the prediction may be what failed).
   const double coarse = 3.0 * threshold_.sigma();
-  const bool two_ways = o_.coarse_to_fine && threshold_.samples() > 0 && coarse > distance;
-  // Coarse then fine: the scan brought within the max distance where the prediction's error exceeds it ...
-  Pose from_coarse = start;
-  double coarse_fit = INFINITY;
-  if (two_ways) {
-    const Pose near = alignAt(start, coarse);
-    if (!failed()) {
-      from_coarse = alignAt(near, distance);
-      if (!failed() && from_coarse.allFinite()) coarse_fit = truncatedFit(distance);
+  const bool poor = o_.coarse_to_fine && threshold_.samples() > 0 && coarse > distance;
+  const bool moved = !prediction.isApprox(still, 0);
+  std::vector<Route> routes;
+  if (poor) routes.push_back({prediction, true});
+  if (poor && moved) routes.push_back({still, true});
+  routes.push_back({prediction, false});
+  if (!poor && moved) routes.push_back({still, false});
+  std::optional<Pose> best;
+  double best_fit = INFINITY;
+  bool best_is_last = false;  // the ICP holds the best route's alignment (its iterations, covariance)
+  for (const Route& r : routes) {
+    if (!poor && best) break;  // the fallback only where the prediction failed
+    Pose from = r.start;
+    if (r.coarse) {
+      from = alignAt(r.start, coarse);
+      if (failed() || !from.allFinite()) continue;
     }
+    const Pose pose = alignAt(from, distance);
+    best_is_last = false;
+    if (failed() || !pose.allFinite()) continue;
+    const double fit = truncatedFit(distance);
+    if (!best || fit < best_fit) best = pose, best_fit = fit, best_is_last = true;
   }
-  // ... and straight from the start (a coarse pass may slide on a large threshold): the better fit.
-  registered = alignAt(start, distance);
-  const bool direct = !failed() && registered.allFinite();
-  if (!two_ways || (direct && truncatedFit(distance) <= coarse_fit)) return direct;
-  if (!std::isfinite(coarse_fit)) return false;
-  registered = alignAt(from_coarse, distance);  // its state in the ICP (iterations, covariance): one short align
-  return !failed() && registered.allFinite();
+  if (best && !best_is_last) {  // one short alignment from it: its state in the ICP
+    const Pose again = alignAt(*best, distance);
+    if (failed() || !again.allFinite()) return std::nullopt;
+    best = again;
+  }
+  return best;
 }
 
 double Odometry::truncatedFit(double distance) {
