@@ -43,24 +43,27 @@ Beams beamsOf(const PointCloud& scan) {
   return b;
 }
 
-PointCloud firstScan(SyntheticSensor sensor) {
-  SyntheticLidarOptions o;
-  o.frames = 1;
-  o.sensor = sensor;
-  return simulateLidarSequence(o).scans[0];
+// The first scan `fpps synth --sensor NAME` writes, read back from its file.
+PointCloud firstScan(const std::string& sensor) {
+  const std::string root = ::testing::TempDir() + "fpps_first_scan_" + sensor;
+  std::system(("rm -rf " + root).c_str());
+  const auto r = test::runCli("synth --out " + root + " --frames 1 --sensor " + sensor);
+  EXPECT_EQ(r.status, 0) << r.err;
+  return readCloud(root + "/sequences/00/velodyne/000000.bin");
 }
 
+// Counted from the files `fpps synth` writes, as a user would read them.
 TEST(SyntheticSensors, EachScanHasItsSensorsBeamsFieldOfViewAndLayout) {
-  const Beams hdl = beamsOf(firstScan(SyntheticSensor::Hdl64));
+  const Beams hdl = beamsOf(firstScan("hdl64"));
   EXPECT_EQ(hdl.rings, 64u);
   EXPECT_NEAR(hdl.highest, 2.0, 0.1);
   EXPECT_NEAR(hdl.lowest, -24.9, 0.1);
   EXPECT_EQ(hdl.zeros, 0u);
-  const Beams vlp = beamsOf(firstScan(SyntheticSensor::Vlp16));
+  const Beams vlp = beamsOf(firstScan("vlp16"));
   EXPECT_EQ(vlp.rings, 16u);
   EXPECT_NEAR(vlp.highest, 15.0, 0.1);
   EXPECT_NEAR(vlp.lowest, -15.0, 0.1);
-  const PointCloud os = firstScan(SyntheticSensor::Os128);
+  const PointCloud os = firstScan("os128");
   EXPECT_EQ(os.size(), 128u * 1024u);  // organized: a point for every ray
   const Beams ouster = beamsOf(os);
   EXPECT_EQ(ouster.rings, 128u);

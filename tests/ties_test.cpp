@@ -4,8 +4,10 @@
 // the backends' correspondences, and so their transforms, identical.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstring>
 #include <limits>
+#include <set>
 
 #include "backend/target_grid.h"
 #include "fpps/backend.h"
@@ -148,6 +150,23 @@ TEST_P(Ties, StacksOfRepeatsGiveTheAnswersOfTheWholeTarget) {
   const Correspondences all = backend->correspondences(Eigen::Matrix4f::Identity(), 1e300);
   ASSERT_EQ(all.size(), source.size());
   for (std::size_t i = 0; i < 300; ++i) EXPECT_EQ(all[i].target_index, 1u) << i;
+}
+
+// FLANN's tree holds each position once, whatever stacks of repeats the
+// target has: its size, not only its answers (a tree with the repeats back
+// answers the same, a tie search over the whole stack at a time).
+TEST(Repeats, FlannsTreeHoldsEachPositionOnce) {
+  const PointCloud target = stackedTarget();
+  std::set<std::array<float, 3>> distinct;
+  for (std::size_t i = 0; i < target.size(); ++i) {
+    const Eigen::Vector3f p = target.point(i);
+    distinct.insert({p.x(), p.y(), p.z()});
+  }
+  auto flann = makeBackend("flann", {});
+  flann->setTarget(target);
+  const std::string expected = std::to_string(distinct.size()) + " distinct of " + std::to_string(target.size());
+  EXPECT_NE(flann->description().find(expected), std::string::npos) << flann->description() << ", not " << expected;
+  EXPECT_LT(distinct.size(), 3002u);
 }
 
 TEST(Repeats, TheGridKeepsEachPositionOfACrowdedCellOnceAndGivesTheTargetBack) {

@@ -16,7 +16,11 @@ flann::Matrix<float> asMatrix(const PointCloud& c) {
 FlannBackend::FlannBackend(const BackendOptions& options) : threads_(options.threads < 1 ? 1 : options.threads) {}
 
 std::string FlannBackend::description() const {
-  return "flann (k-d tree, leaf 15, " + std::to_string(threads_) + " thread" + (threads_ > 1 ? "s)" : ")");
+  const std::string tree_size = index_ ? ", " + std::to_string(tree().size()) + " distinct of " +
+                                             std::to_string(target_.size()) + " target points"
+                                       : "";
+  return "flann (k-d tree, leaf 15, " + std::to_string(threads_) + " thread" + (threads_ > 1 ? "s" : "") + tree_size +
+         ")";
 }
 
 void FlannBackend::setTarget(const TargetModel& model) {
