@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <memory>
+#include <random>
 
 #include "cli_helpers.h"
 #include "fpps/evaluation.h"
@@ -135,6 +136,42 @@ TEST(Localizer, AFrameThatDoesNotLandIsReportedLost) {
   const LocalizedFrame back = localizer.localize(drive().seq.readScan(5).points);
   EXPECT_FALSE(back.lost);
   EXPECT_LT(translationError(back.pose, drive().truth[5]), 0.01);
+}
+
+// The landing test's two criteria, one frame between each threshold and a
+// loosened one (50 %, 3 m): a scan whose registration converges well but
+// with over a quarter of its points beyond reach (a third more, 30 m up:
+// 71 % near), and one with every point within reach but 0.34 m off (RMSE:
+// each moved up to 0.6 m at random). Both are lost; the clean scan lands.
+TEST(Localizer, AFrameLandsOnlyWithEnoughPointsNearTheMapAndASmallRmse) {
+  IterativeClosestPoint icp = planeIcp("cpu");
+  LocalizerOptions o;
+  o.constant_velocity = false;  // each frame from the last good pose: the frames apart
+  Localizer localizer(icp, evenFramesMap(), drive().truth[3], o);
+  const PointCloud scan = drive().seq.readScan(3).points;
+  PointCloud partly_off = scan;
+  for (std::size_t i = 0; i < scan.size() / 3; ++i) partly_off.push_back(scan.point(i) + Eigen::Vector3f(0, 0, 30));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1, 1);
+  PointCloud blurred;
+  for (std::size_t i = 0; i < scan.size(); ++i) {
+    Eigen::Vector3f d(u(rng), u(rng), u(rng));
+    while (d.norm() > 1) d = Eigen::Vector3f(u(rng), u(rng), u(rng));
+    blurred.push_back(scan.point(i) + 0.6f * d);
+  }
+  const LocalizedFrame off = localizer.localize(partly_off);
+  std::cout << "[landing] a quarter off: inliers " << off.inlier_share << ", RMSE " << off.rmse << " m\n";
+  EXPECT_GT(off.inlier_share, 0.6);
+  EXPECT_LT(off.inlier_share, 0.9);
+  EXPECT_LT(off.rmse, 0.3);
+  EXPECT_TRUE(off.lost) << "too few points near the map";
+  const LocalizedFrame blur = localizer.localize(blurred);
+  std::cout << "[landing] blurred: inliers " << blur.inlier_share << ", RMSE " << blur.rmse << " m\n";
+  EXPECT_GT(blur.inlier_share, 0.9);
+  EXPECT_GT(blur.rmse, 0.3);
+  EXPECT_LT(blur.rmse, 1.0);
+  EXPECT_TRUE(blur.lost) << "too far from the map";
+  EXPECT_FALSE(localizer.localize(scan).lost);
 }
 
 // 5 m and 30 degrees off: the prediction does not land, the search finds it.
