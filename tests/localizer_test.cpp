@@ -112,6 +112,31 @@ TEST(Localizer, ATiledMapLandsTheFramesWithPartOfItPrepared) {
   }
 }
 
+// A world 1 km from the origin: a frame localized in tiles (registered in
+// the resident tiles' frame, its covariance moved back into the map's) has
+// the covariance the same frame has against the whole map, within 1 %.
+TEST(Localizer, ATiledMapsCovarianceIsTheWholeMapsInTheMapsFrame) {
+  Pose far = Pose::Identity();
+  far.topRightCorner<3, 1>() = Eigen::Vector3d(800, -600, 20);
+  const auto map = std::make_shared<const PointCloud>(transformed(*evenFramesMap(), far.cast<float>()));
+  const PointCloud scan = drive().seq.readScan(3).points;
+  const Pose start = far * drive().truth[3];
+  IterativeClosestPoint a = planeIcp("cpu"), b = planeIcp("cpu");
+  Localizer whole(a, map, start);
+  LocalizerOptions o;
+  o.tile_range = 1000;  // every tile resident: the same points as the whole map
+  Localizer tiled(b, std::make_shared<TiledCloud>(*map, 10), start, o);
+  const LocalizedFrame x = whole.localize(scan), y = tiled.localize(scan);
+  ASSERT_FALSE(x.lost);
+  ASSERT_FALSE(y.lost);
+  ASSERT_TRUE(x.covariance.valid && y.covariance.valid);
+  const Eigen::Matrix<double, 6, 6> d = x.covariance.matrix - y.covariance.matrix;
+  EXPECT_LT(d.norm(), 0.01 * x.covariance.matrix.norm()) << x.covariance.matrix << "\nagainst the tiles'\n"
+                                                         << y.covariance.matrix;
+  for (int k = 0; k < 6; ++k)
+    EXPECT_NEAR(y.covariance.matrix(k, k), x.covariance.matrix(k, k), 0.01 * x.covariance.matrix(k, k)) << k;
+}
+
 TEST(Localizer, EveryBackendGivesTheSamePoses) {
   const auto cpu = localizeOddFrames("cpu", offset(0.7, 0.7, 5));
   for (const std::string& backend : test::runnableBackends()) {
