@@ -272,6 +272,39 @@ TEST(SyntheticOdometry, CaptureTimesDeskewAMovingSweepAtLeastAsWellAsAzimuth) {
   }
 }
 
+// Deskew end to end: odometry over a sweep that moves while it turns (a
+// quarter turn from KITTI's start, so azimuth's seam is in the wrong place;
+// the true motion as the prior, which the deskew follows), deskewed by the
+// points' capture times, ends under half as far off as not deskewed and
+// nearer than deskewed by azimuth (measured 0.13, 0.29 and 0.16 m; the
+// deskew handed the inverse motion: 0.24 m, and fails).
+TEST(SyntheticOdometry, DeskewByCaptureTimesHalvesTheTrajectoryError) {
+  SyntheticLidarOptions o;
+  o.frames = 12;
+  o.seed = 3;
+  o.sweep_start_deg = 90;
+  o.moving_sweep = true;
+  o.heading_swing_deg = 1;  // +-2 degree turns within a sweep, where the seam's place matters
+  const SyntheticSequence s = simulateLidarSequence(o);
+  auto ate = [&](bool deskew, bool with_times) {
+    IterativeClosestPoint icp("cpu");
+    icp.setSettings(IcpSettings::odometry());
+    OdometryOptions options;
+    options.deskew = deskew;
+    Odometry odometry(icp, options);
+    for (std::size_t f = 0; f < s.scans.size(); ++f) {
+      std::optional<Pose> prior;
+      if (f > 0) prior = Pose(s.velodyne_poses[f - 1].inverse() * s.velodyne_poses[f]);
+      odometry.registerFrame(s.scans[f], with_times ? s.times[f] : std::vector<float>{}, prior);
+    }
+    return absoluteTrajectoryError(odometry.poses(), s.velodyne_poses);
+  };
+  const double by_time = ate(true, true), off = ate(false, false), by_azimuth = ate(true, false);
+  std::cout << "[deskew] ATE: capture times " << by_time << " m, off " << off << " m, azimuth " << by_azimuth << " m\n";
+  EXPECT_LT(by_time, 0.5 * off);
+  EXPECT_LT(by_time, by_azimuth);
+}
+
 }  // namespace
 }  // namespace fpps
 
