@@ -214,3 +214,34 @@ def test_localizer_reads_a_tile_directory_and_a_map_file_by_path(tmp_path):
             assert np.abs(r["pose"][:3, 3] - T[:3, 3]).max() < 0.01, (r["pose"], T)
         assert 0 < b["map_points"] < len(world)  # the tiles within 25 m: the first block's
     assert tiled.tile_loads > 0 and tiled.map_points < len(world)
+
+
+def test_the_gil_is_released_while_the_localizer_runs():
+    world = street(200000, seed=50)
+    scan = moved(street(30000, seed=51), np.linalg.inv(motion(0.02, (0.3, 0.1, 0))))
+    loc = fpps.Localizer(world, np.eye(4), backend="flann", threads=1, sample=0)
+    duration, iterations, longest_pause = main_thread_gaps_during(lambda: loc.localize(scan))  # the map's tree too
+    print(f"localize: {duration * 1e3:.0f} ms, {iterations} loop iterations beside it, "
+          f"longest pause {longest_pause * 1e3:.1f} ms")
+    assert duration > 0.05, "too short a call to tell"
+    assert iterations > 2000
+    assert longest_pause < 0.25 * duration
+
+
+def test_an_array_changed_after_it_was_handed_over_changes_nothing():
+    """set_target and Localizer copy the points: the caller's array is theirs to change."""
+    target = street(seed=52)
+    source = moved(target[::3], np.linalg.inv(motion(0.02, (0.3, 0, 0))))
+    icp = fpps.IterativeClosestPoint("cpu")
+    icp.set_target(target)
+    before = icp.align(source).transformation
+    target += np.float32(50)
+    np.testing.assert_array_equal(icp.align(source).transformation, before)
+    world = street(20000, seed=53)
+    scan = moved(world[::4], np.linalg.inv(motion(0.01, (0.2, 0.1, 0))))
+    fresh = fpps.Localizer(world.copy(), np.eye(4), sample=0).localize(scan)
+    loc = fpps.Localizer(world, np.eye(4), sample=0)
+    world[:] = 0
+    got = loc.localize(scan)
+    assert not got["lost"]
+    np.testing.assert_array_equal(got["pose"], fresh["pose"])
