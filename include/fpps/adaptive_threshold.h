@@ -8,13 +8,19 @@
 // with max_range 0 it is measured at each frame's own reach instead (the
 // range given to update(): odometry passes the scan's 95th percentile), so
 // a handheld 70-degree sensor indoors is not judged as a car's 360-degree one.
+#include <cstddef>
+#include <deque>
+
 #include "fpps/sequence.h"
 
 namespace fpps {
 
 class AdaptiveThreshold {
  public:
-  AdaptiveThreshold(double initial_sigma = 2.0, double min_motion = 0.1, double max_range = 100.0);
+  // `window` > 0: the RMS over the latest `window` samples only (the
+  // prediction's error as it is now); 0: over all, as KISS-ICP.
+  AdaptiveThreshold(double initial_sigma = 2.0, double min_motion = 0.1, double max_range = 100.0,
+                    std::size_t window = 0);
   // The deviation of one frame: prediction^-1 * registered pose; `range`
   // (m, > 0) is the lever arm for its rotation where max_range is 0.
   void update(const Pose& model_deviation, double range = 0);
@@ -23,8 +29,10 @@ class AdaptiveThreshold {
 
  private:
   double initial_, min_motion_, max_range_;
+  std::size_t window_;
   double sse_ = 0;
   std::size_t samples_ = 0;
+  std::deque<double> latest_;  // the window's squared errors
 };
 
 }  // namespace fpps

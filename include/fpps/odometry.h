@@ -58,6 +58,11 @@ struct OdometryOptions {
 // and the synthetic sensors (docs/odometry.md, "Other sensors and places").
 constexpr double kWeakConditioning = 0.004;
 
+// The coarse stage follows the prediction's error over this many of the
+// latest frames: a bad start (the first motion, predicted by no velocity)
+// or a stretch of swings fades out instead of lasting the whole run.
+constexpr std::size_t kPredictionWindow = 10;
+
 struct FrameResult {
   std::size_t frame;  // the frame
   // False: registration failed (StopReason in `stop`: too few or degenerate
@@ -130,7 +135,8 @@ class Odometry {
   OdometryOptions o_;
   mutable LocalMap map_;
   mutable std::unique_ptr<Pending> pending_;
-  AdaptiveThreshold threshold_;
+  AdaptiveThreshold threshold_;         // KISS-ICP's, over every frame: the adaptive max distance
+  AdaptiveThreshold prediction_error_;  // over the latest frames: where the coarse stage runs
   double fixed_distance_;
   Trajectory poses_;
   std::vector<FrameResult> frames_;

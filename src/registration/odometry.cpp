@@ -51,6 +51,7 @@ Odometry::Odometry(IterativeClosestPoint& icp, const OdometryOptions& o)
       o_(o),
       map_(o.local_map),
       threshold_(o.initial_sigma, o.min_motion, o.max_range),
+      prediction_error_(o.initial_sigma, o.min_motion, o.max_range, kPredictionWindow),
       fixed_distance_(icp.getMaxCorrespondenceDistance()) {
   if (!(o.map_voxel > 0)) throw std::invalid_argument("fpps: odometry map voxel must be > 0");
 }
@@ -125,6 +126,15 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   // swung sensor's second frame (and for KITTI's first few, until the RMS falls under a third of 1 m).
   const double reach = !ok ? 0 : o_.max_range > 0 ? o_.max_range : rangeQuantile(scan, 0.95);
   if (reach > 0) threshold_.update((last * guess).inverse() * pose, reach);
+  // The prediction's error for the coarse stage, its rotation at the median range (where most
+  // points are). Of the first motion, predicted by no velocity, only the turn: a vehicle's speed is
+  // no error of a model it had no chance to use, a sensor swung by hand is.
+  if (ok) {
+    Pose deviation = (last * guess).inverse() * pose;
+    if (poses_.size() == 1 && !prior && o_.constant_velocity) deviation.topRightCorner<3, 1>().setZero();
+    const double where = o_.max_range > 0 ? o_.max_range : rangeQuantile(scan, 0.5);
+    if (where > 0) prediction_error_.update(deviation, where);
+  }
   // Diagnostics against this frame's target, kept out of the latency: a search pass each.
   const auto diagnostics = std::chrono::steady_clock::now();
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -182,8 +192,8 @@ std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& stil
   // prediction and from the last pose (no motion: a handheld sensor's swing reverses), and straight
   // from the prediction (a coarse pass may slide on its large threshold). Else straight from the
   // prediction, and from the last pose only should that fail (the prediction may be what failed).
-  const double coarse = 3.0 * threshold_.sigma();
-  const bool poor = o_.coarse_to_fine && threshold_.samples() > 0 && coarse > distance;
+  const double coarse = 3.0 * prediction_error_.sigma();
+  const bool poor = o_.coarse_to_fine && prediction_error_.samples() > 0 && coarse > distance;
   const bool moved = !prediction.isApprox(still, 0);
   std::vector<Route> routes;
   if (poor) routes.push_back({prediction, true});
@@ -203,7 +213,7 @@ std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& stil
     const Pose pose = alignAt(from, distance);
     best_is_last = false;
     if (failed() || !pose.allFinite()) continue;
-    const double fit = truncatedFit(distance);
+    const double fit = poor ? truncatedFit(distance) : 0;  // one route to take: nothing to compare
     if (!best || fit < best_fit) best = pose, best_fit = fit, best_is_last = true;
   }
   if (best && !best_is_last) {  // one short alignment from it: its state in the ICP
