@@ -155,6 +155,20 @@ TEST(AdaptiveThreshold, MeasuresTheRotationAtTheFramesRangeWhereNoMaxRangeIsSet)
   EXPECT_THROW(a.update(yaw), std::invalid_argument);  // no range given, none set
 }
 
+// A window keeps the RMS of the latest samples only (the coarse stage's
+// measure); without one it is over all (KISS-ICP's).
+TEST(AdaptiveThreshold, AWindowKeepsTheLatestSamplesOnly) {
+  AdaptiveThreshold all(2.0, 0.1, 100.0), latest(2.0, 0.1, 100.0, 2);
+  for (double x : {3.0, 0.3, 0.4}) {
+    Pose d = Pose::Identity();
+    d(0, 3) = x;
+    all.update(d), latest.update(d);
+  }
+  EXPECT_NEAR(all.sigma(), std::sqrt((9.0 + 0.09 + 0.16) / 3), 1e-12);
+  EXPECT_NEAR(latest.sigma(), std::sqrt((0.09 + 0.16) / 2), 1e-12);
+  EXPECT_EQ(latest.samples(), 3u);
+}
+
 TEST(ScaledMotion, IsThatShareOfTheRotationAndTranslation) {
   Pose m = Pose::Identity();
   m.topLeftCorner<3, 3>() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
