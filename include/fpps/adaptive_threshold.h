@@ -6,7 +6,8 @@
 // registration then takes 3 sigma as its maximum correspondence distance.
 // KISS-ICP measures the rotation at the sensor's nominal max range (100 m);
 // with max_range 0 it is measured at each frame's own reach instead (the
-// range given to update(): odometry passes the scan's 95th percentile), so
+// range given to update(): odometry passes the scan's 95th percentile, or its
+// median for the coarse stage's windowed one), so
 // a handheld 70-degree sensor indoors is not judged as a car's 360-degree one.
 #include <cstddef>
 #include <deque>

@@ -33,13 +33,15 @@ struct OdometryOptions {
   double map_voxel = 0.4;           // a scan enters the map downsampled to voxels of this size (m)
   bool adaptive_threshold = false;  // max correspondence distance 3 sigma of the model deviation (KISS-ICP)
   // The model deviation's parameters (m): the first sigma, the least motion
-  // that counts, and the range its rotation is measured at (0: each scan's
-  // 95th percentile range, its reach; KISS-ICP: 100).
+  // that counts, and the range its rotation is measured at (0: from each
+  // scan, its 95th percentile range for the adaptive threshold, its median
+  // for the coarse stage; KISS-ICP: 100).
   double initial_sigma = 2.0, min_motion = 0.1, max_range = 0.0;
-  // Where the prediction's measured error (3 sigma of the model deviation)
-  // exceeds the max correspondence distance, a first alignment at 3 sigma
-  // brings the scan within it (a handheld sensor turning 5-15 degrees between
-  // keyframes); KITTI's predictions stay within 1 m and skip it.
+  // Where the prediction's recent error (3 sigma of the model deviation over
+  // the latest kPredictionWindow frames) exceeds the max correspondence
+  // distance, a first alignment at 3 sigma brings the scan within it (a
+  // handheld sensor turning 5-15 degrees between keyframes); KITTI's
+  // predictions stay well within 1 m and skip it.
   bool coarse_to_fine = true;
   // Constant velocity in time where the frames have stamps: the last motion
   // scaled by this gap over the last, at most 1 (keyframes taken by distance

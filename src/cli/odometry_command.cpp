@@ -65,8 +65,6 @@ std::size_t reportUnregistered(const std::vector<FrameResult>& frames, const std
   return n;
 }
 
-// Registration's own conditioning, where it says some motion was barely
-// fixed by the scans: on stderr, before the summary.
 // Runs of consecutive frames as "3-7, 12, 15-16".
 std::string frameRanges(const std::vector<std::size_t>& frames) {
   std::ostringstream s;
@@ -80,6 +78,8 @@ std::string frameRanges(const std::vector<std::size_t>& frames) {
   return s.str();
 }
 
+// Registration's own conditioning, where it says some motion was barely
+// fixed by the scans: on stderr, before the summary.
 void warnOfWeakFrames(const std::vector<FrameResult>& frames) {
   std::vector<std::size_t> weak;
   const FrameResult* worst = nullptr;

@@ -122,18 +122,20 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   map_ms += local ? icp_.getLastPreparationMs() : 0;  // the map's grid build
   const Pose pose = local ? registered : Pose(last * registered);
   const Pose motion = local ? Pose(last.inverse() * pose) : registered;
-  // The first motion, predicted by no velocity yet, counts too: the coarse stage is then on for a
-  // swung sensor's second frame (and for KITTI's first few, until the RMS falls under a third of 1 m).
-  const double reach = !ok ? 0 : o_.max_range > 0 ? o_.max_range : rangeQuantile(scan, 0.95);
-  if (reach > 0) threshold_.update((last * guess).inverse() * pose, reach);
-  // The prediction's error for the coarse stage, its rotation at the median range (where most
-  // points are). Of the first motion, predicted by no velocity, only the turn: a vehicle's speed is
-  // no error of a model it had no chance to use, a sensor swung by hand is.
+  // What the prediction missed by: for KISS-ICP's adaptive threshold (where asked for) over every
+  // frame, its rotation at the scan's 95th percentile range; for the coarse stage over the latest
+  // frames, at the median range (where most points are), and of the first motion, predicted by no
+  // velocity, only the turn: a vehicle's speed is no error of a model it had no chance to use, a
+  // sensor swung by hand is.
   if (ok) {
     Pose deviation = (last * guess).inverse() * pose;
+    auto update = [&](AdaptiveThreshold& t, double quantile) {
+      const double lever = o_.max_range > 0 ? o_.max_range : rangeQuantile(scan, quantile);
+      if (lever > 0) t.update(deviation, lever);
+    };
+    if (o_.adaptive_threshold) update(threshold_, 0.95);
     if (poses_.size() == 1 && !prior && o_.constant_velocity) deviation.topRightCorner<3, 1>().setZero();
-    const double where = o_.max_range > 0 ? o_.max_range : rangeQuantile(scan, 0.5);
-    if (where > 0) prediction_error_.update(deviation, where);
+    update(prediction_error_, 0.5);
   }
   // Diagnostics against this frame's target, kept out of the latency: a search pass each.
   const auto diagnostics = std::chrono::steady_clock::now();
