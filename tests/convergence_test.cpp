@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+
 #include "fpps/synthetic.h"
 
 namespace fpps {
@@ -50,6 +52,24 @@ TEST(Convergence, RelativeMseTestIsOffUnlessSet) {
   ConvergenceCheck on(ConvergenceCriteria::fromIcpParameters(50, 1e-5, 0, 1e-3));
   EXPECT_EQ(on.update(1, motion(0.1, 1), 1.0), StopReason::NotConverged);
   EXPECT_EQ(on.update(2, motion(0.1, 1), 0.9995), StopReason::RelativeMse);
+}
+
+TEST(Convergence, AlternationStopsATwoCycleWhereAskedForAndOnlyThere) {
+  // A 4.4 mm step out and the same step back (a correspondence at the max distance going in and
+  // out): each fails the transformation test, the two together pass it. The MSE alternates too.
+  const Eigen::Matrix4d out = motion(5.6e-4, 4.4e-3), back = out.inverse();
+  ConvergenceCheck pcl(paper());
+  ConvergenceCheck asked(ConvergenceCriteria::fromIcpParameters(50, 1e-5, 0.0, -1.79769313486231570e+308, true));
+  for (int i = 1; i <= 49; ++i)
+    ASSERT_EQ(pcl.update(i, i % 2 ? out : back, i % 2 ? 0.1613 : 0.1629), StopReason::NotConverged) << i;
+  EXPECT_EQ(asked.update(1, out, 0.1613), StopReason::NotConverged);
+  EXPECT_EQ(asked.update(2, back, 0.1629), StopReason::Alternating);
+  EXPECT_TRUE(isConverged(StopReason::Alternating));
+  // Two steps the same way are progress, not a cycle.
+  ConvergenceCheck onward(ConvergenceCriteria::fromIcpParameters(50, 1e-5, 0.0, -1.79769313486231570e+308, true));
+  EXPECT_EQ(onward.update(1, out, 0.1613), StopReason::NotConverged);
+  EXPECT_EQ(onward.update(2, out, 0.1629), StopReason::NotConverged);
+  EXPECT_EQ(toString(StopReason::Alternating), "alternating between two poses");
 }
 
 TEST(Convergence, NotConvergedReasons) {

@@ -343,6 +343,56 @@ TEST(Odometry, LocalMapOnTheSharedRawDriveStaysWithinMeasuredBounds) {
   }
 }
 
+// A real Livox Avia held by hand (livox_avia 00: 70 x 77 degrees, 3.4-5k
+// points a keyframe, turning 7 degrees between keyframes at the median): the
+// defaults follow it past frame 35, where a degenerate frame once ended the
+// run, every frame registered (measured ATE 0.13 m over frames 0-60). The
+// last align of a frame often ends in a 2-cycle, a correspondence at the
+// max distance going in and out: odometry's settings stop it there, PCL's
+// iterate it to the cap.
+TEST(Odometry, TheDefaultsFollowAHandheldLivoxAviaAndStopWherePosesAlternate) {
+  const std::string dir = test::dataDir() + "/livox_avia/sequences/00";
+  FPPS_REQUIRE_FILE(dir);
+  const Sequence seq = readSequence(dir);
+  ASSERT_TRUE(seq.ground_truth.has_value());
+  OdometryOptions o;
+  o.last = 60;
+  int aligns = 0, poor = 0;  // poor: frames that took the coarse-to-fine routes
+  auto run = [&](bool stop_alternating, int& alternating, int& iterations) {
+    IcpSettings s = IcpSettings::odometry();
+    s.stop_alternating = stop_alternating;
+    IterativeClosestPoint icp("cpu");
+    icp.setSettings(s);
+    const OdometryResult r = runOdometry(seq, icp, o);
+    alternating = iterations = 0;
+    for (const FrameResult& f : r.frames) {
+      EXPECT_TRUE(f.registered) << "frame " << f.frame;
+      alternating += f.stop == StopReason::Alternating;
+      iterations += f.iterations;
+      if (stop_alternating && f.aligns > 1) aligns += f.aligns, ++poor;
+    }
+    return r;
+  };
+  int alternating = 0, iterations = 0, pcl_alternating = 0, pcl_iterations = 0;
+  const OdometryResult r = run(true, alternating, iterations);
+  ASSERT_EQ(r.velodyne_poses.size(), 61u);
+  const Trajectory gt(seq.ground_truth->begin(), seq.ground_truth->begin() + 61);
+  const double ate = absoluteTrajectoryError(r.velodyne_poses, gt);
+  run(false, pcl_alternating, pcl_iterations);
+  std::cout << "[livox_avia 00, frames 0-60] ATE " << ate << " m; last aligns stopped alternating: " << alternating
+            << ", their iterations " << iterations << " (without the stop " << pcl_iterations << ")\n";
+  EXPECT_LT(ate, 0.3);
+  EXPECT_GE(alternating, 3);
+  EXPECT_EQ(pcl_alternating, 0);
+  EXPECT_LT(iterations, pcl_iterations);
+  // Where the routes from the prediction and from the last pose agree, the
+  // third (straight from the prediction) is skipped: 4 or 5 aligns, not 5 or 6.
+  ASSERT_GT(poor, 30);
+  std::cout << "[livox_avia 00, frames 0-60] " << poor << " frames by the routes, " << double(aligns) / poor
+            << " aligns each\n";
+  EXPECT_LT(double(aligns) / poor, 4.8);
+}
+
 // KITTI seq 07 (trustworthy ground truth, ~0.1 m steps): the default local
 // map (0.3 m voxels of 2 points, scans entering it at 0.4 m) keeps every
 // frame within a centimetre (measured 0.63, 0.86, 0.19, 0.78 cm; the former

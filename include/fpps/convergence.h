@@ -14,6 +14,7 @@ enum class StopReason {
   RelativeMse,               // the MSE changed by less than the Euclidean fitness epsilon (relative)
   NotEnoughCorrespondences,  // fewer than 3 correspondences: not converged
   Degenerate,                // correspondences (nearly) collinear: rotation undetermined, not converged
+  Alternating,               // the last two increments undo each other (a 2-cycle; where asked for)
 };
 
 std::string toString(StopReason r);
@@ -26,10 +27,15 @@ struct ConvergenceCriteria {
   double rotation_threshold = 1.0;                  // compared with cos(angle) of the increment
   double relative_mse = -1.79769313486231570e+308;  // off by default, as PCL
   double absolute_mse = 1e-12;                      // always on in PCL
+  // Also stop where the last two increments together pass the transformation
+  // test: a correspondence at the max distance goes in and out, and the pose
+  // alternates between two poses, which PCL iterates to max_iterations.
+  bool alternation = false;
 
   // PCL 1.13 IterativeClosestPoint's mapping of its parameters.
   static ConvergenceCriteria fromIcpParameters(int max_iterations, double transformation_epsilon,
-                                               double rotation_epsilon, double euclidean_fitness_epsilon);
+                                               double rotation_epsilon, double euclidean_fitness_epsilon,
+                                               bool alternation = false);
 };
 
 class ConvergenceCheck {
@@ -40,7 +46,10 @@ class ConvergenceCheck {
   StopReason update(int iteration, const Eigen::Matrix4d& delta, double mse);
 
  private:
+  bool passes(const Eigen::Matrix4d& delta) const;  // the transformation test
+
   ConvergenceCriteria c_;
+  Eigen::Matrix4d previous_delta_ = Eigen::Matrix4d::Identity();
   double previous_mse_ = 1.79769313486231570e+308;  // DBL_MAX: neither MSE test fires first
 };
 

@@ -120,6 +120,8 @@ class IterativeClosestPoint {
   double getMaxCorrespondenceDistance() const { return settings_.max_correspondence_distance; }
   int getMaximumIterations() const { return settings_.max_iterations; }
   double getTransformationEpsilon() const { return settings_.transformation_epsilon; }
+  void setStopAlternating(bool stop) { settings_.stop_alternating = stop; }
+  bool getStopAlternating() const { return settings_.stop_alternating; }
 
   // Runs ICP; returns the final transform T = D_k ... D_1 * guess.
   Eigen::Matrix4f align();

@@ -36,6 +36,9 @@ struct IcpSettings {
   double transformation_epsilon = 1e-5;         // converged when |dt|^2 <= this (and the rotation test)
   double rotation_epsilon = 0;                  // a cosine; 0: 1 - transformation_epsilon, as PCL 1.13
   double euclidean_fitness_epsilon = -DBL_MAX;  // relative MSE change to stop at (-DBL_MAX: off)
+  // Stop where two increments in a row undo each other (convergence.h's
+  // alternation; off: PCL's iterations to max_iterations).
+  bool stop_alternating = false;
   Method method = Method::PointToPoint;
   NormalOptions normals;  // point-to-plane: how target normals are estimated
   double huber = 0;       // point-to-plane: Huber threshold on residuals (m; 0: plain least squares)
@@ -46,7 +49,7 @@ struct IcpSettings {
   // 10 iterations, epsilon 0.
   static IcpSettings pcl();
   // LiDAR odometry's and localization's measured best: the paper's with
-  // point-to-plane (docs/odometry.md).
+  // point-to-plane, stopping where the pose alternates (docs/odometry.md).
   static IcpSettings odometry();
   // PCL 1.13's GeneralizedIterativeClosestPoint: 5 m, 200 iterations,
   // steps of 5e-4 m and 2e-3 rad to converge at, 20 inner steps.

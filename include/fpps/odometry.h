@@ -65,6 +65,11 @@ constexpr double kWeakConditioning = 0.004;
 // or a stretch of swings fades out instead of lasting the whole run.
 constexpr std::size_t kPredictionWindow = 10;
 
+// Two coarse-to-fine routes whose poses move a point at the median range by
+// less than this share of the max distance found the same pose: the third
+// route, straight from the prediction, is skipped.
+constexpr double kRoutesAgree = 0.01;
+
 struct FrameResult {
   std::size_t frame;  // the frame
   // False: registration failed (StopReason in `stop`: too few or degenerate
@@ -74,7 +79,8 @@ struct FrameResult {
   StopReason stop = StopReason::NotStarted;
   double latency_ms;  // the whole frame: deskew, sampling, align (target preparation included), map update
   double map_ms;      // of it: the map's update and the target's setting, beside the source's (0 frame to frame)
-  int iterations;
+  int iterations;     // of the frame's last align
+  int aligns = 0;     // the aligns it took: one, or the coarse-to-fine routes'
   bool converged;
   double fitness;                      // PCL's getFitnessScore()
   double rmse;                         // inlier RMSE within the max correspondence distance (the paper's RMSE)
@@ -119,7 +125,9 @@ class Odometry {
   // pose `still`, coarse then fine or straight) the prediction's measured
   // error calls for and returns the best fit's pose; none when every route
   // failed (`why` says how).
-  std::optional<Pose> bestRoute(const Pose& prediction, const Pose& still, double distance, StopReason& why);
+  // `lever`: the scan's median range, where routes are compared.
+  std::optional<Pose> bestRoute(const Pose& prediction, const Pose& still, double distance, double lever,
+                                StopReason& why);
   // The ICP's final pose scored as a truncated square: each source point's
   // squared distance to its nearest target point, at most distance^2.
   double truncatedFit(double distance);
@@ -146,6 +154,7 @@ class Odometry {
   std::optional<double> last_stamp_, last_gap_;  // the last scan's time, and the gap before it
   std::size_t target_points_ = 0;                // frame to frame: the previous scan's
   std::size_t source_points_ = 0;                // this frame's
+  int aligns_ = 0;                               // this frame's
   PointCloud last_scan_world_;
   std::shared_ptr<PointCloud> target_, spare_target_;  // the map's points: this frame's target, the last one's
 };

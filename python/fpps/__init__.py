@@ -36,8 +36,9 @@ _ODOMETRY = _fpps.Settings.odometry()
 
 
 def _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method, normal_radius, huber,
-              anderson=_PAPER.anderson, normal_neighbors=_PAPER.normal_neighbors, gicp_neighbors=_PAPER.gicp_neighbors):
-    s = _fpps.Settings()  # each value checked in C++: a bad one raises ValueError naming it
+              anderson=_PAPER.anderson, normal_neighbors=_PAPER.normal_neighbors, gicp_neighbors=_PAPER.gicp_neighbors,
+              base=_fpps.Settings):
+    s = base()  # each value checked in C++: a bad one raises ValueError naming it; the rest base's
     s.max_correspondence_distance = float(max_correspondence_distance)
     s.max_iterations = int(max_iterations)
     s.transformation_epsilon = float(transformation_epsilon)
@@ -189,7 +190,8 @@ class Odometry:
         o.with_last_scan = bool(with_last_scan)
         self._odometry = _fpps.Odometry(
             backend, _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method,
-                               normal_radius, huber, normal_neighbors=normal_neighbors),
+                               normal_radius, huber, normal_neighbors=normal_neighbors,
+                               base=_fpps.Settings.odometry),
             _backend_options(device, None, threads), o)
 
     def register(self, points, prior=None, times=None, stamp=None):
@@ -256,7 +258,7 @@ class Localizer:
         self._localizer = _fpps.Localizer(
             map, initial, backend,
             _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method, normal_radius,
-                      _ODOMETRY.huber, normal_neighbors=normal_neighbors),
+                      _ODOMETRY.huber, normal_neighbors=normal_neighbors, base=_fpps.Settings.odometry),
             _backend_options(device, None, threads), o)
 
     def localize(self, points, prior=None) -> dict:

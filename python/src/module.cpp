@@ -126,6 +126,8 @@ std::string stopName(StopReason r) {
       return "not_enough_correspondences";
     case StopReason::Degenerate:
       return "degenerate";
+    case StopReason::Alternating:
+      return "alternating";
   }
   return "unknown";
 }
@@ -319,7 +321,8 @@ PYBIND11_MODULE(_fpps, m) {
           "gicp_neighbors", [](const Settings& s) { return s.gicp.neighbors; },
           [](Settings& s, int k) { s.gicp.neighbors = k; })
       .def_readwrite("huber", &Settings::huber)
-      .def_readwrite("anderson", &Settings::anderson);
+      .def_readwrite("anderson", &Settings::anderson)
+      .def_readwrite("stop_alternating", &Settings::stop_alternating);
   m.attr("METHODS") = methodNames();
   py::class_<BackendOptions>(m, "BackendOptions")
       .def(py::init<>())

@@ -41,6 +41,22 @@ def test_odometry_on_the_shared_kitti_raw_frames_equals_the_cli(cli, tmp_path):
     assert m["ate_m"] < 0.2
 
 
+def test_odometry_on_a_livox_avia_equals_the_cli(cli, tmp_path):
+    """A handheld narrow-field run, where the coarse-to-fine routes and the alternation stop act."""
+    seq_dir = require(data_dir() / "livox_avia" / "sequences" / "00")
+    seq = fpps.read_sequence(str(seq_dir))
+    odo = fpps.Odometry("cpu")
+    for path, stamp in zip(seq.scans[:16], seq.times[:16]):
+        odo.register(fpps.read_cloud(path), stamp=stamp)
+    out = tmp_path / "poses.txt"
+    import subprocess, os, pathlib
+    tool = os.environ.get("FPPS_CLI") or str(pathlib.Path(__file__).resolve().parents[2] / "build" / "fpps")
+    subprocess.run([tool, "odometry", str(seq_dir), "--frames", "0:15", "--backend", "cpu", "--poses", str(out)],
+                   check=True, capture_output=True)
+    np.testing.assert_allclose(odo.poses[:, :3, :], np.loadtxt(out).reshape(-1, 3, 4), atol=1e-8)
+    assert fpps._fpps.Settings.odometry().stop_alternating and not fpps._fpps.Settings().stop_alternating
+
+
 def test_odometry_errors():
     with pytest.raises(ValueError, match="map"):
         fpps.Odometry(map="global")

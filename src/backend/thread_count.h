@@ -6,7 +6,9 @@
 namespace fpps {
 
 inline int threadCount(int requested) {
-  return requested > 0 ? requested : int(std::max(1u, std::thread::hardware_concurrency()));
+  // Read once: glibc reads /sys at every call, and a frame asks many times.
+  static const int cores = int(std::max(1u, std::thread::hardware_concurrency()));
+  return requested > 0 ? requested : cores;
 }
 
 }  // namespace fpps

@@ -118,6 +118,7 @@ void IterativeClosestPoint::applySettings(const IcpSettings& s) {
   setTransformationEpsilon(s.transformation_epsilon);
   setTransformationRotationEpsilon(s.rotation_epsilon);
   setEuclideanFitnessEpsilon(s.euclidean_fitness_epsilon);
+  setStopAlternating(s.stop_alternating);
   setMethod(s.method);
   const NormalOptions& n = settings_.normals;
   if (!(s.normals.radius > 0)) throw std::invalid_argument("fpps: normal radius must be > 0");
@@ -258,9 +259,9 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
   prepare(profile_);
   const SearchCounts counts_before = backend_->searchCounts();
   const double max_sq = settings_.max_correspondence_distance * settings_.max_correspondence_distance;
-  ConvergenceCheck convergence(
-      ConvergenceCriteria::fromIcpParameters(settings_.max_iterations, settings_.transformation_epsilon,
-                                             settings_.rotation_epsilon, settings_.euclidean_fitness_epsilon));
+  ConvergenceCheck convergence(ConvergenceCriteria::fromIcpParameters(
+      settings_.max_iterations, settings_.transformation_epsilon, settings_.rotation_epsilon,
+      settings_.euclidean_fitness_epsilon, settings_.stop_alternating));
 
   final_ = guess_.cast<double>();
   last_increment_.setIdentity();

@@ -16,6 +16,7 @@ IcpSettings IcpSettings::pcl() {
 IcpSettings IcpSettings::odometry() {
   IcpSettings s;
   s.method = Method::PointToPlane;
+  s.stop_alternating = true;
   return s;
 }
 

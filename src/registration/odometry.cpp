@@ -21,6 +21,14 @@ double msSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
 }
 
+// Whether a and b move a point at range `lever` apart by at most `length`
+// (the translation plus the rotation's arc there).
+bool sameWithin(const Pose& a, const Pose& b, double length, double lever) {
+  const Pose d = a.inverse() * b;
+  const double cosine = std::clamp(0.5 * (d.topLeftCorner<3, 3>().trace() - 1), -1.0, 1.0);
+  return d.topRightCorner<3, 1>().norm() + std::acos(cosine) * std::max(lever, 0.0) <= length;
+}
+
 // Runs a and b on two threads (one after the other without OpenMP); an
 // exception of either comes out here.
 template <class A, class B>
@@ -116,7 +124,10 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   // failing every route, the frame is posed by the prediction.
   const Pose prediction = local ? Pose(last * guess) : guess;
   StopReason why = StopReason::NotStarted;
-  const std::optional<Pose> aligned = bestRoute(prediction, local ? last : Pose(Pose::Identity()), distance, why);
+  aligns_ = 0;
+  const double median_range = o_.max_range > 0 ? o_.max_range : rangeQuantile(scan, 0.5);
+  const std::optional<Pose> aligned =
+      bestRoute(prediction, local ? last : Pose(Pose::Identity()), distance, median_range, why);
   const bool ok = aligned.has_value();
   const Pose registered = ok ? *aligned : prediction;
   map_ms += local ? icp_.getLastPreparationMs() : 0;  // the map's grid build
@@ -129,13 +140,12 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   // sensor swung by hand is.
   if (ok) {
     Pose deviation = (last * guess).inverse() * pose;
-    auto update = [&](AdaptiveThreshold& t, double quantile) {
-      const double lever = o_.max_range > 0 ? o_.max_range : rangeQuantile(scan, quantile);
+    auto update = [&](AdaptiveThreshold& t, double lever) {
       if (lever > 0) t.update(deviation, lever);
     };
-    if (o_.adaptive_threshold) update(threshold_, 0.95);
+    if (o_.adaptive_threshold) update(threshold_, o_.max_range > 0 ? o_.max_range : rangeQuantile(scan, 0.95));
     if (poses_.size() == 1 && !prior && o_.constant_velocity) deviation.topRightCorner<3, 1>().setZero();
-    update(prediction_error_, 0.5);
+    update(prediction_error_, median_range);
   }
   // Diagnostics against this frame's target, kept out of the latency: a search pass each.
   const auto diagnostics = std::chrono::steady_clock::now();
@@ -145,6 +155,7 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   r.registered = ok;
   r.stop = why;
   r.iterations = icp_.getIterations();
+  r.aligns = aligns_;
   r.converged = ok && icp_.hasConverged();
   r.fitness = ok && o_.fitness ? icp_.getFitnessScore() : nan;
   r.rmse = ok ? std::sqrt(icp_.getFitnessScore(distance * distance)) : nan;
@@ -176,15 +187,23 @@ Pose Odometry::predictedMotion(std::optional<double> stamp) const {
   return scaledMotion(velocity_, std::max(ratio, 0.0));
 }
 
-std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& still, double distance, StopReason& why) {
+std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& still, double distance, double lever,
+                                        StopReason& why) {
   auto failed = [&] {
     why = icp_.getStopReason();
     return why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate;
   };
+  // A stage at k times the distance converges at steps k times as long (the
+  // transformation epsilon, a squared length, times k^2): the fine stage refines it.
+  const double epsilon = icp_.getTransformationEpsilon();
   auto alignAt = [&](const Pose& from, double d) {
     icp_.setMaxCorrespondenceDistance(d);
+    icp_.setTransformationEpsilon(epsilon * (d / distance) * (d / distance));
     icp_.setTransformationMatrix(from.cast<float>());
-    return Pose(icp_.align().cast<double>());
+    ++aligns_;
+    const Pose pose(icp_.align().cast<double>());
+    icp_.setTransformationEpsilon(epsilon);
+    return pose;
   };
   struct Route {
     Pose start;
@@ -192,8 +211,9 @@ std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& stil
   };
   // Where the prediction's measured error exceeds the max distance: coarse then fine, from the
   // prediction and from the last pose (no motion: a handheld sensor's swing reverses), and straight
-  // from the prediction (a coarse pass may slide on its large threshold). Else straight from the
-  // prediction, and from the last pose only should that fail (the prediction may be what failed).
+  // from the prediction (a coarse pass may slide on its large threshold) unless the first two agree.
+  // Else straight from the prediction, and from the last pose only should that fail (the prediction
+  // may be what failed).
   const double coarse = 3.0 * prediction_error_.sigma();
   const bool poor = o_.coarse_to_fine && prediction_error_.samples() > 0 && coarse > distance;
   const bool moved = !prediction.isApprox(still, 0);
@@ -205,8 +225,11 @@ std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& stil
   std::optional<Pose> best;
   double best_fit = INFINITY;
   bool best_is_last = false;  // the ICP holds the best route's alignment (its iterations, covariance)
+  std::vector<Pose> found;    // the routes' poses, in turn
   for (const Route& r : routes) {
     if (!poor && best) break;  // the fallback only where the prediction failed
+    // Two starts, the prediction and no motion, that reach one pose: a wide basin, the pose found.
+    if (found.size() == 2 && sameWithin(found[0], found[1], kRoutesAgree * distance, lever)) break;
     Pose from = r.start;
     if (r.coarse) {
       from = alignAt(r.start, coarse);
@@ -216,6 +239,7 @@ std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& stil
     best_is_last = false;
     if (failed() || !pose.allFinite()) continue;
     const double fit = poor ? truncatedFit(distance) : 0;  // one route to take: nothing to compare
+    found.push_back(pose);
     if (!best || fit < best_fit) best = pose, best_fit = fit, best_is_last = true;
   }
   if (best && !best_is_last) {  // one short alignment from it: its state in the ICP
