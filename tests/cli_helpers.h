@@ -73,4 +73,10 @@ inline CliResult runCli(const std::string& args) {
   return r;
 }
 
+// The number after `label` in the tool's output (-1 when it is not there).
+inline double numberAfter(const std::string& out, const std::string& label) {
+  const std::size_t at = out.find(label);
+  return at == std::string::npos ? -1.0 : std::stod(out.substr(at + label.size()));
+}
+
 }  // namespace fpps::test

@@ -215,12 +215,6 @@ TEST(Cli, OdometryReadsAFrameStreamAndSendsRecordingsToThePythonCommand) {
   EXPECT_NE(garbage.err.find("standard input: not an fpps frame stream"), std::string::npos) << garbage.err;
 }
 
-// The number after `label` in the tool's output.
-double numberAfter(const std::string& out, const std::string& label) {
-  const std::size_t at = out.find(label);
-  return at == std::string::npos ? -1.0 : std::stod(out.substr(at + label.size()));
-}
-
 // A scan that cannot be registered (its points a kilometre away) does not
 // end the run: it is posed by the prediction, named on stderr, counted in
 // the summary and flagged in --csv; every frame has a pose.
@@ -250,18 +244,19 @@ TEST(Cli, OdometryWithAMotionPriorFollowsASwungSensor) {
   const auto constant_velocity = runCli("odometry " + seq + " --coarse-to-fine off");
   const auto coarse_to_fine = runCli("odometry " + seq);
   ASSERT_EQ(coarse_to_fine.status, 0) << coarse_to_fine.err;
-  EXPECT_LT(numberAfter(coarse_to_fine.out, ate), 0.03) << coarse_to_fine.out;
-  EXPECT_GE(numberAfter(coarse_to_fine.out, ate), 0.0) << coarse_to_fine.out;
+  EXPECT_LT(test::numberAfter(coarse_to_fine.out, ate), 0.03) << coarse_to_fine.out;
+  EXPECT_GE(test::numberAfter(coarse_to_fine.out, ate), 0.0) << coarse_to_fine.out;
   const auto by_frame = runCli("odometry " + seq + " --prior " + root + "/poses/00.txt --tum " + root + "/out.tum");
   ASSERT_EQ(by_frame.status, 0) << by_frame.err;
   EXPECT_NE(by_frame.out.find("motion prior prediction"), std::string::npos) << by_frame.out;
   const auto by_time = runCli("odometry " + seq + " --prior " + root + "/out.tum");
   ASSERT_EQ(by_time.status, 0) << by_time.err;
-  EXPECT_TRUE(constant_velocity.status != 0 || numberAfter(constant_velocity.out, ate) > 1.0) << constant_velocity.out;
-  EXPECT_LT(numberAfter(by_frame.out, ate), 0.03) << by_frame.out;
-  EXPECT_GE(numberAfter(by_frame.out, ate), 0.0) << by_frame.out;
-  EXPECT_LT(numberAfter(by_time.out, ate), 0.05) << by_time.out;
-  EXPECT_GE(numberAfter(by_time.out, ate), 0.0) << by_time.out;
+  EXPECT_TRUE(constant_velocity.status != 0 || test::numberAfter(constant_velocity.out, ate) > 1.0)
+      << constant_velocity.out;
+  EXPECT_LT(test::numberAfter(by_frame.out, ate), 0.03) << by_frame.out;
+  EXPECT_GE(test::numberAfter(by_frame.out, ate), 0.0) << by_frame.out;
+  EXPECT_LT(test::numberAfter(by_time.out, ate), 0.05) << by_time.out;
+  EXPECT_GE(test::numberAfter(by_time.out, ate), 0.0) << by_time.out;
   std::system(("head -n 3 " + root + "/poses/00.txt > " + root + "/short.txt").c_str());
   const auto short_prior = runCli("odometry " + seq + " --prior " + root + "/short.txt");
   EXPECT_EQ(short_prior.status, 1);

@@ -5,7 +5,9 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <set>
 
 #include "cli_helpers.h"
@@ -115,11 +117,6 @@ TEST(SyntheticSensors, TheRosetteIsANarrowNonRepetitiveFieldWithoutRings) {
   EXPECT_NE(a.point(0), b.point(0)) << "the next scan goes on along the rosette";
 }
 
-double numberAfter(const std::string& out, const std::string& label) {
-  const std::size_t at = out.find(label);
-  return at == std::string::npos ? -1.0 : std::stod(out.substr(at + label.size()));
-}
-
 // The narrow-field sensor swung +-4 degrees a frame (constant velocity
 // mispredicts each step by 16 degrees): the default follows it (measured
 // 4.8 cm ATE), constant velocity straight into a 1 m threshold does not
@@ -132,7 +129,7 @@ TEST(SyntheticOdometry, ASwungNarrowFieldSensorIsFollowed) {
   auto run = [&](const std::string& flags) {
     const auto r = test::runCli("odometry " + root + "/sequences/00 " + flags);
     EXPECT_EQ(r.status, 0) << flags << ": " << r.err;
-    return numberAfter(r.out, ate);
+    return test::numberAfter(r.out, ate);
   };
   const double default_ate = run(""), straight = run("--coarse-to-fine off");
   EXPECT_GE(default_ate, 0.0);
@@ -159,8 +156,8 @@ TEST_P(SyntheticOdometry, StaysWithinItsMeasuredBounds) {
       0);
   const auto r = test::runCli("odometry " + root + "/sequences/00");
   ASSERT_EQ(r.status, 0) << r.err;
-  const double ate = numberAfter(r.out, "absolute trajectory error (RMSE) ");
-  const double drift = numberAfter(r.out, "10-50 m: translation ");
+  const double ate = test::numberAfter(r.out, "absolute trajectory error (RMSE) ");
+  const double drift = test::numberAfter(r.out, "10-50 m: translation ");
   ASSERT_GE(ate, 0) << r.out;
   EXPECT_LT(ate, m.ate_m) << r.out;
   EXPECT_LT(drift, m.drift_percent) << r.out;
@@ -305,6 +302,41 @@ TEST(SyntheticOdometry, DeskewByCaptureTimesHalvesTheTrajectoryError) {
   EXPECT_LT(by_time, by_azimuth);
 }
 
+// `fpps synth --moving-sweep` writes each scan as a .pcd with its points'
+// capture times: read back, they are the simulator's points and times (from
+// the scan's earliest), and `fpps odometry --deskew on` deskews by them.
+TEST(SyntheticOdometry, AMovingSweepsFilesCarryItsCaptureTimes) {
+  const std::string root = ::testing::TempDir() + "fpps_moving_sweep";
+  std::system(("rm -rf " + root).c_str());
+  const std::string flags = " --frames 12 --seed 3 --moving-sweep --sweep-start 90 --heading-swing 1";
+  ASSERT_EQ(test::runCli("synth --out " + root + flags).status, 0);
+  SyntheticLidarOptions o;
+  o.frames = 12;
+  o.seed = 3;
+  o.sweep_start_deg = 90;
+  o.moving_sweep = true;
+  o.heading_swing_deg = 1;
+  const SyntheticSequence s = simulateLidarSequence(o);
+  const Sequence seq = readSequence(root + "/sequences/00");
+  ASSERT_EQ(seq.scans.size(), 12u);
+  for (std::size_t f = 0; f < seq.scans.size(); ++f) {
+    const StampedScan scan = seq.readScan(f);
+    ASSERT_EQ(scan.points.size(), s.scans[f].size()) << f;
+    ASSERT_EQ(scan.times.size(), s.times[f].size()) << f;
+    EXPECT_EQ(0, std::memcmp(scan.points.data(), s.scans[f].data(), 4 * sizeof(float) * s.scans[f].size())) << f;
+    const float earliest = *std::min_element(s.times[f].begin(), s.times[f].end());
+    for (std::size_t i = 0; i < scan.times.size(); ++i)
+      ASSERT_NEAR(scan.times[i], s.times[f][i] - earliest, 1e-6) << "frame " << f << ", point " << i;
+  }
+  const std::string odometry = "odometry " + root + "/sequences/00 --prior " + root + "/poses/00.txt --deskew ";
+  const auto on = test::runCli(odometry + "on"), off = test::runCli(odometry + "off");
+  ASSERT_EQ(on.status, 0) << on.err;
+  const std::string ate = "absolute trajectory error (RMSE) ";
+  const double by_time = test::numberAfter(on.out, ate), without = test::numberAfter(off.out, ate);
+  std::cout << "[moving sweep files] ATE deskewed " << by_time << " m, not " << without << " m\n";
+  EXPECT_LT(by_time, 0.5 * without);
+  EXPECT_GE(by_time, 0.0);
+}
 }  // namespace
 }  // namespace fpps
 

@@ -20,6 +20,10 @@ class IoError : public std::runtime_error {
 // Chooses the format by extension (.bin, .pcd, .ply; case-insensitive).
 PointCloud readCloud(const std::string& path);
 void writeCloud(const std::string& path, const PointCloud& cloud);
+// A binary PCD of x y z intensity time (a scan with each point's capture
+// time, s, as parsePcdTimes reads it back); one intensity and time a point.
+void writeTimedScanPcd(const std::string& path, const PointCloud& cloud, const std::vector<float>& intensity,
+                       const std::vector<float>& times);
 
 // Parsers over bytes already in memory; `name` appears in error messages.
 PointCloud parseKittiBin(const std::string& bytes, const std::string& name);

@@ -61,7 +61,8 @@ struct SyntheticSequence {
 
 SyntheticSequence simulateLidarSequence(const SyntheticLidarOptions& options);
 
-// Writes KITTI's layout under root: sequences/NN/velodyne/NNNNNN.bin,
+// Writes KITTI's layout under root: sequences/NN/velodyne/NNNNNN.bin (a
+// moving sweep: NNNNNN.pcd, x y z intensity time, each point's capture time),
 // sequences/NN/calib.txt (Tr), sequences/NN/times.txt, poses/NN.txt (camera
 // frame, P_i = Tr V_i Tr^-1). Returns the sequence directory.
 std::string writeSyntheticKitti(const std::string& root, const std::string& sequence,

@@ -62,11 +62,13 @@ def message(typestore, records, stamp_ns, height=1, row_padding=0, layout=VELODY
                           point_step=step, row_step=width * step + row_padding, data=data, is_dense=False)
 
 
-def write(path, kind, frames, topic="/velodyne_points", stamps=None, extra_topics=(), organized=0):
+def write(path, kind, frames, topic="/velodyne_points", stamps=None, extra_topics=(), organized=0, times=None,
+          layout=VELODYNE):
     """Writes `frames` (point arrays: x y z [intensity]) as PointCloud2 on `topic` (or each of a list) into a recording of
     `kind`: "ros1" (a .bag), "sqlite3" or "mcap" (a ROS 2 bag folder). organized=H lays each scan out
     as H rows (padded with NaN returns), with row padding. extra_topics: (topic, msgtype) pairs of
-    std_msgs/String. Returns the recording's path."""
+    std_msgs/String. times: each frame's per-point capture times (default: by azimuth); layout: the
+    fields written (VELODYNE's, or fewer). Returns the recording's path."""
     path = pathlib.Path(path)
     ros1 = kind == "ros1"
     store = get_typestore(Stores.ROS1_NOETIC if ros1 else Stores.ROS2_HUMBLE)
@@ -77,15 +79,15 @@ def write(path, kind, frames, topic="/velodyne_points", stamps=None, extra_topic
         conns = [writer.add_connection(t, POINTCLOUD2, typestore=store) for t in ([topic] if isinstance(topic, str) else topic)]
         others = [writer.add_connection(t, "std_msgs/msg/String", typestore=store) for t in extra_topics]
         for k, (points, stamp) in enumerate(zip(frames, stamps)):
-            records = pack(points)
+            records = pack(points, layout, values=None if times is None else {"time": times[k]})
             height, padding = 1, 0
             if organized:
                 height, padding = organized, 12
                 width = -(-len(records) // height)
-                full = pack(np.full((height * width, 4), np.nan, np.float32))  # concatenate drops padding
+                full = pack(np.full((height * width, 4), np.nan, np.float32), layout)  # concatenate drops padding
                 full[:len(records)] = records
                 records = full
-            msg = message(store, records, stamp, height, padding, ros1=ros1)
+            msg = message(store, records, stamp, height, padding, layout=layout, ros1=ros1)
             data = store.serialize_ros1(msg, POINTCLOUD2) if ros1 else store.serialize_cdr(msg, POINTCLOUD2)
             for conn in conns:
                 writer.write(conn, stamp, data)

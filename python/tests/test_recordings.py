@@ -12,7 +12,7 @@ import pytest
 import fpps
 import fpps.cli
 from conftest import data_dir, require
-from recordings import with_missing_returns, write
+from recordings import VELODYNE, with_missing_returns, write
 
 FRAMES = 6
 KINDS = ["ros1", "sqlite3", "mcap"]
@@ -100,6 +100,54 @@ def test_recording_times_drive_the_deskew(recordings, bin_folder, tmp_path):
     b = np.loadtxt(by_azimuth).reshape(-1, 3, 4)
     assert not np.array_equal(a, b)
     assert np.abs(a[:, :, 3] - b[:, :, 3]).max() < 0.02
+
+
+def timed_pcd(path):
+    """x y z intensity and each point's capture time from a scan `fpps synth --moving-sweep` wrote."""
+    data = path.read_bytes()
+    start = data.index(b"DATA binary\n") + len(b"DATA binary\n")
+    rec = np.frombuffer(data[start:], np.float32).reshape(-1, 5)
+    return rec[:, :4].copy(), rec[:, 4].copy()
+
+
+def test_a_moving_sweep_recorded_with_its_times_deskews_as_its_scans_do(tmp_path):
+    """Deskew end to end through the pip command: a sweep that moves while it turns (a quarter turn from
+    KITTI's start, so azimuth's seam is in the wrong place), its capture times in a ROS 2 MCAP recording,
+    gives the poses the same scans give from their .pcd files, under half the error of no deskew and
+    nearer than azimuth times (the recording without its time field); the true motion as the prior."""
+    run("synth", "--out", tmp_path / "sweep", "--frames", 12, "--seed", 3, "--moving-sweep", "--sweep-start", 90,
+        "--heading-swing", 1)
+    seq = tmp_path / "sweep" / "sequences" / "00"
+    frames, times = zip(*(timed_pcd(p) for p in sorted((seq / "velodyne").glob("*.pcd"))))
+    assert all(0 <= t.min() and t.max() <= 0.1 for t in times) and np.ptp(times[1]) > 0.09
+    no_time = [f for f in VELODYNE if f[0] != "time"]
+    timed = write(tmp_path / "timed", "mcap", frames, times=times)
+    azimuth = write(tmp_path / "azimuth", "mcap", frames, layout=no_time)
+    # Velodyne-frame truth (synth's poses are camera-frame, P = Tr V Tr^-1): the prior and the score.
+    words = (seq / "calib.txt").read_text().split()
+    tr = np.vstack([np.array(words[1:13], float).reshape(3, 4), [0, 0, 0, 1]])
+    cam = np.loadtxt(tmp_path / "sweep" / "poses" / "00.txt").reshape(-1, 3, 4)
+    truth = [np.linalg.inv(tr) @ np.vstack([p, [0, 0, 0, 1]]) @ tr for p in cam]
+    prior = tmp_path / "prior.txt"
+    np.savetxt(prior, np.array([t[:3].reshape(-1) for t in truth]), fmt="%.12e")
+
+    def poses(source, *flags):
+        out = tmp_path / f"poses{len(list(tmp_path.glob('poses*')))}.txt"
+        run("odometry", source, "--prior", prior, "--poses", out, *flags)
+        return out
+
+    def ate(path):
+        got = np.loadtxt(path).reshape(-1, 3, 4)[:, :, 3]
+        return float(np.sqrt(np.mean(np.sum((got - np.array([t[:3, 3] for t in truth])) ** 2, axis=1))))
+
+    from_files = poses(seq, "--deskew", "on", "--velodyne-poses")
+    from_recording = poses(timed, "--deskew", "on")
+    # The same bits from frame 1 on; frame 0 is the folder's ground truth there (the identity to 1e-17).
+    assert from_recording.read_text().splitlines()[1:] == from_files.read_text().splitlines()[1:]
+    np.testing.assert_allclose(np.loadtxt(from_recording), np.loadtxt(from_files), rtol=0, atol=1e-15)
+    by_time, off, by_azimuth = ate(from_recording), ate(poses(timed, "--deskew", "off")), ate(poses(azimuth, "--deskew", "on"))
+    print(f"deskew ATE: capture times {by_time:.4f} m, off {off:.4f} m, azimuth {by_azimuth:.4f} m")
+    assert by_time < 0.5 * off and by_time < by_azimuth
 
 
 def test_the_command_has_the_tools_verbs():

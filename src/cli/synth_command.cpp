@@ -27,6 +27,12 @@ Verb addSynth(CLI::App& app) {
   cmd->add_option("--heading-swing", o->heading_swing_deg,
                   "swing the sensor's heading this many degrees left and right in turn (handheld motion)")
       ->check(CLI::Range(0.0, 45.0));
+  cmd->add_flag("--moving-sweep", o->moving_sweep,
+                "the sensor moves while it sweeps (each ray from where it is at its capture time); scans are then "
+                "written as .pcd with each point's capture time (field time), for --deskew on");
+  cmd->add_option("--sweep-start", o->sweep_start_deg,
+                  "--moving-sweep: the azimuth the sweep starts at (degrees; 180, behind, is KITTI's)")
+      ->check(CLI::Range(-360.0, 360.0));
   return {cmd, [=]() {
             o->sensor = syntheticSensor(*sensor);
             o->scene = syntheticScene(*scene);

@@ -354,7 +354,14 @@ std::string writeSyntheticKitti(const std::string& root, const std::string& sequ
   mkdirs(root + "/poses");
   std::size_t r = 0;
   for (std::size_t f = 0; f < s.scans.size(); ++f) {
-    char name[48];  // room for any size_t
+    char name[48];         // room for any size_t
+    if (o.moving_sweep) {  // the capture times matter: scans as PCD, with a time field
+      std::snprintf(name, sizeof name, "/velodyne/%06zu.pcd", f);
+      const auto first = s.reflectance.begin() + long(r);
+      writeTimedScanPcd(dir + name, s.scans[f], std::vector<float>(first, first + long(s.scans[f].size())), s.times[f]);
+      r += s.scans[f].size();
+      continue;
+    }
     std::snprintf(name, sizeof name, "/velodyne/%06zu.bin", f);
     std::ofstream out(dir + name, std::ios::binary);
     for (std::size_t i = 0; i < s.scans[f].size(); ++i) {

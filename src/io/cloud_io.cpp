@@ -3,6 +3,8 @@
 #include <cctype>
 #include <cstring>
 #include <fstream>
+#include <stdexcept>
+#include <vector>
 
 #include "fpps/io.h"
 #include "text_lines.h"
@@ -66,6 +68,26 @@ void writeCloud(const std::string& path, const PointCloud& cloud) {
                           "\nproperty float x\nproperty float y\nproperty float z\nend_header\n",
                       packedFloats(cloud, 3));
   throw IoError(path + ": unknown point-cloud extension '." + ext + "' (use .bin, .pcd or .ply)");
+}
+
+void writeTimedScanPcd(const std::string& path, const PointCloud& cloud, const std::vector<float>& intensity,
+                       const std::vector<float>& times) {
+  if (intensity.size() != cloud.size() || times.size() != cloud.size())
+    throw std::invalid_argument(path + ": " + std::to_string(intensity.size()) + " intensities and " +
+                                std::to_string(times.size()) + " times for " + std::to_string(cloud.size()) +
+                                " points");
+  const std::string n = std::to_string(cloud.size());
+  std::string body(cloud.size() * 5 * sizeof(float), '\0');
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    const float rec[5] = {cloud.data()[4 * i], cloud.data()[4 * i + 1], cloud.data()[4 * i + 2], intensity[i],
+                          times[i]};
+    std::memcpy(&body[i * sizeof rec], rec, sizeof rec);
+  }
+  writeBytes(path,
+             "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z intensity time\nSIZE 4 4 4 4 "
+             "4\nTYPE F F F F F\nCOUNT 1 1 1 1 1\nWIDTH " +
+                 n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA binary\n",
+             body);
 }
 
 Eigen::Matrix4f parseMatrix(const std::string& text, const std::string& name) {
