@@ -337,5 +337,42 @@ TEST(Localizer, TheCommandReportsEveryLostFrameAndKeepsItsLine) {
   EXPECT_EQ(strict_share.out.find(", 0 lost"), std::string::npos) << strict_share.out;
 }
 
+// KITTI seq 07 (trustworthy ground truth): a map of frames 0, 2 and 4 at
+// their true poses in `fpps map`'s voxels, frames 1 and 3 localized from a
+// start 1 m and 5 degrees off. The default (4096 points spread over 1 m
+// voxels, the landing test, the prediction) lands as near the truth as plain
+// point-to-plane from the same start on every return of the scan (measured
+// 0.41 and 1.06 cm against 0.47 and 1.08 cm).
+TEST(Localizer, OnKittiSeq07TheDefaultIsAsAccurateAsPlainPointToPlaneOnEveryReturn) {
+  const std::string dir = test::dataDir() + "/kitti/sequences/07";
+  FPPS_REQUIRE_FILE(dir);
+  const Sequence seq = readSequence(dir);
+  Trajectory truth;
+  for (std::size_t i = 0; i < 5; ++i) truth.push_back(seq.groundTruthMotion(0, i));
+  const auto map = std::make_shared<const PointCloud>(buildMap(seq, truth, {0, 2, 4}, kMapVoxel));
+  const Pose start = offset(0.7, 0.7, 5);
+  IterativeClosestPoint icp("cpu");
+  icp.setSettings(IcpSettings::odometry());
+  Localizer localizer(icp, map, truth[1] * start);
+  double by_default = 0, plain = 0;
+  for (std::size_t k : {1, 3}) {
+    const LocalizedFrame f = localizer.localize(seq.readScan(k).points);
+    IterativeClosestPoint every_return("cpu");
+    every_return.setSettings(IcpSettings::odometry());
+    every_return.setInputTarget(*map);
+    every_return.setInputSource(sensorReturns(seq.readScan(k).points));
+    every_return.setTransformationMatrix((truth[k] * start).cast<float>());
+    const Pose alone = every_return.align().cast<double>();
+    const double e = translationError(f.pose, truth[k]), e_plain = translationError(alone, truth[k]);
+    std::cout << "[localize seq 07] frame " << k << ": " << e * 100 << " cm, plain point-to-plane " << e_plain * 100
+              << " cm\n";
+    EXPECT_FALSE(f.lost) << k;
+    EXPECT_LT(e, 0.015) << k;
+    EXPECT_LT(rotationAngleDeg(truth[k].inverse() * f.pose), 0.1) << k;
+    by_default += e / 2, plain += e_plain / 2;
+  }
+  EXPECT_LE(by_default, plain);
+}
+
 }  // namespace
 }  // namespace fpps

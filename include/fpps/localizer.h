@@ -94,6 +94,11 @@ class Localizer {
   std::vector<LocalizedFrame> frames_;
 };
 
+// `fpps map`'s voxel (m): as accurate as 0.1 m on the raw drive, at half the
+// time a frame, and on KITTI seq 07 the default localizer as accurate on it
+// as plain point-to-plane on every return (docs/localization.md).
+constexpr double kMapVoxel = 0.2;
+
 // A map from scans placed by their poses (map <- Velodyne, one per frame of
 // the sequence): `frames` merged, thinned to one point per voxel (m; 0: all).
 PointCloud buildMap(const Sequence& sequence, const Trajectory& velodyne_poses, const std::vector<std::size_t>& frames,

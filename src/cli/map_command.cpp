@@ -15,7 +15,7 @@ namespace {
 
 struct MapFlags {
   std::string dir, topic, poses, out, frames;
-  double voxel = 0.2, tile_size = 0;  // measured: as accurate as 0.1 m on the raw drive, at half the time per frame
+  double voxel = kMapVoxel, tile_size = 0;
   std::size_t every = 1;
   SequenceOptions sequence;
 };
