@@ -59,6 +59,12 @@ endif()
 # XRT (Debian's libxrt-dev or AMD's /opt/xilinx/xrt): the "xrt" backend.
 # pkg-config's xrt.pc is broken on Debian, so the pieces are found directly.
 option(FPPS_WITH_XRT "Build the xrt backend when XRT is found" ON)
+# The portable wheel (tools/build-wheel.sh) leaves XRT out: an Alveo host's XRT must match its card's
+# driver, so it is never bundled; the backend's error then says how to get it.
+option(FPPS_WHEEL "Build for the portable wheel (no XRT, said so)" OFF)
+if(FPPS_WHEEL)
+  set(FPPS_WITH_XRT OFF)
+endif()
 option(FPPS_REQUIRE_XRT "Fail configuration when XRT's user space is missing (CI)" OFF)
 if(FPPS_WITH_XRT)
   # AMD's XRT ($XILINX_XRT, as its setup.sh sets it, else /opt/xilinx/xrt) before Debian's: the card needs the

@@ -8,7 +8,7 @@ add_library(fpps
   convergence/convergence.cpp
   registration/icp.cpp registration/target_normals.cpp registration/icp_settings.cpp registration/anderson.cpp registration/odometry.cpp registration/deskew.cpp registration/adaptive_threshold.cpp registration/motion_prior.cpp localization/localizer.cpp
   map/local_map.cpp map/map_tiles.cpp map/tile_cache.cpp
-  evaluation/trajectory_metrics.cpp evaluation/svg_plot.cpp)
+  evaluation/trajectory_metrics.cpp evaluation/svg_plot.cpp version.cpp)
 add_library(fpps::fpps ALIAS fpps)
 target_include_directories(fpps PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
@@ -18,6 +18,10 @@ if(OpenMP_CXX_FOUND)
   target_link_libraries(fpps PRIVATE OpenMP::OpenMP_CXX)  # FLANN's multi-threaded queries
 endif()
 set_target_properties(fpps PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_source_files_properties(version.cpp PROPERTIES COMPILE_DEFINITIONS "FPPS_VERSION=\"${PROJECT_VERSION}\"")
+if(FPPS_WHEEL)  # the xrt backend's absence says why
+  set_source_files_properties(backend/registry.cpp PROPERTIES COMPILE_DEFINITIONS FPPS_WHEEL)
+endif()
 
 if(FPPS_WITH_OPENCL)
   include(backend/opencl/opencl.cmake)

@@ -13,6 +13,7 @@
 #include "fpps/io.h"
 #include "fpps/normals.h"
 #include "fpps/synthetic.h"
+#include "fpps/version.h"
 #include "test_data.h"
 
 namespace fpps {
@@ -29,6 +30,13 @@ TEST(Cli, DemoRecoversTheSyntheticMotion) {
   const auto plain = runCli("align");
   EXPECT_EQ(plain.status, 0) << plain.err;
   EXPECT_NE(plain.out.find("recovered motion"), std::string::npos);
+}
+
+TEST(Cli, VersionIsTheProjects) {
+  const auto r = runCli("--version");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out, std::string("fpps ") + version() + "\n");
+  EXPECT_EQ(std::string(version()), FPPS_PROJECT_VERSION);
 }
 
 TEST(Cli, AlignReportsTheEstimatesCovariance) {

@@ -26,8 +26,8 @@ try:
     from importlib.metadata import version as _version
 
     __version__ = _version("fpps")
-except Exception:  # not installed as a distribution (a build tree)
-    __version__ = "unknown"
+except Exception:  # not installed as a distribution (a build tree): the compiled core's, the same project()
+    __version__ = _fpps.__version__
 
 # The defaults, from the one settings struct (include/fpps/icp_settings.h): the paper's protocol for
 # align and IterativeClosestPoint, odometry's measured best (point-to-plane) for Odometry and Localizer.

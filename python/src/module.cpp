@@ -19,6 +19,7 @@
 #include "fpps/odometry.h"
 #include "fpps/sampling.h"
 #include "fpps/sequence.h"
+#include "fpps/version.h"
 #ifdef FPPS_HAVE_OPENCL
 #include "fpps/opencl_devices.h"
 #endif
@@ -300,6 +301,7 @@ PYBIND11_MODULE(_fpps, m) {
   using namespace fpps;
   using namespace fpps::python;
   m.doc() = "fpps's compiled core; use the fpps package.";
+  m.attr("__version__") = version();
   py::register_exception<IoError>(m, "IoError", PyExc_OSError);
 
   py::class_<Settings>(m, "Settings")

@@ -196,6 +196,12 @@ def test_module_reports_backends_devices_and_version():
     assert {"flann", "cpu"} <= set(fpps.backends())
     assert isinstance(fpps.devices(), str) and fpps.devices()
     assert fpps.__version__[0].isdigit()
+    # One version, CMakeLists.txt's project(): the package's metadata, the compiled core, the tool.
+    assert fpps.__version__ == fpps._fpps.__version__
+    import pathlib, subprocess, sys
+    command = pathlib.Path(sys.executable).parent / "fpps"
+    r = subprocess.run([str(command), "--version"], capture_output=True, text=True, check=True)
+    assert r.stdout == f"fpps {fpps.__version__}\n"
 
 
 def test_fitness_is_read_lazily_and_only_for_the_latest_alignment():

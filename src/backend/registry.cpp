@@ -53,6 +53,11 @@ std::unique_ptr<Backend> makeBackend(const std::string& name, const BackendOptio
 #endif
 #ifdef FPPS_HAVE_XRT
   if (name == "xrt") return std::make_unique<XrtBackend>(options);
+#elif defined(FPPS_WHEEL)
+  if (name == "xrt")
+    throw std::invalid_argument(
+        "fpps: the portable wheel has no xrt backend (it never bundles XRT, which must match the card's driver): "
+        "on the Alveo host, with its XRT installed, pip install . from fpps's source builds it");
 #else
   if (name == "xrt")
     throw std::invalid_argument("fpps: this build has no xrt backend (install libxrt-dev uuid-dev and reconfigure)");

@@ -3,10 +3,12 @@
 #include <string>
 
 #include "commands.h"
+#include "fpps/version.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"fpps: ICP point-cloud registration (PCL-compatible) on OpenCL devices and the CPU"};
   app.require_subcommand(0, 1);
+  app.set_version_flag("--version", std::string("fpps ") + fpps::version());
   const std::vector<fpps::cli::Verb> verbs = {
       fpps::cli::addOdometry(app),  fpps::cli::addAlign(app), fpps::cli::addDevices(app),
       fpps::cli::addSynth(app),     fpps::cli::addEval(app),  fpps::cli::addBench(app),
@@ -14,6 +16,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);

@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "fpps/io.h"
+#include "fpps/opencl_devices.h"
 
 namespace fpps::ocl {
 namespace {
@@ -117,8 +118,7 @@ Device selectDevice(const std::string& requested) {
     if (env) wanted = env;
   }
   const std::vector<Device> devices = listDevices();
-  if (devices.empty())
-    throw Error("fpps: no OpenCL platform or device found (install an OpenCL driver, e.g. pocl-opencl-icd)");
+  if (devices.empty()) throw Error(std::string("fpps: no OpenCL platform or device found (") + kOpenClDriverHint + ")");
   if (wanted.empty()) {
     for (const auto& d : devices)
       if (d.type & CL_DEVICE_TYPE_GPU) return d;

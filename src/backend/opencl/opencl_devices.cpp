@@ -34,8 +34,7 @@ std::string describeOpenClDevices() {
   std::ostringstream out;
   try {
     const auto devices = ocl::listDevices();
-    if (devices.empty())
-      return "opencl: no platform or device found (install an OpenCL driver, e.g. pocl-opencl-icd)\n";
+    if (devices.empty()) return std::string("opencl: no platform or device found (") + kOpenClDriverHint + ")\n";
     for (const auto& d : devices) {
       out << "opencl: " << d.label() << "\n"
           << "  type "

@@ -1,0 +1,7 @@
+#include "fpps/version.h"
+
+namespace fpps {
+const char* version() {
+  return FPPS_VERSION;
+}
+}  // namespace fpps
