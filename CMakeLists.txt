@@ -74,12 +74,15 @@ if(FPPS_WITH_XRT)
   find_library(FPPS_XRT_COREUTIL xrt_coreutil HINTS $ENV{XILINX_XRT}/lib /opt/xilinx/xrt/lib)
   find_library(FPPS_UUID uuid)
   if(NOT FPPS_XRT_INCLUDE_DIR OR NOT FPPS_XRT_COREUTIL OR NOT FPPS_UUID)
-    message(STATUS "fpps: XRT not found (apt-get install libxrt-dev uuid-dev): no xrt backend")
+    message(STATUS "fpps: XRT not found: no xrt backend (on an Alveo host: AMD's XRT .deb for the card's Vitis "
+                   "release, then source /opt/xilinx/xrt/setup.sh; Debian's libxrt-dev uuid-dev are a second, "
+                   "user-space XRT, for building and the noop-shim tests only)")
     set(FPPS_WITH_XRT OFF)
   endif()
 endif()
 if(FPPS_REQUIRE_XRT AND NOT FPPS_WITH_XRT)
-  message(FATAL_ERROR "FPPS_REQUIRE_XRT is ON but the xrt backend is not built (apt-get install libxrt-dev uuid-dev)")
+  message(FATAL_ERROR "FPPS_REQUIRE_XRT is ON but the xrt backend is not built (an Alveo host: source "
+                      "/opt/xilinx/xrt/setup.sh after AMD's XRT .deb; elsewhere: apt-get install libxrt-dev uuid-dev)")
 endif()
 message(STATUS "fpps: xrt backend: ${FPPS_WITH_XRT} ${FPPS_XRT_INCLUDE_DIR} ${FPPS_XRT_COREUTIL}")
 

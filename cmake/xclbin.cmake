@@ -90,13 +90,20 @@ endif()
 set(common -t ${FPPS_XCLBIN_TARGET} --platform ${FPPS_XCLBIN_PLATFORM} --temp_dir ${out}/_x.${FPPS_XCLBIN_TARGET})
 add_custom_command(OUTPUT ${out}/nn_accumulate.xo
   COMMAND ${FPPS_VPP} -c ${common} -k nn_accumulate --config ${out}/compile.cfg -I ${PROJECT_SOURCE_DIR}/kernels/cl -I ${PROJECT_SOURCE_DIR}/kernels/hls
+          --hls.clock ${FPPS_XCLBIN_CLOCK_MHZ}000000:nn_accumulate
           -D FPPS_TASK=1 -D FPPS_FPGA=1 -D FPPS_PE=${FPPS_XCLBIN_PE} -D FPPS_MAX_TARGET=${FPPS_XCLBIN_MAX_TARGET} -o ${out}/nn_accumulate.xo ${kernel_source}
   DEPENDS ${kernel_source} ${PROJECT_SOURCE_DIR}/kernels/cl/fpps_common.h ${PROJECT_SOURCE_DIR}/kernels/cl/fpps_moments.h
           ${PROJECT_SOURCE_DIR}/kernels/cl/fpps_pe_array.h ${PROJECT_SOURCE_DIR}/kernels/hls/fpps_build_defaults.h
-  COMMENT "v++ -c: nn_accumulate (${FPPS_XCLBIN_TARGET}, ${FPPS_XCLBIN_PE} PEs)")
+  COMMENT "v++ -c: nn_accumulate (${FPPS_XCLBIN_TARGET}, ${FPPS_XCLBIN_PE} PEs, scheduled for ${FPPS_XCLBIN_CLOCK_MHZ} MHz)")
+find_program(FPPS_XCLBINUTIL xclbinutil HINTS $ENV{XILINX_XRT}/bin /opt/xilinx/xrt/bin)
+if(NOT FPPS_XCLBINUTIL)
+  set(FPPS_XCLBINUTIL "")
+endif()
 add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/fpps.xclbin
   COMMAND ${FPPS_VPP} -l ${common} --config ${out}/link.cfg --kernel_frequency 0:${FPPS_XCLBIN_CLOCK_MHZ}
           -o ${PROJECT_BINARY_DIR}/fpps.xclbin ${out}/nn_accumulate.xo
+  COMMAND ${CMAKE_COMMAND} -DXCLBIN=${PROJECT_BINARY_DIR}/fpps.xclbin -DASKED_MHZ=${FPPS_XCLBIN_CLOCK_MHZ}
+          -DXCLBINUTIL=${FPPS_XCLBINUTIL} -P ${PROJECT_SOURCE_DIR}/cmake/xclbin_clock.cmake
   DEPENDS ${out}/nn_accumulate.xo ${out}/link.cfg
   COMMENT "v++ -l: fpps.xclbin for ${FPPS_XCLBIN_PLATFORM} at ${FPPS_XCLBIN_CLOCK_MHZ} MHz")
 add_custom_target(xclbin ALL DEPENDS ${PROJECT_BINARY_DIR}/fpps.xclbin)

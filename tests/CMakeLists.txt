@@ -111,6 +111,7 @@ ${CMAKE_COMMAND} --build '${probe}' --target xclbin >/dev/null && test -f '${pro
 grep -q 'sp=nn_accumulate_2.best_dist:HBM\\[14\\]' '${probe}/xclbin/link.cfg' && grep -q 'nk=nn_accumulate:2' '${probe}/xclbin/link.cfg' && \
 grep -q 'slr=nn_accumulate_1:SLR0' '${probe}/xclbin/link.cfg' && grep -q 'slr=nn_accumulate_2:SLR1' '${probe}/xclbin/link.cfg' && \
 grep -q 'FPPS_PE=32' /tmp/vpp.log && grep -q 'FPPS_MAX_TARGET=131072' /tmp/vpp.log && grep -q 'kernel_frequency 0:300' /tmp/vpp.log && \
+grep -q -- '-c .*--hls.clock 300000000:nn_accumulate' /tmp/vpp.log && \
 grep -q 'kernels/cl/nn_accumulate.cl' /tmp/vpp.log && \
 ${xclbin_configure} -B '${probe}_hls' -DFPPS_XCLBIN_HLS=ON >/dev/null && \
 ${CMAKE_COMMAND} --build '${probe}_hls' --target xclbin >/dev/null && test -f '${probe}_hls/fpps.xclbin' && \
@@ -131,6 +132,16 @@ rm -rf '${probe}_v' && ${xclbin_configure} -B '${probe}_v' -DFPPS_XCLBIN_CU=5 2>
 rm -rf '${probe}_v' && FPPS_FAKE_VPP_VERSION=2022.2 ${xclbin_configure} -B '${probe}_v' 2>&1 | grep -q 'OpenCL C kernel' && \
 echo language-ok")
 set_tests_properties(XclbinKernelLanguageFollowsTheVitisRelease PROPERTIES PASS_REGULAR_EXPRESSION "language-ok")
+# After the link, the kernel clock is read back from the xclbin (a stand-in
+# xclbinutil printing a lowered clock): said when it is below the one asked.
+add_test(NAME XclbinClockIsReadBackAfterTheLink
+  COMMAND sh -c "u='${PROJECT_SOURCE_DIR}/tests/fake_xclbinutil.sh' s='${PROJECT_SOURCE_DIR}/cmake/xclbin_clock.cmake' && \
+FPPS_FAKE_XCLBIN_MHZ=243 ${CMAKE_COMMAND} -DXCLBIN=x.xclbin -DASKED_MHZ=300 -DXCLBINUTIL=$u -P $s 2>&1 | \
+  grep -q '243 MHz, not the 300 MHz asked' && \
+FPPS_FAKE_XCLBIN_MHZ=300 ${CMAKE_COMMAND} -DXCLBIN=x.xclbin -DASKED_MHZ=300 -DXCLBINUTIL=$u -P $s 2>&1 | \
+  grep -q '300 MHz, as asked' && \
+${CMAKE_COMMAND} -DXCLBIN=x.xclbin -DASKED_MHZ=300 -DXCLBINUTIL= -P $s 2>&1 | grep -q 'no xclbinutil' && echo clock-ok")
+set_tests_properties(XclbinClockIsReadBackAfterTheLink PROPERTIES PASS_REGULAR_EXPRESSION "clock-ok")
 # AMD's XRT under $XILINX_XRT is found before Debian's (configuration only).
 add_test(NAME XrtIsLookedForUnderXilinxXrtFirst
   COMMAND sh -c "x=${CMAKE_CURRENT_BINARY_DIR}/fake_xilinx_xrt && rm -rf $x ${probe}_x && mkdir -p $x/include/xrt $x/lib && \

@@ -33,7 +33,7 @@ check_config() {  # the keys v++ reads from the sections fpps writes
   done < "$1"
 }
 
-mode="" out="" target="" platform="" kernel="" inputs=0
+mode="" out="" target="" platform="" kernel="" inputs=0 hls_clock=0
 while [ $# -gt 0 ]; do
   case "$1" in
     -c | -l) [ -z "$mode" ] || die "both -c and -l"; mode="$1"; shift ;;
@@ -45,6 +45,7 @@ while [ $# -gt 0 ]; do
     -D) [[ "${2:-}" =~ ^FPPS_(TASK|FPGA|PE|MAX_TARGET)=[0-9]+$ ]] || die "-D: unexpected '${2:-}'"; shift 2 ;;
     --temp_dir) [ -n "${2:-}" ] || die "--temp_dir: no folder"; shift 2 ;;
     --kernel_frequency) [[ "${2:-}" =~ ^0:[0-9]+$ ]] || die "--kernel_frequency: '${2:-}'"; shift 2 ;;
+    --hls.clock) [[ "${2:-}" =~ ^[0-9]{6,}:nn_accumulate$ ]] || die "--hls.clock: '${2:-}' (Hz:kernel)"; hls_clock=1; shift 2 ;;
     -o) out="${2:-}"; shift 2 ;;
     -*) die "unknown option '$1'" ;;
     *) [ -f "$1" ] || die "no input file '$1'"; inputs=$((inputs + 1)); shift ;;
@@ -52,5 +53,6 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$mode" ] && [ -n "$target" ] && [ -n "$platform" ] && [ -n "$out" ] || die "needs -c or -l, -t, --platform and -o"
 [ "$mode" = -l ] || [ -n "$kernel" ] || die "-c needs -k"
+[ "$mode" = -c ] || [ "$hls_clock" = 0 ] || die "--hls.clock belongs to -c"
 [ "$inputs" -eq 1 ] || die "expected one input file, got $inputs"
 mkdir -p "$(dirname "$out")" && echo fake > "$out"

@@ -66,9 +66,8 @@ class HlsModelCard : public xrt_card::Card {
   }
   void wait(std::chrono::milliseconds) override {
     if (std::exchange(hang_, false))
-      throw std::runtime_error(
-          "fpps: xrt: nn_accumulate on the model hung and was aborted; reset the card with "
-          "'xbutil reset --device 0000:00:00.1' before the next run");
+      throw std::runtime_error("fpps: xrt: nn_accumulate on the model hung and was aborted; " +
+                               xrt_card::resetAdvice("0000:00:00.1"));
     for (std::size_t u = 0; u < pending_.size(); ++u)
       if (pending_[u]) launch(u, *pending_[u]), pending_[u].reset();
   }
@@ -130,13 +129,19 @@ Aligned align(std::unique_ptr<Backend> backend, const PointCloud& source, const 
   return {T, icp.getIterations()};
 }
 
-// The xrt backend on the model card with `units` compute units against flann.
+// The xrt backend on the model card with `units` compute units against flann,
+// with `method`'s cost (point-to-plane and GICP: the card's correspondences,
+// downloaded per unit, and the host's sums).
 void expectBitIdenticalToFlann(const PointCloud& source, const PointCloud& target, std::size_t units,
-                               const Eigen::Matrix4f& guess = Eigen::Matrix4f::Identity()) {
-  SCOPED_TRACE(std::to_string(units) + " compute unit(s)");
+                               const Eigen::Matrix4f& guess = Eigen::Matrix4f::Identity(),
+                               Method method = Method::PointToPoint) {
+  SCOPED_TRACE(std::to_string(units) + " compute unit(s), " + methodName(method));
   auto card = std::make_unique<HlsModelCard>(units);
   const auto launches = card->launches();
-  const auto guessed = [&](IterativeClosestPoint& icp) { icp.setTransformationMatrix(guess); };
+  const auto guessed = [&](IterativeClosestPoint& icp) {
+    icp.setTransformationMatrix(guess);
+    icp.setMethod(method);
+  };
   const Aligned xrt = align(std::make_unique<XrtBackend>(BackendOptions{}, std::move(card)), source, target, guessed);
   const Aligned flann = align(makeBackend("flann"), source, target, guessed);
   EXPECT_EQ(xrt.iterations, flann.iterations);
@@ -159,6 +164,14 @@ TEST_P(FPPS_MODEL_SUITE, KittiPairIsBitIdenticalToFlann) {
   const PointCloud target = readCloud(test::kittiScan("07", 0));
   ASSERT_LE(target.size(), std::size_t(FPPS_MAX_TARGET));  // the on-chip copy holds it
   expectBitIdenticalToFlann(randomSample(readCloud(test::kittiScan("07", 1)), 1024, 1), target, GetParam());
+}
+
+TEST_P(FPPS_MODEL_SUITE, KittiPairPointToPlaneAndGicpAreBitIdenticalToFlann) {
+  FPPS_REQUIRE_FILE(test::kittiScan("07", 1));
+  const PointCloud target = readCloud(test::kittiScan("07", 0));
+  const PointCloud source = randomSample(readCloud(test::kittiScan("07", 1)), 1024, 1);
+  for (Method m : {Method::PointToPlane, Method::Gicp})
+    expectBitIdenticalToFlann(source, target, GetParam(), Eigen::Matrix4f::Identity(), m);
 }
 
 INSTANTIATE_TEST_SUITE_P(ComputeUnits, FPPS_MODEL_SUITE, ::testing::Values(1, 2, 4));
@@ -189,7 +202,12 @@ TEST(FPPS_MODEL_SUITE, AnAbortedRunLeavesTheBackendUnusableUntilReset) {
     backend.accumulate(Eigen::Matrix4f::Identity(), 1.0);  // the card would run again: refused
     FAIL() << "a run after an abort was accepted";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("xbutil reset --device"), std::string::npos) << e.what();
+    const std::string what = e.what();
+    EXPECT_NE(what.find("'xrt-smi reset --device 0000:00:00.1' (XRT 2025.1 and later; 'xbutil reset --device "
+                        "0000:00:00.1' before)"),
+              std::string::npos)
+        << what;
+    EXPECT_NE(what.find("once this process has exited"), std::string::npos) << what;
   }
   EXPECT_EQ(*model->launches(), 0u);
 }

@@ -60,7 +60,9 @@ std::unique_ptr<Backend> makeBackend(const std::string& name, const BackendOptio
         "on the Alveo host, with its XRT installed, pip install . from fpps's source builds it");
 #else
   if (name == "xrt")
-    throw std::invalid_argument("fpps: this build has no xrt backend (install libxrt-dev uuid-dev and reconfigure)");
+    throw std::invalid_argument(
+        "fpps: this build has no xrt backend (an Alveo host: AMD's XRT .deb, source /opt/xilinx/xrt/setup.sh and "
+        "reconfigure; elsewhere apt-get install libxrt-dev uuid-dev; docs/alveo-u50.md)");
 #endif
   std::string list;
   for (const auto& n : availableBackends()) list += (list.empty() ? "" : ", ") + n;

@@ -37,6 +37,20 @@ class Card {
   virtual void wait(std::chrono::milliseconds timeout) = 0;
 };
 
+// XRT's card tool, by release: xbutil up to XRT 2024.2, xrt-smi from 2025.1
+// (xbutil gone from 2025.2). `verb` e.g. "examine".
+inline std::string cardTool(const std::string& verb) {
+  return "'xrt-smi " + verb + "' (XRT 2025.1 and later; 'xbutil " + verb + "' before)";
+}
+
+// The advice a hung, aborted run ends with; the backend refuses further runs
+// on seeing it. XRT resets a card only once no process holds it.
+inline std::string resetAdvice(const std::string& bdf) {
+  return "reset the card with " + cardTool("reset --device " + bdf) +
+         " once this process has exited (no process may hold the card), then run again";
+}
+constexpr const char* kResetAdviceStart = "reset the card with ";
+
 // The card of `options` (device index, xclbin), its kernel checked against
 // this host's argument table; throws with advice when any step fails.
 std::unique_ptr<Card> openXrtCard(const BackendOptions& options);

@@ -146,7 +146,8 @@ FixedPointSums XrtBackend::run(const Eigen::Matrix4f& T, double max_squared_dist
     }
     card_->wait(xrt_detail::runTimeout(double(n_source_) / double(started) * double(16 * n_blocks_)));
   } catch (const std::runtime_error& e) {
-    if (std::string(e.what()).find("xbutil reset") != std::string::npos) unusable_ = e.what();  // until reset
+    if (std::string(e.what()).find(xrt_card::kResetAdviceStart) != std::string::npos)
+      unusable_ = e.what();  // until reset
     throw;
   }
   FixedPointSums total{};

@@ -86,12 +86,13 @@ class XrtCard : public Card {
     try {
       device_ = xrt::device(index);
     } catch (const std::exception& e) {
-      fail("opening device " + std::to_string(index), e, "is an Alveo card installed? check with 'xbutil examine'");
+      fail("opening device " + std::to_string(index), e,
+           "is an Alveo card installed? check with " + cardTool("examine"));
     }
     try {
       uuid_ = device_.load_xclbin(path_);
     } catch (const std::exception& e) {
-      fail("loading " + path_, e, "was it built for this card's platform? 'xbutil examine' names the platform");
+      fail("loading " + path_, e, "was it built for this card's platform? " + cardTool("examine") + " names it");
     }
     for (const std::string& name : names) {
       try {  // one handle per unit: XRT gives a shared handle the first unit's banks only
@@ -159,8 +160,8 @@ class XrtCard : public Card {
       throw std::runtime_error("fpps: xrt: nn_accumulate on " + units_[u].name + " ended in state " +
                                std::to_string(int(state)) + " after at most " + std::to_string(timeout.count()) +
                                " ms (FPPS_XRT_TIMEOUT_S sets the limit) and was aborted; XRT now treats the compute "
-                               "unit as hung: reset the card with 'xbutil reset --device " +
-                               bdf() + "' before the next run");
+                               "unit as hung: " +
+                               resetAdvice(bdf()));
     }
   }
 
@@ -179,7 +180,7 @@ class XrtCard : public Card {
     try {
       return device_.get_info<xrt::info::device::bdf>();
     } catch (const std::exception&) {
-      return "<BDF from 'xbutil examine'>";
+      return "<BDF from xrt-smi/xbutil examine>";
     }
   }
 
