@@ -275,28 +275,39 @@ TEST(Cli, OdometryWithAMotionPriorFollowsASwungSensor) {
 }
 
 TEST(Cli, FpgaModelSizesABuild) {
-  const auto r = runCli("fpga-model --pe 128 --cu 1 --clock 300 --source 4096 --target 122000 --iterations 10");
+  const auto r =
+      runCli("fpga-model --variant opencl --pe 128 --cu 1 --clock 300 --source 4096 --target 122000 --iterations 10");
   ASSERT_EQ(r.status, 0) << r.err;
   // 32 tiles x ~122k cycles at 300 MHz: ~13 ms per iteration.
   EXPECT_NE(r.out.find("time per iteration    13."), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("target                in HBM"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("on chip"), std::string::npos) << "the OpenCL C task keeps no target on chip";
   EXPECT_NE(r.out.find("assumes               II = 1"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("SLR0 ~2472, SLR1 ~0, of ~2678 each"), std::string::npos) << r.out;
-  EXPECT_EQ(r.out.find("WARNING"), std::string::npos) << "128 x 19 + 40 DSPs fit SLR0's 2976 less 10 %";
+  // Every fp32 operator: 128 PEs x (3 x 3 + 5 x 2) + the transform's 9 x 3 + 9 x 2 + the
+  // accumulator's 25 x 3 + 6 x 2 (the OpenCL C kernel rounds with rint, in fabric).
+  EXPECT_NE(r.out.find("per unit 2564 = 128 PEs x 19 + transform 45 + accumulate 87"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("SLR0 ~2564 (96 %), SLR1 ~0 (0 %) of ~2678 each"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("WARNING"), std::string::npos) << "2564 DSPs fit SLR0's 2976 less 10 %";
+  EXPECT_NE(r.out.find("NOTE: over 80 % of an SLR's DSPs"), std::string::npos) << r.out;
   EXPECT_NE(runCli("fpga-model --pe 160").out.find("WARNING: more DSPs than an SLR offers"), std::string::npos)
-      << "160 x 19 + 40 DSPs do not";
-  // Two units of 128 PEs: one in each SLR, each fits.
-  EXPECT_NE(runCli("fpga-model --pe 128 --cu 2").out.find("SLR0 ~2472, SLR1 ~2472"), std::string::npos);
-  EXPECT_NE(runCli("fpga-model --pe 128 --cu 3").out.find("SLR0 ~4944, SLR1 ~2472"), std::string::npos);
-  // No flags: the default build (kernels/hls/fpps_build_defaults.h, which CMake reads too), and it fits.
+      << "160 x 19 + 196 DSPs do not";
+  // Two units of 128 PEs: one in each SLR, each fits; three put two in SLR0.
+  EXPECT_NE(runCli("fpga-model --pe 128 --cu 2").out.find("SLR0 ~2628 (98 %), SLR1 ~2628"), std::string::npos);
+  EXPECT_NE(runCli("fpga-model --pe 128 --cu 3").out.find("SLR0 ~5256 (196 %), SLR1 ~2628"), std::string::npos);
+  // No flags: the default build (kernels/hls/fpps_build_defaults.h, which CMake reads too): the HLS
+  // kernel (Vitis 2023.2+), whose rounding adds 32 fadd to the accumulator, and it fits with room.
   const auto d = runCli("fpga-model");
-  EXPECT_NE(d.out.find("2 compute units of 64 PEs at 300 MHz"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("hls kernel, 2 compute units of 64 PEs at 300 MHz"), std::string::npos) << d.out;
+  EXPECT_NE(d.out.find("per unit 1412 = 64 PEs x 19 + transform 45 + accumulate 151"), std::string::npos) << d.out;
   EXPECT_EQ(d.out.find("WARNING"), std::string::npos) << d.out;
-  // The HLS wrapper: three arrays of FPPS_MAX_TARGET floats as declared, 32 URAMs each.
-  const auto hls = runCli("fpga-model --variant hls --target 200000 --cu 1");
+  EXPECT_EQ(d.out.find("NOTE"), std::string::npos) << d.out;
+  // The HLS wrapper: three arrays of FPPS_MAX_TARGET floats as declared, 96 URAMs a unit, the
+  // device's total for all units.
+  const auto hls = runCli("fpga-model --variant hls --target 200000 --cu 2");
   ASSERT_EQ(hls.status, 0) << hls.err;
-  EXPECT_NE(hls.out.find("3 arrays of 131072 floats (FPPS_MAX_TARGET), 1.57 MB: 96 URAM288"), std::string::npos)
+  EXPECT_NE(hls.out.find("3 arrays of 131072 floats (FPPS_MAX_TARGET), 1.57 MB a unit: 96 URAM288 (or 384 BRAM36) "
+                         "a unit, 192 of the device's 640 URAM288"),
+            std::string::npos)
       << hls.out;
   EXPECT_NE(hls.out.find("exceeds the on-chip capacity"), std::string::npos) << hls.out;
   // Two units halve the tiles each one streams.

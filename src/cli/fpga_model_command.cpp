@@ -6,7 +6,9 @@
 // and SLR1, as the link config places them), and the on-chip memory the HLS
 // wrapper declares, next to the paper's measured Alveo U50 figures. Every
 // assumption is printed with the numbers. With no flags it describes the
-// default build (kernels/hls/fpps_build_defaults.h).
+// default build (kernels/hls/fpps_build_defaults.h): the HLS C++ kernel, which
+// every Vitis from 2023.2 builds.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -18,12 +20,36 @@
 namespace fpps::cli {
 
 namespace {
+// A compute unit's floating-point operators, stage by stage, as the kernel's
+// code has them; each stage is one pipelined instance but the PE array, one
+// per PE. fadd counts adds and subtracts.
+struct Operators {
+  int fmul = 0, fadd = 0;
+};
+// fpps_distance2 (fpps_common.h): 3 subtracts, 3 squares, 2 adds.
+constexpr Operators kPe{3, 5};
+// fpps_move: 3 rows of 3 products and 3 adds (the translation's included).
+constexpr Operators kMove{9, 9};
+// fpps_add (fpps_moments.h): 6 subtracts (source and target about the origin), 25 products (3 + 3
+// scaled coordinates, 9 cross terms and their 9 scalings, the scaled squared distance); the HLS
+// C++ kernel rounds its 16 scaled values as fpps_round_even_portable does, (v + 1.5 * 2^23) - 1.5 *
+// 2^23: 32 adds more (the OpenCL C kernel calls rint, in fabric).
+constexpr Operators accumulateOperators(bool hls) {
+  return {25, 6 + (hls ? 32 : 0)};
+}
+// UG1399's fp32 cores at Vitis HLS's default implementations: a multiplier takes 3 DSP48E2, an
+// adder 2 (fulldsp).
+constexpr int kDspPerFmul = 3, kDspPerFadd = 2;
+constexpr int dspOf(Operators o) {
+  return o.fmul * kDspPerFmul + o.fadd * kDspPerFadd;
+}
+
 struct ModelFlags {
-  int pe = FPPS_DEFAULT_PE, iterations = 50, dsp_per_pe = 19, pipeline_depth = 120, record_cycles = 8,
+  int pe = FPPS_DEFAULT_PE, iterations = 50, dsp_per_pe = dspOf(kPe), pipeline_depth = 120, record_cycles = 8,
       cu = FPPS_DEFAULT_CU;
   double clock_mhz = FPPS_DEFAULT_CLOCK_MHZ;
   std::size_t source = 4096, target = 122000, max_target = FPPS_DEFAULT_MAX_TARGET;
-  std::string variant = "opencl";
+  std::string variant = "hls";
 };
 
 // XCU50: 5952 DSP48E2, half in each of its two SLRs, less the 10 % UG1393
@@ -36,8 +62,8 @@ Verb addFpgaModel(CLI::App& app) {
   auto f = std::make_shared<ModelFlags>();
   CLI::App* cmd = app.add_subcommand("fpga-model", "expected cycles, latency and resources of an Alveo build");
   cmd->add_option("--variant", f->variant,
-                  "kernel: opencl (the OpenCL C task, target streamed from HBM) or hls "
-                  "(the HLS C++ wrapper, target copied on chip)")
+                  "kernel: hls (the HLS C++ wrapper, target copied on chip: what Vitis 2023.2 and later build; "
+                  "default) or opencl (the OpenCL C task, target streamed from HBM; Vitis before 2023.2)")
       ->check(CLI::IsMember({"opencl", "hls"}));
   cmd->add_option("--pe", f->pe, "PE array width (FPPS_XCLBIN_PE)")->check(CLI::Range(1, 4096));
   cmd->add_option("--cu", f->cu, "compute units (FPPS_XCLBIN_CU), the source split across them")
@@ -47,7 +73,9 @@ Verb addFpgaModel(CLI::App& app) {
   cmd->add_option("--target", f->target, "target points")->check(Positive);
   cmd->add_option("--max-target", f->max_target, "hls: on-chip target capacity (FPPS_MAX_TARGET)")->check(Positive);
   cmd->add_option("--iterations", f->iterations, "ICP iterations per frame")->check(Positive);
-  cmd->add_option("--dsp-per-pe", f->dsp_per_pe, "DSPs per fp32 distance PE (9 with LUT adders, 19 all-DSP)")
+  cmd->add_option("--dsp-per-pe", f->dsp_per_pe,
+                  "DSPs per fp32 distance PE (19: 3 fmul x 3 + 5 fadd x 2, UG1399's defaults; 9 with its adders in "
+                  "fabric)")
       ->check(Positive);
   cmd->add_option("--record-cycles", f->record_cycles,
                   "cycles per source point to record and accumulate a tile (its 64-bit sums carry from point to point)")
@@ -63,7 +91,8 @@ Verb addFpgaModel(CLI::App& app) {
                 tiles * (f->pe + padded + f->pipeline_depth + double(f->record_cycles) * f->pe) + (hls ? padded : 0.0);
             const double ms = cycles / (f->clock_mhz * 1e3);
             const double pairs = double(f->source) * double(f->target);
-            const int unit_dsp = f->pe * f->dsp_per_pe + 40;  // + each accumulator's multipliers
+            const Operators accumulate = accumulateOperators(hls);
+            const int unit_dsp = f->pe * f->dsp_per_pe + dspOf(kMove) + dspOf(accumulate);
             const int slr_dsp[2] = {unit_dsp * ((f->cu + 1) / 2), unit_dsp * (f->cu / 2)};  // units alternate SLRs
             std::printf(
                 "fpps FPGA model: %s kernel, %d compute unit%s of %d PEs at %.0f MHz, %zu source x %zu target "
@@ -79,17 +108,25 @@ Verb addFpgaModel(CLI::App& app) {
             std::printf("  time per frame        %.1f ms at %d iterations (+ host transfers, SVD on the host)\n",
                         ms * f->iterations, f->iterations);
             std::printf(
-                "  DSPs                  SLR0 ~%d, SLR1 ~%d, of ~%d each (units alternate SLRs; the paper used "
-                "2384)\n",
-                slr_dsp[0], slr_dsp[1], kSlrDsp);
+                "  fp32 operators        per unit: %d PEs x (%d fmul + %d fadd), transform %d fmul + %d fadd, "
+                "accumulate %d fmul + %d fadd%s\n",
+                f->pe, kPe.fmul, kPe.fadd, kMove.fmul, kMove.fadd, accumulate.fmul, accumulate.fadd,
+                hls ? " (its rounding's included)" : " (+ 16 rint in fabric)");
+            std::printf(
+                "  DSPs                  per unit %d = %d PEs x %d + transform %d + accumulate %d (UG1399: fmul %d, "
+                "fadd %d); SLR0 ~%d (%.0f %%), SLR1 ~%d (%.0f %%) of ~%d each (units alternate SLRs; the paper "
+                "used 2384)\n",
+                unit_dsp, f->pe, f->dsp_per_pe, dspOf(kMove), dspOf(accumulate), kDspPerFmul, kDspPerFadd, slr_dsp[0],
+                100.0 * slr_dsp[0] / kSlrDsp, slr_dsp[1], 100.0 * slr_dsp[1] / kSlrDsp, kSlrDsp);
             if (hls) {
               // Three 32-bit arrays of the capacity, as declared: one URAM288 (4096 x 72 bits) per 4096 floats.
               const double arrays = 3.0 * double(f->max_target) * 4, uram = 3 * std::ceil(f->max_target / 4096.0);
               const double bram = 3 * std::ceil(f->max_target / 1024.0);  // BRAM36 as 1024 x 36 bits
               std::printf(
-                  "  target on chip        3 arrays of %zu floats (FPPS_MAX_TARGET), %.2f MB: %.0f URAM288 "
-                  "(of %d) or %.0f BRAM36 (of %d), per unit\n",
-                  f->max_target, arrays / 1e6, uram * f->cu, kUram, bram * f->cu, kBram36);
+                  "  target on chip        3 arrays of %zu floats (FPPS_MAX_TARGET), %.2f MB a unit: %.0f URAM288 "
+                  "(or %.0f BRAM36) a unit, %.0f of the device's %d URAM288 (or %.0f of %d BRAM36) for %d unit%s\n",
+                  f->max_target, arrays / 1e6, uram, bram, uram * f->cu, kUram, bram * f->cu, kBram36, f->cu,
+                  f->cu > 1 ? "s" : "");
               if (f->target > f->max_target)
                 std::printf(
                     "  WARNING: the target exceeds the on-chip capacity: the card refuses it; raise "
@@ -103,6 +140,10 @@ Verb addFpgaModel(CLI::App& app) {
             std::printf("  the paper (U50, PCL baseline 1.4-8.6 s/frame): 136-537 ms per frame, 2384 DSPs, 613 BRAM\n");
             if (slr_dsp[0] > kSlrDsp || slr_dsp[1] > kSlrDsp)
               std::printf("  WARNING: more DSPs than an SLR offers; lower --pe (FPPS_XCLBIN_PE)\n");
+            else if (std::max(slr_dsp[0], slr_dsp[1]) > kSlrDsp * 8 / 10)
+              std::printf(
+                  "  NOTE: over 80 %% of an SLR's DSPs: routing at %.0f MHz is doubtful; check the timing report\n",
+                  f->clock_mhz);
             return 0;
           }};
 }
