@@ -57,17 +57,46 @@ FPPS_FN void fpps_pe_array_nn(FPPS_GLOBAL const float* source, fpps_u32 n_source
       bd[p] = INFINITY;
       bi[p] = FPPS_NO_INDEX;
     }
+    /* The target streams past the PE array along a register chain, one stage
+     * per PE: at step j PE p compares target point j - p, so a coordinate
+     * reaches one PE a cycle instead of fanning out to all of them (what
+     * keeps a wide array from its clock). Each PE still sees every point in
+     * index order: the same minimum, ties to the lowest index. */
+    float cx[FPPS_PE] FPPS_PARTITION;
+    float cy[FPPS_PE] FPPS_PARTITION;
+    float cz[FPPS_PE] FPPS_PARTITION;
+    int cj[FPPS_PE] FPPS_PARTITION;
+    FPPS_HLS(ARRAY_PARTITION variable = cx complete)
+    FPPS_HLS(ARRAY_PARTITION variable = cy complete)
+    FPPS_HLS(ARRAY_PARTITION variable = cz complete)
+    FPPS_HLS(ARRAY_PARTITION variable = cj complete)
+    for (int p = 0; p < FPPS_PE; ++p) {
+      FPPS_HLS(UNROLL)
+      cx[p] = cy[p] = cz[p] = 0.0f;
+      cj[p] = FPPS_NO_INDEX;
+    }
     FPPS_PIPELINE
-    for (fpps_u32 j = 0; j < n_target; ++j) { /* the target streams past the PE array */
+    for (fpps_u32 j = 0; j < n_target + (fpps_u32)(FPPS_PE - 1); ++j) {
       FPPS_HLS(PIPELINE II = 1)
       FPPS_HLS(LOOP_TRIPCOUNT min = 16 max = FPPS_MAX_TARGET_HINT)
-      const float x = tx[j], y = ty[j], z = tz[j];
+      for (int p = FPPS_PE - 1; p > 0; --p) {
+        FPPS_HLS(UNROLL)
+        cx[p] = cx[p - 1];
+        cy[p] = cy[p - 1];
+        cz[p] = cz[p - 1];
+        cj[p] = cj[p - 1];
+      }
+      const int fresh = j < n_target; /* the chain drains for FPPS_PE - 1 steps after the last point */
+      cx[0] = fresh ? tx[j] : 0.0f;
+      cy[0] = fresh ? ty[j] : 0.0f;
+      cz[0] = fresh ? tz[j] : 0.0f;
+      cj[0] = fresh ? (int)j : FPPS_NO_INDEX;
       for (int p = 0; p < FPPS_PE; ++p) {
         FPPS_HLS(UNROLL)
-        const float d = fpps_distance2(q[p], x, y, z);
-        if (FPPS_NEARER(d, bd[p])) {
+        const float d = fpps_distance2(q[p], cx[p], cy[p], cz[p]);
+        if (cj[p] != FPPS_NO_INDEX && FPPS_NEARER(d, bd[p])) {
           bd[p] = d;
-          bi[p] = (int)j;
+          bi[p] = cj[p];
         }
       }
     }

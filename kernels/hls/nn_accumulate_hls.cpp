@@ -11,6 +11,8 @@
 // Under synthesis the target is first copied on chip (the paper keeps all
 // point data on chip): FPPS_MAX_TARGET points, about 1.5 MB in URAM for
 // 131072; a larger target is refused (fppsTargetTooLarge), not truncated.
+// The URAM reads get 3 cycles of latency (BIND_STORAGE): URAM cascades
+// across a clock region need the pipeline registers to meet 300 MHz.
 #include "nn_accumulate_hls.h"
 
 #include <cmath>
@@ -40,9 +42,9 @@ extern "C" void nn_accumulate(const float* source, unsigned n_source, const floa
     return;
   }
   static float x[FPPS_MAX_TARGET], y[FPPS_MAX_TARGET], z[FPPS_MAX_TARGET];
-  FPPS_HLS(BIND_STORAGE variable = x type = ram_2p impl = uram)
-  FPPS_HLS(BIND_STORAGE variable = y type = ram_2p impl = uram)
-  FPPS_HLS(BIND_STORAGE variable = z type = ram_2p impl = uram)
+  FPPS_HLS(BIND_STORAGE variable = x type = ram_2p impl = uram latency = 3)
+  FPPS_HLS(BIND_STORAGE variable = y type = ram_2p impl = uram latency = 3)
+  FPPS_HLS(BIND_STORAGE variable = z type = ram_2p impl = uram latency = 3)
   for (unsigned j = 0; j < n_target; ++j) {  // one burst per coordinate array
     FPPS_HLS(PIPELINE II = 1)
     FPPS_HLS(LOOP_TRIPCOUNT min = 16 max = FPPS_MAX_TARGET_HINT)

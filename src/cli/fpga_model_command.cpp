@@ -85,10 +85,12 @@ Verb addFpgaModel(CLI::App& app) {
             const double sources = std::ceil(double(f->source) / f->cu);  // per compute unit
             const double tiles = std::ceil(sources / f->pe);
             const double padded = std::ceil(double(f->target) / 16) * 16;
-            // Per tile: PE source loads, the target stream, the pipeline drain, the tile's record loop;
-            // the HLS wrapper first copies the target on chip, once per call.
+            // Per tile: PE source loads, the target stream and its register chain's drain (PE - 1), the
+            // pipeline drain, the tile's record loop; the HLS wrapper first copies the target on chip,
+            // once per call.
             const double cycles =
-                tiles * (f->pe + padded + f->pipeline_depth + double(f->record_cycles) * f->pe) + (hls ? padded : 0.0);
+                tiles * (f->pe + padded + (f->pe - 1) + f->pipeline_depth + double(f->record_cycles) * f->pe) +
+                (hls ? padded : 0.0);
             const double ms = cycles / (f->clock_mhz * 1e3);
             const double pairs = double(f->source) * double(f->target);
             const Operators accumulate = accumulateOperators(hls);
