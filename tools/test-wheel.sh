@@ -16,8 +16,14 @@ cleanup() {
   rm -rf "$bare"
 }
 trap cleanup EXIT
+# The network as this machine reaches it (a proxy, a PyPI mirror), nothing else of its environment.
+passed=()
+for v in http_proxy https_proxy no_proxy HTTP_PROXY HTTPS_PROXY NO_PROXY PIP_INDEX_URL PIP_EXTRA_INDEX_URL PIP_TRUSTED_HOST; do
+  if [ -n "${!v:-}" ]; then passed+=("$v=${!v}"); fi
+done
 in_bare() { chroot "$bare" /usr/bin/env -i PATH=/opt/fpps/bin:/usr/sbin:/usr/bin:/sbin:/bin HOME=/root LANG=C.UTF-8 \
-  DEBIAN_FRONTEND=noninteractive PIP_CERT=/etc/ssl/certs/host-ca.crt PIP_DISABLE_PIP_VERSION_CHECK=1 "$@"; }
+  DEBIAN_FRONTEND=noninteractive PIP_CERT=/etc/ssl/certs/host-ca.crt PIP_DISABLE_PIP_VERSION_CHECK=1 \
+  ${passed[@]+"${passed[@]}"} "$@"; }
 mirror="$(sed -n 's/^URIs: *\([^ ]*\).*/\1/p' /etc/apt/sources.list.d/debian.sources 2>/dev/null | head -n 1)"
 [ -n "$mirror" ] || mirror="$(sed -n 's/^deb \(\[[^]]*\] \)\?\([^ ]*\) bookworm .*/\2/p' /etc/apt/sources.list 2>/dev/null | head -n 1)"
 mirror="${mirror:-http://deb.debian.org/debian}"
@@ -26,6 +32,9 @@ echo "test-wheel: a bare Debian 12 from $mirror"
 debootstrap --variant=minbase bookworm "$bare" "$mirror" >"$bare.log" 2>&1 || { tail -n 20 "$bare.log"; exit 1; }
 rm -f "$bare.log"
 cp /etc/resolv.conf "$bare/etc/resolv.conf"
+for conf in /etc/apt/apt.conf.d/*; do  # apt's network settings (a proxy, a snapshot's expired dates)
+  if grep -q '^Acquire::' "$conf" 2>/dev/null; then cp "$conf" "$bare/etc/apt/apt.conf.d/"; fi
+done
 mount -t proc proc "$bare/proc"  # as any machine or container has them
 mount -t sysfs sys "$bare/sys"
 in_bare apt-get install -y -q --no-install-recommends python3-venv ca-certificates >/dev/null
