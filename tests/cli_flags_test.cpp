@@ -237,16 +237,25 @@ TEST(CliFlags, FpgaModelKnobsEnterItsArithmetic) {
     const std::size_t at = out.find(after);
     return at == std::string::npos ? -1.0 : std::stod(out.substr(at + after.size()));
   };
-  // 64 PEs, 1 unit, 4096 x 122000: 64 tiles of (64 + 122000 + 120 + record x 64) cycles.
+  // 64 PEs, 1 unit, 4096 x 122000, the OpenCL C kernel: 64 tiles of (64 + 122000 + 63 (the register
+  // chain's drain) + 120 + record x 64) cycles; the HLS kernel copies the target on chip first.
   for (int record : {1, 8, 40}) {
-    const auto r = runCli("fpga-model --pe 64 --cu 1 --record-cycles " + std::to_string(record));
+    const auto r = runCli("fpga-model --variant opencl --pe 64 --cu 1 --record-cycles " + std::to_string(record));
     ASSERT_EQ(r.status, 0) << r.err;
-    EXPECT_NEAR(number(r.out, "cycles per iteration  "), 64.0 * (64 + 122000 + 120 + record * 64), 0.001 * 7.8e6)
+    EXPECT_NEAR(number(r.out, "cycles per iteration  "), 64.0 * (64 + 122000 + 63 + 120 + record * 64), 0.001 * 7.8e6)
         << r.out;
+    const auto hls = runCli("fpga-model --pe 64 --cu 1 --record-cycles " + std::to_string(record));
+    EXPECT_NEAR(number(hls.out, "cycles per iteration  "), 64.0 * (64 + 122000 + 63 + 120 + record * 64) + 122000,
+                0.001 * 7.8e6)
+        << hls.out;
   }
-  EXPECT_NE(runCli("fpga-model --pe 64 --cu 1 --dsp-per-pe 9").out.find("SLR0 ~616, SLR1 ~0"), std::string::npos);
+  // --dsp-per-pe replaces the PE's 19 (adders in fabric: 9); the transform's 45 and the
+  // accumulator's 87 (OpenCL C) stay.
+  const auto lut = runCli("fpga-model --variant opencl --pe 64 --cu 1 --dsp-per-pe 9");
+  EXPECT_NE(lut.out.find("per unit 708 = 64 PEs x 9 + transform 45 + accumulate 87"), std::string::npos) << lut.out;
+  EXPECT_NE(lut.out.find("SLR0 ~708 (26 %), SLR1 ~0"), std::string::npos) << lut.out;
   const auto small = runCli("fpga-model --variant hls --cu 1 --max-target 8192 --target 9000");
-  EXPECT_NE(small.out.find("3 arrays of 8192 floats (FPPS_MAX_TARGET), 0.10 MB: 6 URAM288"), std::string::npos)
+  EXPECT_NE(small.out.find("3 arrays of 8192 floats (FPPS_MAX_TARGET), 0.10 MB a unit: 6 URAM288"), std::string::npos)
       << small.out;
   EXPECT_NE(small.out.find("exceeds the on-chip capacity"), std::string::npos) << small.out;
   EXPECT_EQ(runCli("fpga-model --variant hls --cu 1 --max-target 9000 --target 9000").out.find("exceeds"),

@@ -18,6 +18,12 @@ enum class StopReason {
 };
 
 std::string toString(StopReason r);
+
+// The rotation test's cosine: PCL 1.13's (icp.hpp L159-162), where a rotation
+// epsilon of 0 means 1 - transformation epsilon.
+inline double rotationThreshold(double rotation_epsilon, double transformation_epsilon) {
+  return rotation_epsilon > 0 ? rotation_epsilon : 1.0 - transformation_epsilon;
+}
 // True for the reasons PCL reports as hasConverged() == true.
 bool isConverged(StopReason r);
 

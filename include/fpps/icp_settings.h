@@ -5,12 +5,17 @@
 // IterativeClosestPoint and the PCL drop-in start from pcl(), PCL 1.13's
 // own defaults, so that code moved over from PCL behaves as it did.
 #include <cfloat>
+#include <cstddef>
 #include <string>
 #include <vector>
 
 #include "fpps/normals.h"
 
 namespace fpps {
+
+// The paper's protocol samples this many source points a frame: the default
+// of odometry, localization, the bench and the demo alike.
+constexpr std::size_t kPaperSample = 4096;
 
 // Point-to-point (the paper's and PCL's IterativeClosestPoint),
 // point-to-plane (PCL's IterativeClosestPointWithNormals with

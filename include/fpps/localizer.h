@@ -17,8 +17,8 @@
 namespace fpps {
 
 struct LocalizerOptions {
-  std::size_t sample = 4096;  // source points per scan, after a 1 m voxel grid spreads them
-  double source_voxel = 1.0;  // m; 0: sample the scan as it is
+  std::size_t sample = kPaperSample;  // source points per scan, after a 1 m voxel grid spreads them
+  double source_voxel = 1.0;          // m; 0: sample the scan as it is
   bool constant_velocity = true;
   // A frame lands when at least this share of its source points lies within
   // the max correspondence distance of the map at the solution, and their

@@ -21,7 +21,7 @@ enum class MapMode {
 };
 
 struct OdometryOptions {
-  std::size_t sample = 4096;  // source points per frame (0: all)
+  std::size_t sample = kPaperSample;  // source points per frame (0: all)
   // One source point per voxel of this size (m) before sampling; 0: none;
   // < 0: the measured defaults, 1 m against the local map, none frame to frame.
   double source_voxel = -1;

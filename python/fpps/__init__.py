@@ -33,6 +33,7 @@ except Exception:  # not installed as a distribution (a build tree): the compile
 # align and IterativeClosestPoint, odometry's measured best (point-to-plane) for Odometry and Localizer.
 _PAPER = _fpps.Settings()
 _ODOMETRY = _fpps.Settings.odometry()
+_ODOMETRY_OPTIONS = _fpps.OdometryOptions()  # the sample size and map options as `fpps odometry` has them
 
 
 def _settings(max_correspondence_distance, max_iterations, transformation_epsilon, method, normal_radius, huber,
@@ -162,7 +163,8 @@ class Odometry:
                  transformation_epsilon: float = _ODOMETRY.transformation_epsilon,
                  normal_radius: float = _ODOMETRY.normal_radius, normal_neighbors: int = _ODOMETRY.normal_neighbors,
                  huber: float = _ODOMETRY.huber,
-                 sample: int = 4096, constant_velocity: bool = True, deskew: bool = False, map: str = "local",
+                 sample: int = _ODOMETRY_OPTIONS.sample, constant_velocity: bool = True, deskew: bool = False,
+                 map: str = "local",
                  voxel_size: Optional[float] = None, points_per_voxel: Optional[int] = None,
                  map_radius: Optional[float] = None, map_voxel: Optional[float] = None,
                  source_voxel: Optional[float] = None, with_last_scan: bool = False,

@@ -271,6 +271,9 @@ def test_defaults_are_the_settings_structs():
         assert len(shown) >= 5, (front, shown)
         for name, default in shown.items():
             assert default == getattr(s, name), (front, name)
+    # The paper's 4096 samples: the C++ options' (kPaperSample), not a literal of Python's.
+    sample = inspect.signature(fpps.Odometry).parameters["sample"].default
+    assert sample == fpps._fpps.OdometryOptions().sample == fpps._fpps.LocalizerOptions().sample == 4096
     assert fpps._fpps.METHODS == ["point-to-point", "point-to-plane", "gicp"]
     with pytest.raises(ValueError, match="'point-to-point', 'point-to-plane' or 'gicp', got 'plane'"):
         paper.method = "plane"

@@ -113,7 +113,7 @@ int runDemo(AlignFlags& f) {
   const Eigen::Matrix4f truth = rigidMotion(0.035, 0.004, -0.003, {0.8, -0.15, 0.03});
   const PointCloud target = sampleStreetScene(120000, 7, 1);
   const PointCloud source =
-      transformed(sampleStreetScene(f.sample ? f.sample : 4096, 7, 2), Eigen::Matrix4f(truth.inverse()));
+      transformed(sampleStreetScene(f.sample ? f.sample : kPaperSample, 7, 2), Eigen::Matrix4f(truth.inverse()));
   IterativeClosestPoint icp(f.icp.backend, f.icp.options);
   f.icp.apply(icp);
   icp.setInputSource(source);

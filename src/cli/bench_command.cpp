@@ -39,7 +39,7 @@ struct BenchFlags {
   int repeats = 1;
   bool full = false, constant_velocity = false, dense = false;
   SequenceOptions sequence;
-  std::size_t sample = 4096, synthetic_frames = 10, repeats_at_origin = 0;
+  std::size_t sample = kPaperSample, synthetic_frames = 10, repeats_at_origin = 0;
   IcpFlags icp;
 };
 

@@ -4,15 +4,16 @@
 #include <cstddef>
 #include <string>
 
+#include "fpps/icp_settings.h"
 #include "fpps/point_cloud.h"
 #include "fpps/sequence.h"
 
 namespace fpps::cli {
 
 struct PairOptions {
-  bool full = false;          // the whole source scan, not a sample
-  std::size_t sample = 4096;  // source points otherwise
-  bool dense = false;         // the dense case (benchPair)
+  bool full = false;                  // the whole source scan, not a sample
+  std::size_t sample = kPaperSample;  // source points otherwise
+  bool dense = false;                 // the dense case (benchPair)
 };
 
 // The dense case merges this many scans into each target.

@@ -39,8 +39,7 @@ ConvergenceCriteria ConvergenceCriteria::fromIcpParameters(int max_iterations, d
   ConvergenceCriteria c;
   c.max_iterations = max_iterations;
   c.translation_threshold = transformation_epsilon;
-  // PCL 1.13 (icp.hpp L159-162): a rotation epsilon of 0 means 1 - transformation epsilon.
-  c.rotation_threshold = rotation_epsilon > 0 ? rotation_epsilon : 1.0 - transformation_epsilon;
+  c.rotation_threshold = rotationThreshold(rotation_epsilon, transformation_epsilon);
   c.relative_mse = euclidean_fitness_epsilon;
   c.alternation = alternation;
   return c;

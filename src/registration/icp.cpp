@@ -376,7 +376,7 @@ IterativeClosestPoint::Step IterativeClosestPoint::gicpStep(const Eigen::Matrix4
     // The inner optimiser stops where a step is below the convergence test's thresholds.
     const double cosine = 0.5 * (d.transform.topLeftCorner<3, 3>().trace() - 1);
     if (d.transform.topRightCorner<3, 1>().squaredNorm() <= settings_.transformation_epsilon &&
-        cosine >= (settings_.rotation_epsilon > 0 ? settings_.rotation_epsilon : 1 - settings_.transformation_epsilon))
+        cosine >= rotationThreshold(settings_.rotation_epsilon, settings_.transformation_epsilon))
       break;
   }
   step.increment = at * T.inverse();
