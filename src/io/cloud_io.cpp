@@ -38,6 +38,20 @@ std::string packedFloats(const PointCloud& c, int per_point) {
   return body;
 }
 
+// A binary PCD's header for n points of the given 32-bit float fields.
+std::string pcdHeader(const std::vector<const char*>& fields, std::size_t n) {
+  std::string names, sizes, types, counts;
+  for (const char* f : fields) {
+    const char* gap = names.empty() ? "" : " ";
+    names += gap + std::string(f), sizes += gap + std::string("4"), types += gap + std::string("F");
+    counts += gap + std::string("1");
+  }
+  const std::string count = std::to_string(n);
+  return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS " + names + "\nSIZE " + sizes + "\nTYPE " +
+         types + "\nCOUNT " + counts + "\nWIDTH " + count + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + count +
+         "\nDATA binary\n";
+}
+
 }  // namespace
 
 PointCloud readCloud(const std::string& path) {
@@ -56,12 +70,7 @@ std::vector<Eigen::Vector3f> readNormals(const std::string& path) {
 void writeCloud(const std::string& path, const PointCloud& cloud) {
   const std::string ext = extension(path), n = std::to_string(cloud.size());
   if (ext == "bin") return writeBytes(path, "", packedFloats(cloud, 4));  // reflectance 0
-  if (ext == "pcd")
-    return writeBytes(path,
-                      "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n"
-                      "TYPE F F F\nCOUNT 1 1 1\nWIDTH " +
-                          n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA binary\n",
-                      packedFloats(cloud, 3));
+  if (ext == "pcd") return writeBytes(path, pcdHeader({"x", "y", "z"}, cloud.size()), packedFloats(cloud, 3));
   if (ext == "ply")
     return writeBytes(path,
                       "ply\nformat binary_little_endian 1.0\nelement vertex " + n +
@@ -76,18 +85,13 @@ void writeTimedScanPcd(const std::string& path, const PointCloud& cloud, const s
     throw std::invalid_argument(path + ": " + std::to_string(intensity.size()) + " intensities and " +
                                 std::to_string(times.size()) + " times for " + std::to_string(cloud.size()) +
                                 " points");
-  const std::string n = std::to_string(cloud.size());
   std::string body(cloud.size() * 5 * sizeof(float), '\0');
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     const float rec[5] = {cloud.data()[4 * i], cloud.data()[4 * i + 1], cloud.data()[4 * i + 2], intensity[i],
                           times[i]};
     std::memcpy(&body[i * sizeof rec], rec, sizeof rec);
   }
-  writeBytes(path,
-             "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z intensity time\nSIZE 4 4 4 4 "
-             "4\nTYPE F F F F F\nCOUNT 1 1 1 1 1\nWIDTH " +
-                 n + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + n + "\nDATA binary\n",
-             body);
+  writeBytes(path, pcdHeader({"x", "y", "z", "intensity", "time"}, cloud.size()), body);
 }
 
 Eigen::Matrix4f parseMatrix(const std::string& text, const std::string& name) {

@@ -195,15 +195,18 @@ std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& stil
   };
   // A stage at k times the distance converges at steps k times as long (the
   // transformation epsilon, a squared length, times k^2): the fine stage refines it.
-  const double epsilon = icp_.getTransformationEpsilon();
+  // The ICP gets its own epsilon back however the routes end (an align may throw).
+  struct EpsilonKept {
+    IterativeClosestPoint& icp;
+    const double epsilon;
+    ~EpsilonKept() { icp.setTransformationEpsilon(epsilon); }
+  } kept{icp_, icp_.getTransformationEpsilon()};
   auto alignAt = [&](const Pose& from, double d) {
     icp_.setMaxCorrespondenceDistance(d);
-    icp_.setTransformationEpsilon(epsilon * (d / distance) * (d / distance));
+    icp_.setTransformationEpsilon(kept.epsilon * (d / distance) * (d / distance));
     icp_.setTransformationMatrix(from.cast<float>());
     ++aligns_;
-    const Pose pose(icp_.align().cast<double>());
-    icp_.setTransformationEpsilon(epsilon);
-    return pose;
+    return Pose(icp_.align().cast<double>());
   };
   struct Route {
     Pose start;
