@@ -4,7 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "backend/opencl/opencl_backend.h"
-#include "backend/target_grid.h"
+#include "cloud/target_grid.h"
 #include "fpps/fixed_point_moments.h"
 #include "fpps/sampling.h"
 #include "fpps/synthetic.h"

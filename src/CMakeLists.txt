@@ -1,13 +1,17 @@
 # The library, laid out as the pipeline: io -> cloud -> backend -> estimation
-# -> convergence -> registration.
+# -> convergence -> registration (the ICP loop), and on it the rooms that use
+# it: the local map, odometry (deskew, motion prior) and localization. Each
+# folder includes only the ones before it.
 add_library(fpps
   io/file_bytes.cpp io/text_lines.cpp io/kitti_bin.cpp io/pcd.cpp io/lzf.cpp io/ply.cpp io/cloud_io.cpp io/sequence_io.cpp io/frame_stream.cpp
-  cloud/point_cloud.cpp cloud/point_box.cpp cloud/distinct_points.cpp cloud/finite_cloud.cpp cloud/sampling.cpp cloud/radix_sort.cpp cloud/spatial_order.cpp cloud/synthetic.cpp cloud/synthetic_lidar.cpp cloud/normals.cpp cloud/scan_range.cpp
-  backend/moments.cpp backend/fixed_point_moments.cpp backend/registry.cpp backend/flann_backend.cpp backend/target_grid.cpp backend/cpu_grid_backend.cpp
-  estimation/umeyama.cpp estimation/point_to_plane.cpp estimation/covariance.cpp estimation/gicp.cpp
+  cloud/point_cloud.cpp cloud/point_box.cpp cloud/distinct_points.cpp cloud/finite_cloud.cpp cloud/sampling.cpp cloud/radix_sort.cpp cloud/spatial_order.cpp cloud/synthetic.cpp cloud/synthetic_lidar.cpp cloud/normals.cpp cloud/scan_range.cpp cloud/target_grid.cpp
+  backend/moments.cpp backend/fixed_point_moments.cpp backend/registry.cpp backend/flann_backend.cpp backend/cpu_grid_backend.cpp
+  estimation/umeyama.cpp estimation/point_to_plane.cpp estimation/covariance.cpp estimation/gicp.cpp estimation/target_normals.cpp estimation/cost_registry.cpp estimation/method.cpp estimation/point_to_point_cost.cpp estimation/point_to_plane_cost.cpp estimation/gicp_cost.cpp
   convergence/convergence.cpp
-  registration/icp.cpp registration/target_normals.cpp registration/icp_settings.cpp registration/anderson.cpp registration/odometry.cpp registration/deskew.cpp registration/adaptive_threshold.cpp registration/motion_prior.cpp localization/localizer.cpp
+  registration/icp.cpp registration/icp_settings.cpp registration/anderson.cpp
   map/local_map.cpp map/map_tiles.cpp map/tile_cache.cpp
+  odometry/odometry.cpp odometry/deskew.cpp odometry/adaptive_threshold.cpp odometry/motion_prior.cpp
+  localization/localizer.cpp
   evaluation/trajectory_metrics.cpp evaluation/svg_plot.cpp version.cpp)
 add_library(fpps::fpps ALIAS fpps)
 target_include_directories(fpps PUBLIC

@@ -7,9 +7,9 @@
 #include <random>
 
 #include "backend/cpu_grid_backend.h"
-#include "backend/kernel_math.h"
-#include "backend/target_grid.h"
+#include "cloud/kernel_math.h"
 #include "cloud/point_box.h"
+#include "cloud/target_grid.h"
 #include "fpps/sampling.h"
 #include "fpps/synthetic.h"
 #include "test_data.h"

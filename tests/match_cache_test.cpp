@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "backend/cpu_grid_backend.h"
-#include "backend/kernel_math.h"
+#include "cloud/kernel_math.h"
 #ifdef FPPS_HAVE_OPENCL
 #include "backend/opencl/opencl_backend.h"
 #endif
-#include "backend/target_grid.h"
+#include "cloud/target_grid.h"
 #include "fpps/synthetic.h"
 #include "test_data.h"
 

@@ -201,7 +201,7 @@ TEST(OpenCl, NormalsKernelEqualsTheHostReference) {
   NormalOptions o;
   const Normals host = estimateNormals(target, o);
   TargetModel model(target);
-  model.cost = Method::PointToPlane;  // no normals given: the backend estimates them
+  model.cost = FusedCost::PointToPlane;  // no normals given: the backend estimates them
   model.normal_options = o;
   OpenClBackend cl(variant(""));
   cl.setTarget(model);
@@ -231,11 +231,11 @@ TEST(OpenCl, FusedPlaneSumsEqualTheHostSystem) {
   Pass pass;
   pass.T = T;
   pass.max_squared_distance = max_sq;
-  pass.cost = Method::PointToPlane;
+  pass.cost = FusedCost::PointToPlane;
   pass.plane = PlaneScales::choose(100, max_sq, source.size());
   const PlaneScales& k = pass.plane;
   TargetModel model(target);
-  model.cost = Method::PointToPlane;
+  model.cost = FusedCost::PointToPlane;
   model.normals = &normals;
   for (const char* v : {"", "task"}) {
     OpenClBackend cl(variant(v));

@@ -9,8 +9,8 @@
 #include <optional>
 #include <random>
 
-#include "backend/kernel_math.h"
-#include "backend/target_grid.h"
+#include "cloud/kernel_math.h"
+#include "cloud/target_grid.h"
 #include "fpps/evaluation.h"
 #include "fpps/icp.h"
 #include "fpps/io.h"

@@ -9,7 +9,7 @@
 #include <limits>
 #include <set>
 
-#include "backend/target_grid.h"
+#include "cloud/target_grid.h"
 #include "fpps/backend.h"
 #include "test_data.h"
 

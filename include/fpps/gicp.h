@@ -2,7 +2,7 @@
 // Generalized-ICP's cost (Segal et al. 2009, plane-to-plane): minimise
 // sum_i d_i^T M_i d_i over the correspondences, d = t - s for the moved source
 // point s and its nearest target point t, M = (C_t + R C_s R^T)^-1 with each
-// point's covariance C from its neighbours (icp_settings.h: GicpOptions) and
+// point's covariance C from its neighbours (GicpOptions below) and
 // R the current rotation. One Gauss-Newton step solves H x = b for the left
 // increment x = (rotation, translation), J = [-[s]x, I]:
 //   H = sum J^T M J,  b = sum J^T M d.
@@ -12,11 +12,21 @@
 #include <array>
 #include <cstdint>
 
-#include "fpps/icp_settings.h"
 #include "fpps/normals.h"
 #include "fpps/point_cloud.h"
 
 namespace fpps {
+
+// Generalized-ICP: each point's covariance from its k nearest points (the
+// point included), regularised as Segal et al. (its eigenvalues replaced by
+// 1, 1, epsilon: C = I - (1 - epsilon) n n^T about its normal n; identity
+// where the neighbours span no plane), residuals weighted by
+// (C_t + R C_s R^T)^-1.
+struct GicpOptions {
+  int neighbors = 20;            // PCL's correspondence randomness, fast_gicp's and small_gicp's k
+  double epsilon = 1e-3;         // PCL's gicp_epsilon
+  int optimizer_iterations = 1;  // Gauss-Newton steps per correspondence search (PCL's inner optimiser: 20)
+};
 
 // Each point's plane from its k nearest points (the point included, an exact
 // k-d tree): the normal of their covariance's smallest eigenvalue (w = 1), or

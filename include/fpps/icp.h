@@ -31,8 +31,9 @@
 
 namespace fpps {
 
-class PhaseClock;     // src/registration/phase_clock.h
-class TargetNormals;  // src/registration/target_normals.h
+class Cost;           // src/estimation/cost.h
+struct CostSettings;  // src/estimation/cost.h
+class TargetNormals;  // src/estimation/target_normals.h
 
 class IterativeClosestPoint {
  public:
@@ -85,7 +86,7 @@ class IterativeClosestPoint {
   // Relative MSE change below which ICP stops (default: off).
   void setEuclideanFitnessEpsilon(double e);
 
-  void setMethod(Method m) { settings_.method = m; }
+  void setMethod(Method m);
   Method getMethod() const { return settings_.method; }
   // Point-to-plane: target normals are estimated (at the next align, timed as
   // preparation) with these options unless given with setTargetNormals, one
@@ -164,22 +165,8 @@ class IterativeClosestPoint {
  private:
   void prepare(AlignProfile& into);          // times its phases into `into`
   void applySettings(const IcpSettings& s);  // setSettings' setters, unguarded
-  // One iteration's increment from the correspondences at T.
-  struct Step {
-    std::uint64_t correspondences = 0;
-    Eigen::Matrix4d increment = Eigen::Matrix4d::Identity();
-    bool degenerate = false;
-    double mse = 0;  // of the correspondences, before the update
-  };
-  // The backend's share of its time goes to profile_.search_ms (from clock's last lap).
-  Step iterate(const Eigen::Matrix4d& T, double max_sq, PhaseClock& clock);
-  // One point-to-plane step's system from the backend's correspondences.
-  PlaneSystem planeStep(const Eigen::Matrix4d& T, double max_sq);
-  // Generalized-ICP: the backend's correspondences at T, then up to
-  // optimizer_iterations Gauss-Newton steps on them.
-  Step gicpStep(const Eigen::Matrix4d& T, double max_sq);
-  // The GICP system of `matches` with the source moved by T.
-  GicpSystem gicpSystem(const Correspondences& matches, const Eigen::Matrix4d& T, double max_sq) const;
+  // What the cost reads of the settings (with the host's thread count).
+  CostSettings costSettings() const;
   // The normal options with the host's thread count: NormalOptions::threads,
   // or where that is 0 the backend's (its options' threads; 0: all cores).
   NormalOptions hostNormalOptions() const;
@@ -197,11 +184,8 @@ class IterativeClosestPoint {
   TargetModel model_;                              // handed to the backend whole
   std::shared_ptr<const TargetGrid> spare_grid_;   // the last target's, for its memory
   bool spare_holds_target_ = false;                // ... or this target's at another distance
-  std::unique_ptr<TargetNormals> target_normals_;  // point-to-plane's
-  // GICP: each source point's plane (empty: to compute), the target's on
-  // demand (only where a correspondence needs one; null: to start).
-  Normals source_planes_;
-  std::unique_ptr<NormalField> target_planes_;
+  std::unique_ptr<TargetNormals> target_normals_;  // the target's, for the costs that use them
+  std::unique_ptr<Cost> cost_;                     // the method's (makeCost)
   bool source_dirty_ = false, target_dirty_ = false, have_source_ = false, have_target_ = false;
 
   Eigen::Matrix4f guess_ = Eigen::Matrix4f::Identity();

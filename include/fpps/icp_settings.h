@@ -6,9 +6,9 @@
 // own defaults, so that code moved over from PCL behaves as it did.
 #include <cfloat>
 #include <cstddef>
-#include <string>
-#include <vector>
 
+#include "fpps/gicp.h"
+#include "fpps/method.h"
 #include "fpps/normals.h"
 
 namespace fpps {
@@ -16,24 +16,6 @@ namespace fpps {
 // The paper's protocol samples this many source points a frame: the default
 // of odometry, localization, the bench and the demo alike.
 constexpr std::size_t kPaperSample = 4096;
-
-// Point-to-point (the paper's and PCL's IterativeClosestPoint),
-// point-to-plane (PCL's IterativeClosestPointWithNormals with
-// TransformationEstimationPointToPlaneLLS) or Generalized-ICP (Segal et al.,
-// plane-to-plane: PCL's GeneralizedIterativeClosestPoint, small_gicp's GICP).
-// All use the same correspondence search, convergence tests and determinism.
-enum class Method { PointToPoint, PointToPlane, Gicp };
-
-// Generalized-ICP: each point's covariance from its k nearest points (the
-// point included), regularised as Segal et al. (its eigenvalues replaced by
-// 1, 1, epsilon: C = I - (1 - epsilon) n n^T about its normal n; identity
-// where the neighbours span no plane), residuals weighted by
-// (C_t + R C_s R^T)^-1.
-struct GicpOptions {
-  int neighbors = 20;            // PCL's correspondence randomness, fast_gicp's and small_gicp's k
-  double epsilon = 1e-3;         // PCL's gicp_epsilon
-  int optimizer_iterations = 1;  // Gauss-Newton steps per correspondence search (PCL's inner optimiser: 20)
-};
 
 struct IcpSettings {
   double max_correspondence_distance = 1.0;  // m; farther correspondences are rejected
@@ -60,10 +42,5 @@ struct IcpSettings {
   // steps of 5e-4 m and 2e-3 rad to converge at, 20 inner steps.
   static IcpSettings pclGicp();
 };
-
-// "point-to-point", "point-to-plane", "gicp": the names the CLI and Python take.
-const std::vector<std::string>& methodNames();
-std::string methodName(Method m);
-Method methodNamed(const std::string& name);  // std::invalid_argument naming the choices
 
 }  // namespace fpps

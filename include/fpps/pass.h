@@ -4,16 +4,21 @@
 // the cost's fixed-point sums over those correspondences.
 #include <Eigen/Core>
 
-#include "fpps/icp_settings.h"
 #include "fpps/moments.h"
 #include "fpps/plane_system.h"
 
 namespace fpps {
 
+// The passes a backend may fuse, by an explicit id (the kernels' FPPS_COST_*):
+// point-to-point's moments, which every backend fuses, and point-to-plane's
+// system. A cost a backend does not fuse is summed on the host from
+// Backend::correspondences (the host adapter).
+enum class FusedCost : int { Moments = 0, PointToPlane = 1 };
+
 struct Pass {
   Eigen::Matrix4f T = Eigen::Matrix4f::Identity();
   double max_squared_distance = 1.0;
-  Method cost = Method::PointToPoint;
+  FusedCost cost = FusedCost::Moments;
   PlaneScales plane{};  // point-to-plane: the sums' fixed-point scales (PlaneScales::choose)
 };
 

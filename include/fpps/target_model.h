@@ -6,13 +6,13 @@
 // backend then builds what its search needs at the first pass's distance.
 #include <memory>
 
-#include "fpps/icp_settings.h"
 #include "fpps/normals.h"
+#include "fpps/pass.h"
 #include "fpps/point_cloud.h"
 
 namespace fpps {
 
-struct TargetGrid;  // the exact search's grid (internal: src/backend/target_grid.h)
+struct TargetGrid;  // the exact search's grid (internal: src/cloud/target_grid.h)
 
 struct TargetModel {
   TargetModel() = default;
@@ -23,8 +23,8 @@ struct TargetModel {
   // search a grid (Backend::searchesGrid); null: none (no finite distance,
   // too large, or a bare target).
   std::shared_ptr<const TargetGrid> grid;
-  double max_squared_distance = 0;     // what `grid` was asked for (0: not known)
-  Method cost = Method::PointToPoint;  // the cost the passes will run
+  double max_squared_distance = 0;      // what `grid` was asked for (0: not known)
+  FusedCost cost = FusedCost::Moments;  // the fused pass the passes will ask for
   // Point-to-plane: one normal per point (4 floats, w = 0 where none), or
   // null: a backend that fuses the cost estimates them with normal_options
   // (its own pass, while setTarget runs: preparation).

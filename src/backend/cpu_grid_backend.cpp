@@ -8,9 +8,9 @@
 #endif
 
 #include "backend/inliers.h"
-#include "backend/kernel_math.h"
-#include "backend/thread_count.h"
+#include "cloud/kernel_math.h"
 #include "cloud/spatial_order.h"
+#include "cloud/thread_count.h"
 
 namespace fpps {
 namespace {
@@ -170,7 +170,7 @@ bool CpuGridBackend::gridUsable(double max_squared_distance) {
 }
 
 bool CpuGridBackend::accumulate(const Pass& pass, PassSums& sums) {
-  if (pass.cost != Method::PointToPoint) return false;
+  if (pass.cost != FusedCost::Moments) return false;
   if (!gridUsable(pass.max_squared_distance)) return fallback().accumulate(pass, sums);
   const FixedPointScales k = bounds_.scales(pass.T, pass.max_squared_distance);
   sums.moments = toMoments(search(pass.T, pass.max_squared_distance, k), k);

@@ -3,7 +3,7 @@
 
 #include "backend/flann_backend.h"
 #include "backend/scratch_array.h"
-#include "backend/target_grid.h"
+#include "cloud/target_grid.h"
 #include "fpps/backend.h"
 #include "fpps/fixed_point_moments.h"
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <tuple>
 
-#include "backend/kernel_math.h"
+#include "cloud/kernel_math.h"
 #include "cloud/point_box.h"
 
 namespace fpps {

@@ -96,7 +96,7 @@ void FlannBackend::resolveTies(std::vector<std::size_t> tied) {
 }
 
 bool FlannBackend::accumulate(const Pass& pass, PassSums& sums) {
-  if (pass.cost != Method::PointToPoint) return false;
+  if (pass.cost != FusedCost::Moments) return false;
   sums.moments = moments(pass.T, pass.max_squared_distance);
   return true;
 }

@@ -6,8 +6,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "backend/kernel_math.h"
 #include "cloud/for_each_part.h"
+#include "cloud/kernel_math.h"
 #include "cloud/stream_prefetch.h"
 
 namespace fpps {

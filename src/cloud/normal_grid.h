@@ -2,7 +2,7 @@
 // The grid normal estimation searches (cells of the radius), shared by
 // the host's NormalField and the OpenCL normals kernel: the neighbours' sums
 // follow its order, so both give the same normals.
-#include "backend/target_grid.h"
+#include "cloud/target_grid.h"
 #include "fpps/normals.h"
 
 namespace fpps {

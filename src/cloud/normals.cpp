@@ -5,9 +5,9 @@
 #include <flann/flann.hpp>
 #include <stdexcept>
 
-#include "backend/kernel_math.h"
-#include "backend/thread_count.h"
+#include "cloud/kernel_math.h"
 #include "cloud/normal_grid.h"
+#include "cloud/thread_count.h"
 
 namespace fpps {
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "backend/kernel_math.h"
+#include "cloud/kernel_math.h"
 
 namespace fpps {
 

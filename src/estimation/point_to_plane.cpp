@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "backend/kernel_math.h"
+#include "cloud/kernel_math.h"
 #include "fpps/plane_system.h"
 
 namespace fpps {

@@ -8,13 +8,11 @@
 #include <stdexcept>
 #include <string>
 
-#include "backend/kernel_math.h"
-#include "backend/target_grid.h"
-#include "fpps/estimation.h"
+#include "cloud/target_grid.h"
+#include "estimation/cost.h"
+#include "estimation/target_normals.h"
 #include "registration/anderson.h"
-#include "registration/host_sums.h"
 #include "registration/phase_clock.h"
-#include "registration/target_normals.h"
 
 namespace fpps {
 
@@ -37,7 +35,9 @@ IterativeClosestPoint::IterativeClosestPoint(const std::string& backend, const B
   backend_threads_ = options.threads;
 }
 IterativeClosestPoint::IterativeClosestPoint(std::unique_ptr<Backend> backend)
-    : backend_(std::move(backend)), target_normals_(std::make_unique<TargetNormals>()) {
+    : backend_(std::move(backend)),
+      target_normals_(std::make_unique<TargetNormals>()),
+      cost_(makeCost(settings_.method)) {
   if (!backend_) throw std::invalid_argument("fpps: null backend");
 }
 IterativeClosestPoint::~IterativeClosestPoint() = default;
@@ -133,16 +133,18 @@ void IterativeClosestPoint::applySettings(const IcpSettings& s) {
   setGicpOptions(s.gicp);
 }
 
+void IterativeClosestPoint::setMethod(Method m) {
+  if (m == settings_.method) return;  // the same cost keeps what it computed
+  cost_ = makeCost(m);
+  settings_.method = m;
+}
+
 void IterativeClosestPoint::setGicpOptions(const GicpOptions& o) {
   if (o.neighbors < 3)
     throw std::invalid_argument("fpps: GICP needs at least 3 neighbours per covariance (got " +
                                 std::to_string(o.neighbors) + ")");
   if (!(o.epsilon > 0 && o.epsilon <= 1)) throw std::invalid_argument("fpps: GICP epsilon must be in (0, 1]");
   if (o.optimizer_iterations < 1) throw std::invalid_argument("fpps: GICP optimizer iterations must be at least 1");
-  if (o.neighbors != settings_.gicp.neighbors) {
-    source_planes_ = Normals();
-    target_planes_.reset();
-  }
   settings_.gicp = o;
 }
 
@@ -197,25 +199,21 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
                                              : "fpps: no target cloud set");
   hardwareInitialize();
   PhaseClock clock;  // a phase with nothing to do takes no time
-  if (target_dirty_) target_planes_.reset();
-  if (source_dirty_) source_planes_ = Normals();
-  // The target model: its grid for this distance, the normals the cost
-  // asks for, handed to the backend whole.
+  if (target_dirty_) cost_->targetChanged();
+  if (source_dirty_) cost_->sourceChanged();
+  // The target model: its grid for this distance, what the cost asks of
+  // the target, handed to the backend whole.
   const double max_sq = settings_.max_correspondence_distance * settings_.max_correspondence_distance;
-  // Of the costs, only point-to-plane asks a backend for more (its normals).
-  const bool plane = settings_.method == Method::PointToPlane;
-  bool model_changed = target_dirty_ || (model_.cost == Method::PointToPlane) != plane;
+  bool model_changed = target_dirty_ || model_.cost != cost_->fusedPass();
   if (target_dirty_ || (backend_->searchesGrid() && model_.max_squared_distance != max_sq)) {
     buildModelGrid(max_sq);
     into.search_prep_ms = clock.lap();
     model_changed = true;
   }
-  if (plane && target_normals_->dirty()) {
-    target_normals_->prepare(*target_, hostNormalOptions(), model_);
-    into.normals_ms = clock.lap();
-    model_changed = true;
-  }
-  model_.cost = settings_.method;
+  const CostSettings settings = costSettings();
+  if (cost_->prepare({*backend_, *source_, *target_, model_, *target_normals_, settings}, model_)) model_changed = true;
+  into.normals_ms = clock.lap();
+  model_.cost = cost_->fusedPass();
   if (model_changed) {
     backend_->setTarget(model_);
     into.target_ms = clock.lap();
@@ -223,13 +221,6 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
   if (source_dirty_) {
     backend_->setSource(source_->finite());
     into.source_ms = clock.lap();
-  }
-  if (settings_.method == Method::Gicp) {  // each cloud's covariances once, whatever the backend
-    const int threads = hostNormalOptions().threads;
-    if (!target_planes_)
-      target_planes_ = std::make_unique<NormalField>(target_->finite(), gicpPlaneOptions(settings_.gicp, threads));
-    if (source_planes_.nxyz.empty()) source_planes_ = gicpPlanes(source_->finite(), settings_.gicp, threads);
-    into.normals_ms += clock.lap();
   }
   target_dirty_ = source_dirty_ = false;
 }
@@ -273,8 +264,12 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
   Eigen::Matrix4d plain = final_;  // the plain step an extrapolated pose replaced
   double mse_before = DBL_MAX;     // at the pose the last accepted step started from
   bool extrapolated = false;
+  const CostSettings settings = costSettings();
+  const CostInputs in{*backend_, *source_, *target_, model_, *target_normals_, settings};
+  const auto searched = [&] { profile_.search_ms += clock.lap(); };
   while (reason_ == StopReason::NotConverged) {
-    const Step step = iterate(final_, max_sq, clock);
+    const CostStep step = cost_->step(in, final_, max_sq, searched);
+    if (step.conditioning) conditioning_ = *step.conditioning;
     const bool failed = step.correspondences < 3 || step.degenerate;
     if (extrapolated && (failed || !(step.mse <= mse_before))) {  // the extrapolation fits worse: the plain step
       final_ = plain;
@@ -307,99 +302,14 @@ Eigen::Matrix4f IterativeClosestPoint::align() {
   return getFinalTransformation();
 }
 
-IterativeClosestPoint::Step IterativeClosestPoint::iterate(const Eigen::Matrix4d& T, double max_sq, PhaseClock& clock) {
-  if (settings_.method == Method::Gicp) {
-    const Step step = gicpStep(T, max_sq);
-    profile_.search_ms += clock.lap();
-    return step;
-  }
-  if (settings_.method == Method::PointToPlane) {
-    // Transform and associate on the backend; the linearised point-to-plane
-    // system A^T A x = A^T b (PCL's LLS) from the correspondences; solve.
-    const PlaneSystem system = planeStep(T, max_sq);
-    profile_.search_ms += clock.lap();
-    if (system.count < 3) return {system.count};
-    conditioning_ = conditioningOf(system.AtA);
-    const PlaneEstimate d = solvePointToPlane(system);
-    return {system.count, d.transform, d.degenerate, system.meanSquaredDistance()};
-  }
-  // Transform, associate, accumulate: s = T p, t = NN(s), kept iff |t - s|^2 <= d_max^2;
-  // then D = argmin sum |t - (R s + t0)|^2 (Umeyama).
-  const Moments m = backend_->accumulate(T.cast<float>(), max_sq);
-  profile_.search_ms += clock.lap();
-  if (m.count < 3) return {m.count};
-  const RigidEstimate d = estimateRigidTransform(m);
-  return {m.count, d.transform, d.degenerate, m.meanSquaredDistance()};
-}
-
-PlaneSystem IterativeClosestPoint::planeStep(const Eigen::Matrix4d& T, double max_sq) {
-  const Eigen::Matrix4f Tf = T.cast<float>();
-  // |s| <= |t| + d for every correspondence: the bound that keeps the sums in range.
-  PlaneScales k = PlaneScales::choose(target_->maxNorm() + std::min(std::sqrt(max_sq), 2 * target_->maxNorm() + 1e3),
-                                      max_sq, source_->finite().size());
-  k.huber = float(settings_.huber);
-  Pass pass;
-  pass.T = Tf;
-  pass.max_squared_distance = max_sq;
-  pass.cost = Method::PointToPlane;
-  pass.plane = k;
-  PassSums fused;
-  if (backend_->accumulate(pass, fused)) return toPlaneSystem(fused.plane, k);
-  // The host adapter: the backend's correspondences, the sums here.
-  const Correspondences matches = backend_->correspondences(Tf, max_sq);
-  const float* normals = target_normals_->at(matches, model_);
-  const float* target = target_->finite().data();
-  const PlaneSums sums = sumOverMatches<PlaneSums>(matches, source_->finite().data(), Tf, hostNormalOptions().threads,
-                                                   [&](PlaneSums& part, const float* s, const Correspondence& c) {
-                                                     addPlane(part, k, s, target + 4 * c.target_index,
-                                                              normals + 4 * c.target_index, c.squared_distance);
-                                                   });
-  return toPlaneSystem(sums, k);
-}
-
-IterativeClosestPoint::Step IterativeClosestPoint::gicpStep(const Eigen::Matrix4d& T, double max_sq) {
-  const Correspondences matches = backend_->correspondences(T.cast<float>(), max_sq);
-  Step step{matches.size()};
-  if (matches.size() < 3) return step;
-  requireAt(*target_planes_, matches);
-  Eigen::Matrix4d at = T;
-  for (int k = 0; k < settings_.gicp.optimizer_iterations; ++k) {
-    const GicpSystem system = gicpSystem(matches, at, max_sq);
-    const GicpEstimate d = solveGicp(system);
-    if (k == 0) {
-      step.mse = system.meanSquaredDistance();
-      conditioning_ = conditioningOf(system.H);
-      step.degenerate = d.degenerate;
-    }
-    if (d.degenerate) break;
-    at = d.transform * at;
-    // The inner optimiser stops where a step is below the convergence test's thresholds.
-    const double cosine = 0.5 * (d.transform.topLeftCorner<3, 3>().trace() - 1);
-    if (d.transform.topRightCorner<3, 1>().squaredNorm() <= settings_.transformation_epsilon &&
-        cosine >= rotationThreshold(settings_.rotation_epsilon, settings_.transformation_epsilon))
-      break;
-  }
-  step.increment = at * T.inverse();
-  return step;
-}
-
-GicpSystem IterativeClosestPoint::gicpSystem(const Correspondences& matches, const Eigen::Matrix4d& T,
-                                             double max_sq) const {
-  const Eigen::Matrix4f Tf = T.cast<float>();
-  const Eigen::Matrix3d R = Tf.topLeftCorner<3, 3>().cast<double>();
-  const double epsilon = settings_.gicp.epsilon;
-  // |d| grows by the inner steps' motion: the bound allows for 1 m more than the search's.
-  const double reach = std::sqrt(max_sq) + 1;
-  const GicpScales k = GicpScales::choose(target_->maxNorm() + std::min(reach, 2 * target_->maxNorm() + 1e3),
-                                          reach * reach, matches.size(), epsilon);
-  const float* target = target_->finite().data();
-  const GicpSums sums = sumOverMatches<GicpSums>(matches, source_->finite().data(), Tf, hostNormalOptions().threads,
-                                                 [&](GicpSums& part, const float* s, const Correspondence& c) {
-                                                   addGicp(part, k, R, s, target + 4 * c.target_index,
-                                                           source_planes_.nxyz.data() + 4 * c.source_index,
-                                                           target_planes_->normal(c.target_index), epsilon);
-                                                 });
-  return toGicpSystem(sums, k);
+CostSettings IterativeClosestPoint::costSettings() const {
+  CostSettings c;
+  c.normals = hostNormalOptions();
+  c.huber = settings_.huber;
+  c.gicp = settings_.gicp;
+  c.step_translation = settings_.transformation_epsilon;
+  c.step_cosine = rotationThreshold(settings_.rotation_epsilon, settings_.transformation_epsilon);
+  return c;
 }
 
 NormalOptions IterativeClosestPoint::hostNormalOptions() const {
@@ -443,32 +353,8 @@ EstimateCovariance IterativeClosestPoint::getCovariance() {
   AlignProfile unused;
   prepare(unused);
   const double max_sq = settings_.max_correspondence_distance * settings_.max_correspondence_distance;
-  if (settings_.method == Method::PointToPlane) {
-    const PlaneSystem p = planeStep(final_, max_sq);
-    return covarianceOf(p.AtA, p.sum_squared_residual, p.count);
-  }
-  if (settings_.method == Method::Gicp) {
-    const Correspondences matches = backend_->correspondences(final_.cast<float>(), max_sq);
-    requireAt(*target_planes_, matches);
-    const GicpSystem g = gicpSystem(matches, final_, max_sq);
-    return sandwichCovarianceOf(g.H, g.gradient_spread, g.sum_weighted, 3 * g.count);
-  }
-  Correspondences c = backend_->correspondences(final_.cast<float>(), max_sq);
-  std::sort(c.begin(), c.end(), [](const Correspondence& a, const Correspondence& b) {
-    return a.source_index < b.source_index;  // one summation order whatever the backend's
-  });
-  const kernel::RowMajorTransform m = kernel::toRowMajor(Eigen::Matrix4f(final_.cast<float>()));
-  std::vector<Eigen::Vector3d> moved;
-  moved.reserve(c.size());
-  double sum = 0;
-  for (const Correspondence& x : c) {
-    float s[3];
-    kernel::fpps_move(m.data(), source_->finite().data() + 4 * x.source_index, s);  // as the backend moved it
-    const float* t = target_->finite().data() + 4 * x.target_index;
-    moved.emplace_back(s[0], s[1], s[2]);
-    sum += (moved.back() - Eigen::Vector3d(t[0], t[1], t[2])).squaredNorm();
-  }
-  return covarianceOf(pointToPointInformation(moved), sum, 3 * c.size());
+  const CostSettings settings = costSettings();
+  return cost_->covariance({*backend_, *source_, *target_, model_, *target_normals_, settings}, final_, max_sq);
 }
 
 }  // namespace fpps

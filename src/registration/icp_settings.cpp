@@ -1,7 +1,6 @@
 #include "fpps/icp_settings.h"
 
 #include <cmath>
-#include <stdexcept>
 
 namespace fpps {
 
@@ -31,21 +30,6 @@ IcpSettings IcpSettings::pclGicp() {
   s.rotation_epsilon = std::cos(2e-3);
   s.gicp.optimizer_iterations = 20;
   return s;
-}
-
-const std::vector<std::string>& methodNames() {
-  static const std::vector<std::string> names = {"point-to-point", "point-to-plane", "gicp"};
-  return names;
-}
-
-std::string methodName(Method m) {
-  return methodNames()[std::size_t(m)];
-}
-
-Method methodNamed(const std::string& name) {
-  for (std::size_t i = 0; i < methodNames().size(); ++i)
-    if (name == methodNames()[i]) return Method(i);
-  throw std::invalid_argument("fpps: method must be 'point-to-point', 'point-to-plane' or 'gicp', got '" + name + "'");
 }
 
 }  // namespace fpps

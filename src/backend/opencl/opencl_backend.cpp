@@ -6,9 +6,9 @@
 #include <limits>
 
 #include "backend/inliers.h"
-#include "backend/kernel_math.h"
 #include "backend/on_chip_capacity.h"
 #include "backend/padded_target.h"
+#include "cloud/kernel_math.h"
 #include "cloud/normal_grid.h"
 #include "embedded_kernels.h"
 #include "fpps/io.h"
@@ -184,7 +184,7 @@ void OpenClBackend::setTarget(const TargetModel& model) {
   plane_normals_ = cl::Buffer();
   resetHints();  // they refer to positions in the old target
   if (model.max_squared_distance > 0 && !useGrid(model.max_squared_distance)) prepareBrute();
-  plane_ = model.cost == Method::PointToPlane && options_.search == "grid" && fusesPlane();
+  plane_ = model.cost == FusedCost::PointToPlane && options_.search == "grid" && fusesPlane();
   if (!plane_) return;
   if (model.normals && model.normals->nxyz.size() != 4 * target.size())
     throw std::invalid_argument("fpps: " + std::to_string(model.normals->nxyz.size() / 4) +
@@ -295,8 +295,8 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
 }
 
 bool OpenClBackend::accumulate(const Pass& pass, PassSums& sums) {
-  if (pass.cost == Method::PointToPlane) return accumulatePlane(pass, sums.plane);
-  if (pass.cost != Method::PointToPoint) return false;
+  if (pass.cost == FusedCost::PointToPlane) return accumulatePlane(pass, sums.plane);
+  if (pass.cost != FusedCost::Moments) return false;
   const FixedPointScales k = run(pass.T, pass.max_squared_distance);
   FixedPointSums fixed{};
   for (std::size_t item = 0; item < items_; ++item)  // integer sums: any order gives the same result

@@ -2,8 +2,8 @@
 #include <map>
 #include <memory>
 
-#include "backend/target_grid.h"
 #include "cl_runtime.h"
+#include "cloud/target_grid.h"
 #include "fpps/backend.h"
 #include "fpps/fixed_point_moments.h"
 

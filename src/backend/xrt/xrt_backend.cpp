@@ -9,10 +9,10 @@
 #include <stdexcept>
 
 #include "backend/inliers.h"
-#include "backend/kernel_math.h"
 #include "backend/on_chip_capacity.h"
 #include "backend/padded_target.h"
 #include "backend/xrt/kernel_args.h"
+#include "cloud/kernel_math.h"
 
 namespace fpps {
 namespace {
@@ -162,7 +162,7 @@ FixedPointSums XrtBackend::run(const Eigen::Matrix4f& T, double max_squared_dist
 }
 
 bool XrtBackend::accumulate(const Pass& pass, PassSums& sums) {
-  if (pass.cost != Method::PointToPoint) return false;
+  if (pass.cost != FusedCost::Moments) return false;
   FixedPointScales k;
   const FixedPointSums fixed = run(pass.T, pass.max_squared_distance, k);
   sums.moments = toMoments(fixed, k);

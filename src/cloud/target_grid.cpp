@@ -1,4 +1,4 @@
-#include "backend/target_grid.h"
+#include "cloud/target_grid.h"
 
 #include <algorithm>
 #include <array>
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "backend/kernel_math.h"
+#include "cloud/kernel_math.h"
 #include "cloud/for_each_part.h"
 #include "cloud/radix_sort.h"
 #ifdef _OPENMP

@@ -5,8 +5,8 @@
 // source point moved by T as the backends move it, so the sums are those a
 // fused pass gives; integer partial sums, so any split over threads gives
 // the same total.
-#include "backend/kernel_math.h"
-#include "backend/thread_count.h"
+#include "cloud/kernel_math.h"
+#include "cloud/thread_count.h"
 #include "fpps/moments.h"
 
 namespace fpps {

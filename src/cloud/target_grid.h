@@ -13,7 +13,7 @@
 #include <utility>
 #include <vector>
 
-#include "backend/kernel_math.h"
+#include "cloud/kernel_math.h"
 #include "cloud/point_box.h"
 #include "fpps/point_cloud.h"
 

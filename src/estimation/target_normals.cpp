@@ -1,4 +1,4 @@
-#include "registration/target_normals.h"
+#include "estimation/target_normals.h"
 
 #include <stdexcept>
 #include <string>
