@@ -18,8 +18,13 @@ void IcpFlags::add(CLI::App& app) {
   app.add_option("--threads", options.threads, "CPU threads (flann: 1 by default, as PCL; cpu: all cores)")
       ->check(Positive);
   std::map<std::string, Method> methods;
-  for (const std::string& name : methodNames()) methods[name] = methodNamed(name);
-  app.add_option("--method", method, "point-to-point (the paper's, PCL's default), point-to-plane or gicp")
+  std::string names;
+  for (const std::string& name : methodNames()) {
+    methods[name] = methodNamed(name);
+    names += (names.empty() ? "" : ", ") + name;
+  }
+  app.add_option("--method", method,
+                 "the cost: " + names + " (default " + methodName(Method::PointToPoint) + ", the paper's and PCL's)")
       ->transform(CLI::CheckedTransformer(methods));
   app.add_option("--normal-radius", normals.radius, "point-to-plane: neighbourhood radius for target normals (m)")
       ->check(Positive);

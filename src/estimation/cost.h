@@ -49,8 +49,13 @@ struct CostStep {
   std::uint64_t correspondences = 0;
   Eigen::Matrix4d increment = Eigen::Matrix4d::Identity();
   bool degenerate = false;
-  double mse = 0;                            // of the correspondences, before the update
-  std::optional<Conditioning> conditioning;  // where the cost measures it
+  double mse = 0;                                          // of the correspondences, before the update
+  std::optional<Conditioning> conditioning;                // where the cost measures it
+  static CostStep tooFew(std::uint64_t correspondences) {  // fewer than the 3 a motion needs
+    CostStep s;
+    s.correspondences = correspondences;
+    return s;
+  }
 };
 
 class Cost {

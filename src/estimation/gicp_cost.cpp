@@ -35,8 +35,7 @@ class GicpCost final : public Cost {
   CostStep step(const CostInputs& in, const Eigen::Matrix4d& T, double max_sq,
                 const std::function<void()>& searched) override {
     const Correspondences matches = in.backend.correspondences(T.cast<float>(), max_sq);
-    CostStep step;
-    step.correspondences = matches.size();
+    CostStep step = CostStep::tooFew(matches.size());
     if (matches.size() >= 3) optimise(in, matches, T, max_sq, step);
     searched();
     return step;

@@ -26,7 +26,7 @@ class PointToPlaneCost final : public Cost {
                 const std::function<void()>& searched) override {
     const PlaneSystem system = sums(in, T, max_sq);
     searched();
-    if (system.count < 3) return {system.count};
+    if (system.count < 3) return CostStep::tooFew(system.count);
     const PlaneEstimate d = solvePointToPlane(system);
     return {system.count, d.transform, d.degenerate, system.meanSquaredDistance(), conditioningOf(system.AtA)};
   }

@@ -21,9 +21,9 @@ class PointToPointCost final : public Cost {
                 const std::function<void()>& searched) override {
     const Moments m = in.backend.accumulate(T.cast<float>(), max_sq);
     searched();
-    if (m.count < 3) return {m.count};
+    if (m.count < 3) return CostStep::tooFew(m.count);
     const RigidEstimate d = estimateRigidTransform(m);
-    return {m.count, d.transform, d.degenerate, m.meanSquaredDistance()};
+    return {m.count, d.transform, d.degenerate, m.meanSquaredDistance(), std::nullopt};
   }
 
   EstimateCovariance covariance(const CostInputs& in, const Eigen::Matrix4d& T, double max_sq) override {
