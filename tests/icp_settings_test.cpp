@@ -116,9 +116,9 @@ TEST(IcpSettings, BadSettingsAreNamedAndLeaveNothingHalfSet) {
     methodNamed("plane-to-plane");
     ADD_FAILURE() << "an unknown method was taken";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("'point-to-point', 'point-to-plane' or 'gicp', got 'plane-to-plane'"),
-              std::string::npos)
-        << e.what();
+    const std::string what = e.what();
+    for (const std::string& name : methodNames()) EXPECT_NE(what.find("'" + name + "'"), std::string::npos) << what;
+    EXPECT_NE(what.find(" or '" + methodNames().back() + "', got 'plane-to-plane'"), std::string::npos) << what;
   }
 }
 
