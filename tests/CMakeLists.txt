@@ -13,7 +13,7 @@ function(fpps_test name)
 endfunction()
 
 fpps_test(io_test io_test.cpp frame_stream_test.cpp)
-fpps_test(estimation_test estimation_test.cpp convergence_test.cpp covariance_test.cpp gicp_test.cpp)
+fpps_test(estimation_test estimation_test.cpp convergence_test.cpp covariance_test.cpp gicp_test.cpp symmetric_test.cpp)
 fpps_test(icp_test icp_test.cpp icp_settings_test.cpp)
 fpps_test(grid_test grid_test.cpp)
 fpps_test(voxel_index_test voxel_index_test.cpp)

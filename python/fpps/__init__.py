@@ -81,7 +81,8 @@ class IterativeClosestPoint:
 
     backend: "cpu" (default, or $FPPS_BACKEND), "flann", "opencl", "xrt".
     Settings default to the paper's: 1.0 m, 50 iterations, epsilon 1e-5,
-    point-to-point; method="gicp" is Generalized-ICP, each point's covariance from its gicp_neighbors
+    point-to-point; method="symmetric" is Rusinkiewicz's symmetric point-to-plane (both clouds' normals),
+    method="gicp" Generalized-ICP, each point's covariance from its gicp_neighbors
     nearest points. anderson=M (0: off) accelerates the iteration over the last M
     steps (fewer iterations, not PCL's counts). device/search/threads/kernel_dir choose the OpenCL device,
     the opencl search ("grid" or "brute"), CPU threads and a folder of kernel

@@ -117,6 +117,18 @@ def test_gicp():
             assert np.array_equal(b.transformation, r.transformation), backend
 
 
+def test_symmetric():
+    target = street(seed=5)
+    T = motion(0.05, (0.4, 0.1, 0))
+    source = moved(target[::4], np.linalg.inv(T))
+    r = fpps.align(source, target, method="symmetric")
+    assert r.converged and np.abs(r.transformation - T).max() < 2e-3
+    for backend in fpps.backends():
+        if backend != "xrt":
+            b = fpps.align(source, target, method="symmetric", backend=backend)
+            assert np.array_equal(b.transformation, r.transformation), backend
+
+
 @pytest.mark.parametrize("bad,match", [
     (np.zeros((10, 2), np.float32), "shape"),
     (np.zeros((10,), np.float32), "shape"),
@@ -274,6 +286,6 @@ def test_defaults_are_the_settings_structs():
     # The paper's 4096 samples: the C++ options' (kPaperSample), not a literal of Python's.
     sample = inspect.signature(fpps.Odometry).parameters["sample"].default
     assert sample == fpps._fpps.OdometryOptions().sample == fpps._fpps.LocalizerOptions().sample == 4096
-    assert fpps._fpps.METHODS == ["point-to-point", "point-to-plane", "gicp"]
-    with pytest.raises(ValueError, match="'point-to-point', 'point-to-plane' or 'gicp', got 'plane'"):
+    assert fpps._fpps.METHODS == ["point-to-point", "point-to-plane", "gicp", "symmetric"]
+    with pytest.raises(ValueError, match="'point-to-point', 'point-to-plane', 'gicp' or 'symmetric', got 'plane'"):
         paper.method = "plane"

@@ -5,7 +5,7 @@
 #include "estimation/cost.h"
 #include "fpps/method.h"
 
-#define FPPS_COSTS(X) X(PointToPoint) X(PointToPlane) X(Gicp)
+#define FPPS_COSTS(X) X(PointToPoint) X(PointToPlane) X(Gicp) X(Symmetric)
 
 namespace fpps {
 

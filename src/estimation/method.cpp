@@ -5,7 +5,7 @@
 namespace fpps {
 
 const std::vector<std::string>& methodNames() {
-  static const std::vector<std::string> names = {"point-to-point", "point-to-plane", "gicp"};
+  static const std::vector<std::string> names = {"point-to-point", "point-to-plane", "gicp", "symmetric"};
   return names;
 }
 
