@@ -170,5 +170,27 @@ TEST(Xrt, HardwareInitializeWithAPathSelectsTheXclbin) {
   EXPECT_THROW(missing.hardwareInitialize("/nonexistent.xclbin"), std::runtime_error);
 }
 
+// The device (and every other option) the ICP was made with outlives the
+// new binary: a bad index is still refused.
+TEST(Xrt, HardwareInitializeWithAPathKeepsTheOtherOptions) {
+  useDebianXrt();
+  setenv("XCL_EMULATION_MODE", "noop", 1);
+  BackendOptions o;
+  o.device = "first";
+  o.threads = 1;
+  o.kernel_dir = "/kernels";
+  IterativeClosestPoint icp("xrt", o);
+  try {
+    icp.hardwareInitialize(xclbin());
+    ADD_FAILURE() << "the device given to the ICP was dropped";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("device must be an index"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(icp.getBackendOptions().device, "first");
+  EXPECT_EQ(icp.getBackendOptions().threads, 1);
+  EXPECT_EQ(icp.getBackendOptions().kernel_dir, "/kernels");
+  EXPECT_EQ(icp.getBackendOptions().binary, xclbin());
+}
+
 }  // namespace
 }  // namespace fpps

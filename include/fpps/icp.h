@@ -159,6 +159,8 @@ class IterativeClosestPoint {
   const AlignProfile& getLastProfile() const { return profile_; }
 
   Backend& backend() { return *backend_; }
+  // The options the backend was made with (hardwareInitialize(binary) keeps all but the binary).
+  const BackendOptions& getBackendOptions() const { return backend_options_; }
   // What the backend was handed for the target (grid, cost, normals), as of the last align.
   const TargetModel& targetModel() const { return model_; }
 
@@ -175,7 +177,7 @@ class IterativeClosestPoint {
   void buildModelGrid(double max_sq);
 
   std::unique_ptr<Backend> backend_;
-  int backend_threads_ = 0;  // BackendOptions::threads as given
+  BackendOptions backend_options_;  // as given (a backend passed whole: the defaults)
   bool initialized_ = false;
   // As given (for output) and their finite points; held apart so that what
   // points at them (normals on demand, covariances) follows a move.

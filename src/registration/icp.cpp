@@ -32,7 +32,7 @@ void checkRigid(const Eigen::Matrix4f& T) {
 IterativeClosestPoint::IterativeClosestPoint() : IterativeClosestPoint(defaultBackendName()) {}
 IterativeClosestPoint::IterativeClosestPoint(const std::string& backend, const BackendOptions& options)
     : IterativeClosestPoint(makeBackend(backend, options)) {
-  backend_threads_ = options.threads;
+  backend_options_ = options;
 }
 IterativeClosestPoint::IterativeClosestPoint(std::unique_ptr<Backend> backend)
     : backend_(std::move(backend)),
@@ -51,10 +51,10 @@ void IterativeClosestPoint::hardwareInitialize() {
 }
 
 void IterativeClosestPoint::hardwareInitialize(const std::string& binary_path) {
-  BackendOptions options;
+  BackendOptions options = backend_options_;  // the device, search, variant ... the ICP was made with
   options.binary = binary_path;
-  options.threads = backend_threads_;
   backend_ = makeBackend(backend_->name(), options);
+  backend_options_ = options;
   initialized_ = false;
   source_dirty_ = have_source_;
   target_dirty_ = have_target_;
@@ -314,7 +314,7 @@ CostSettings IterativeClosestPoint::costSettings() const {
 
 NormalOptions IterativeClosestPoint::hostNormalOptions() const {
   NormalOptions o = settings_.normals;
-  if (o.threads == 0) o.threads = backend_threads_;
+  if (o.threads == 0) o.threads = backend_options_.threads;
   return o;
 }
 
