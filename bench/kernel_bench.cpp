@@ -66,10 +66,10 @@ int main(int argc, char** argv) {
   const bench::SoaTarget soa = bench::toSoa(target.data(), target.size());
   std::vector<int> index(source.size());
   std::vector<float> d2(source.size());
-  brute.accumulate(Eigen::Matrix4f::Identity(), 1.0);  // warm-up
+  brute.moments(Eigen::Matrix4f::Identity(), 1.0);  // warm-up
   std::vector<double> kernel, call, native;
   for (int r = 0; r < repeats; ++r) {  // interleaved, so drift hits both
-    brute.accumulate(Eigen::Matrix4f::Identity(), 1.0);
+    brute.moments(Eigen::Matrix4f::Identity(), 1.0);
     kernel.push_back(brute.lastKernelMs());
     call.push_back(brute.lastCallMs());
     const auto t0 = std::chrono::steady_clock::now();
@@ -92,15 +92,15 @@ int main(int argc, char** argv) {
   for (Backend* b : {static_cast<Backend*>(&grid), static_cast<Backend*>(&cpu)}) {
     b->setTarget(target);
     b->setSource(source);
-    b->accumulate(pose(0), 1.0);  // warm-up: the grid built
+    b->moments(pose(0), 1.0);  // warm-up: the grid built
   }
   kernel.clear(), call.clear(), native.clear();
   for (int r = 1; r <= repeats; ++r) {
-    grid.accumulate(pose(r), 1.0);
+    grid.moments(pose(r), 1.0);
     kernel.push_back(grid.lastKernelMs());
     call.push_back(grid.lastCallMs());
     const auto t0 = std::chrono::steady_clock::now();
-    cpu.accumulate(pose(r), 1.0);
+    cpu.moments(pose(r), 1.0);
     native.push_back(ms(t0));
   }
   k = median(kernel), c = median(call), n = median(native);

@@ -33,8 +33,8 @@ void BM_OpenClKernel(benchmark::State& state, const char* search) {
   OpenClBackend cl(o);
   cl.setTarget(target());
   cl.setSource(source());
-  cl.accumulate(Eigen::Matrix4f::Identity(), 1.0);  // the grid built before the timing
-  for (auto _ : state) benchmark::DoNotOptimize(cl.accumulate(Eigen::Matrix4f::Identity(), 1.0));
+  cl.moments(Eigen::Matrix4f::Identity(), 1.0);  // the grid built before the timing
+  for (auto _ : state) benchmark::DoNotOptimize(cl.moments(Eigen::Matrix4f::Identity(), 1.0));
   pairsCounter(state);
 }
 BENCHMARK_CAPTURE(BM_OpenClKernel, brute, "brute")->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -58,8 +58,8 @@ void BM_BackendQuery(benchmark::State& state, const char* name) {
   auto b = makeBackend(name);
   b->setTarget(target());
   b->setSource(source());
-  b->accumulate(Eigen::Matrix4f::Identity(), 1.0);  // the grid built before the timing
-  for (auto _ : state) benchmark::DoNotOptimize(b->accumulate(Eigen::Matrix4f::Identity(), 1.0));
+  b->moments(Eigen::Matrix4f::Identity(), 1.0);  // the grid built before the timing
+  for (auto _ : state) benchmark::DoNotOptimize(b->moments(Eigen::Matrix4f::Identity(), 1.0));
 }
 BENCHMARK_CAPTURE(BM_BackendQuery, flann, "flann")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK_CAPTURE(BM_BackendQuery, cpu_grid, "cpu")->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -122,7 +122,7 @@ TEST(Grid, NoFiniteMaxDistanceFallsBack) {
   CpuGridBackend cpu({});
   expectSameAsFlann(cpu, randomCloud(3000, 5, 9), randomCloud(300, 5, 10), 1e300, 300);
   EXPECT_NE(cpu.description().find("no finite max distance"), std::string::npos) << cpu.description();
-  cpu.accumulate(Eigen::Matrix4f::Identity(), 0.25);  // the description tells of the latest call
+  cpu.moments(Eigen::Matrix4f::Identity(), 0.25);  // the description tells of the latest call
   EXPECT_EQ(cpu.description().find("fallback"), std::string::npos) << cpu.description();
 }
 
@@ -153,7 +153,7 @@ TEST(Grid, ANewTargetIsGriddedAtOnceAndRecoveredForOtherSearches) {
   CpuGridBackend cpu({});
   cpu.setTarget(first);
   cpu.setSource(source);
-  cpu.accumulate(Eigen::Matrix4f::Identity(), 1.0);  // a radius known
+  cpu.moments(Eigen::Matrix4f::Identity(), 1.0);  // a radius known
   for (double max_sq : {1.0, 0.25, 1e300, 1.0}) expectSameAsFlann(cpu, second, source, max_sq, 250);
 }
 
@@ -183,7 +183,7 @@ TEST(Grid, DenseTargetsGetFinerCellsAndTheSameAnswers) {
   CpuGridBackend cpu({});
   cpu.setTarget(dense);
   cpu.setSource(randomSample(dense, 3000, 1));
-  cpu.accumulate(Eigen::Matrix4f::Identity(), 1.0);
+  cpu.moments(Eigen::Matrix4f::Identity(), 1.0);
   ASSERT_EQ(cpu.grid()->reach, kMaxReach);
   expectSameAsFlann(cpu, dense, randomSample(dense, 3000, 2), 1.0, 2500);
   expectSameAsFlann(cpu, sparse, randomSample(sparse, 1000, 2), 1.0, 800);
@@ -200,7 +200,7 @@ TEST(Grid, ResultsDoNotDependOnThreadCount) {
     CpuGridBackend cpu(o);
     cpu.setTarget(target);
     cpu.setSource(source);
-    m[k] = cpu.accumulate(rigidMotion(0.01, 0, 0, {0.1, 0, 0}), 1.0);
+    m[k] = cpu.moments(rigidMotion(0.01, 0, 0, {0.1, 0, 0}), 1.0);
   }
   for (int k = 1; k < 3; ++k) {
     EXPECT_EQ(m[k].count, m[0].count);

@@ -65,7 +65,7 @@ TEST(FPPS_HLS_SUITE, MatchesTheReferenceBitForBit) {
   auto flann = makeBackend("flann");
   flann->setTarget(target);
   flann->setSource(source);
-  const Moments ref = flann->accumulate(T, 1.0);
+  const Moments ref = flann->moments(T, 1.0);
   EXPECT_GT(ref.count, 10u);
   EXPECT_EQ(hls.count, ref.count);
   EXPECT_EQ(hls.sum_source, ref.sum_source);

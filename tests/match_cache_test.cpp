@@ -182,7 +182,7 @@ TEST(MatchCache, BackendsEqualFlannAlongAnIcpLikeSequence) {
     const double f = std::pow(0.8, k);
     const Eigen::Matrix4f T = rigidMotion(0.03 * f, 0.005 * f, 0, {0.3 * f, -0.1 * f, 0.02 * f});
     const Correspondences ref = flann->correspondences(T, 1.0);
-    const Moments mb = flann->accumulate(T, 1.0);
+    const Moments mb = flann->moments(T, 1.0);
     for (auto& b : backends) {
       const Correspondences a = b->correspondences(T, 1.0);
       ASSERT_EQ(a.size(), ref.size()) << b->description() << ", step " << k;
@@ -191,7 +191,7 @@ TEST(MatchCache, BackendsEqualFlannAlongAnIcpLikeSequence) {
         differ += a[i].source_index != ref[i].source_index || a[i].target_index != ref[i].target_index ||
                   a[i].squared_distance != ref[i].squared_distance;
       EXPECT_EQ(differ, 0u) << b->description() << ", step " << k;
-      const Moments ma = b->accumulate(T, 1.0);
+      const Moments ma = b->moments(T, 1.0);
       EXPECT_EQ(ma.count, mb.count) << b->description() << ", step " << k;
       EXPECT_TRUE(ma.sum_source == mb.sum_source && ma.sum_target == mb.sum_target &&
                   ma.sum_target_source == mb.sum_target_source && ma.sum_squared_distance == mb.sum_squared_distance)

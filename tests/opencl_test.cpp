@@ -148,12 +148,12 @@ TEST(OpenCl, MomentsAreBitIdenticalAcrossVariantsWorkGroupsRowsAndRuns) {
     OpenClBackend cl(o);
     cl.setTarget(target);
     cl.setSource(source);
-    return cl.accumulate(T, 1.0);
+    return cl.moments(T, 1.0);
   };
   auto flann = makeBackend("flann");
   flann->setTarget(target);
   flann->setSource(source);
-  const Moments ref = flann->accumulate(T, 1.0);
+  const Moments ref = flann->moments(T, 1.0);
   for (const auto& o :
        {variant("ndrange"), variant("ndrange", 1, 1), variant("ndrange", 32, 3), variant("ndrange", 4, 16),
         variant("task"), variant("ndrange", 2, 5, "brute"), variant("task", 0, 0, "brute")}) {
@@ -385,12 +385,12 @@ TEST(OpenClDevices, TheEnvironmentChoosesWhereTheOptionsDoNot) {
     OpenClBackend brute{BackendOptions{}};
     brute.setTarget(target);
     brute.setSource(source);
-    brute.accumulate(Eigen::Matrix4f::Identity(), 1.0);
+    brute.moments(Eigen::Matrix4f::Identity(), 1.0);
     EXPECT_EQ(brute.lastSearch(), "brute");
     OpenClBackend grid(variant("", 0, 0, "grid"));  // the options win
     grid.setTarget(target);
     grid.setSource(source);
-    grid.accumulate(Eigen::Matrix4f::Identity(), 1.0);
+    grid.moments(Eigen::Matrix4f::Identity(), 1.0);
     EXPECT_EQ(grid.lastSearch(), "grid");
   }
   {

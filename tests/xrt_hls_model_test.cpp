@@ -197,9 +197,9 @@ TEST(FPPS_MODEL_SUITE, AnAbortedRunLeavesTheBackendUnusableUntilReset) {
   backend.setTarget(sampleStreetScene(500, 1, 1));
   backend.setSource(sampleStreetScene(50, 1, 2));
   model->hangAtNextWait();
-  EXPECT_THROW(backend.accumulate(Eigen::Matrix4f::Identity(), 1.0), std::runtime_error);
+  EXPECT_THROW(backend.moments(Eigen::Matrix4f::Identity(), 1.0), std::runtime_error);
   try {
-    backend.accumulate(Eigen::Matrix4f::Identity(), 1.0);  // the card would run again: refused
+    backend.moments(Eigen::Matrix4f::Identity(), 1.0);  // the card would run again: refused
     FAIL() << "a run after an abort was accepted";
   } catch (const std::runtime_error& e) {
     const std::string what = e.what();
@@ -219,7 +219,7 @@ TEST(FPPS_MODEL_SUITE, ATargetOverTheOnChipCapacityIsRefused) {
   backend.setTarget(target);
   backend.setSource(source);
   try {
-    backend.accumulate(Eigen::Matrix4f::Identity(), 1.0);
+    backend.moments(Eigen::Matrix4f::Identity(), 1.0);
     FAIL() << "a target over the capacity was accepted";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("exceed the kernel's on-chip capacity of " + std::to_string(FPPS_MAX_TARGET)),

@@ -55,7 +55,7 @@ class Backend {
   // the caller then sums correspondences() on the host (the host adapter).
   virtual bool accumulate(const Pass& pass, PassSums& sums) = 0;
   // Point-to-point's moments: a pass every backend fuses.
-  Moments accumulate(const Eigen::Matrix4f& T, double max_squared_distance);
+  Moments moments(const Eigen::Matrix4f& T, double max_squared_distance);
   // The same correspondences one by one, in source order (for the host adapter, tests and tools).
   virtual Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) = 0;
   // The normals it estimated for its model's cost (read back; none where it estimated none).

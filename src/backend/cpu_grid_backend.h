@@ -24,7 +24,6 @@ class CpuGridBackend : public Backend {
   void setSource(const PointCloud& source) override;
   bool searchesGrid() const override { return true; }
   bool accumulate(const Pass& pass, PassSums& sums) override;  // point-to-point only
-  using Backend::accumulate;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
   const TargetGrid* grid() const { return grid_.get(); }
   SearchCounts searchCounts() const override { return counts_; }

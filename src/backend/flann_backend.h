@@ -17,7 +17,6 @@ class FlannBackend : public Backend {
   void setTarget(const TargetModel& target) override;
   void setSource(const PointCloud& source) override;
   bool accumulate(const Pass& pass, PassSums& sums) override;  // point-to-point only
-  using Backend::accumulate;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
 
  private:

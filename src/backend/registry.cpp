@@ -20,7 +20,7 @@ const PointCloud& modelPoints(const TargetModel& model) {
   return *model.points;
 }
 
-Moments Backend::accumulate(const Eigen::Matrix4f& T, double max_squared_distance) {
+Moments Backend::moments(const Eigen::Matrix4f& T, double max_squared_distance) {
   Pass pass;
   pass.T = T;
   pass.max_squared_distance = max_squared_distance;

@@ -19,7 +19,7 @@ class PointToPointCost final : public Cost {
 
   CostStep step(const CostInputs& in, const Eigen::Matrix4d& T, double max_sq,
                 const std::function<void()>& searched) override {
-    const Moments m = in.backend.accumulate(T.cast<float>(), max_sq);
+    const Moments m = in.backend.moments(T.cast<float>(), max_sq);
     searched();
     if (m.count < 3) return CostStep::tooFew(m.count);
     const RigidEstimate d = estimateRigidTransform(m);

@@ -336,7 +336,7 @@ Eigen::Matrix4f IterativeClosestPoint::align(PointCloud& output, const Eigen::Ma
 double IterativeClosestPoint::getFitnessScore(double max_range) {
   AlignProfile unused;
   prepare(unused);
-  const Moments m = backend_->accumulate(final_.cast<float>(), max_range);
+  const Moments m = backend_->moments(final_.cast<float>(), max_range);
   return m.count ? m.meanSquaredDistance() : DBL_MAX;
 }
 

@@ -36,7 +36,6 @@ class OpenClBackend : public Backend {
   // Point-to-point on either search; point-to-plane on the grid kernel, the
   // system's sums in the same pass as transform and search.
   bool accumulate(const Pass& pass, PassSums& sums) override;
-  using Backend::accumulate;
   Correspondences correspondences(const Eigen::Matrix4f& T, double max_squared_distance) override;
   Normals targetNormals() override;
 

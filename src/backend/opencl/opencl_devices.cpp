@@ -20,8 +20,8 @@ std::string usability(const ocl::Device& d) {
     const auto flann = makeBackend("flann");
     flann->setTarget(target);
     flann->setSource(source);
-    const auto a = cl.accumulate(Eigen::Matrix4f::Identity(), 1.0),
-               b = flann->accumulate(Eigen::Matrix4f::Identity(), 1.0);
+    const auto a = cl.moments(Eigen::Matrix4f::Identity(), 1.0),
+               b = flann->moments(Eigen::Matrix4f::Identity(), 1.0);
     return a.count == b.count && a.sum_target_source == b.sum_target_source ? "yes"
                                                                             : "NO (results differ from the reference)";
   } catch (const std::exception& e) {
