@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <set>
+#include <string>
 
 #include "fpps/synthetic.h"
 
@@ -76,6 +78,20 @@ TEST(Convergence, NotConvergedReasons) {
   EXPECT_FALSE(isConverged(StopReason::NotEnoughCorrespondences));
   EXPECT_FALSE(isConverged(StopReason::Degenerate));
   EXPECT_FALSE(isConverged(StopReason::NotStarted));
+}
+
+// One table: every reason has its own key (Python's) and prose (C++'s).
+TEST(Convergence, EveryStopReasonHasItsOwnKeyAndText) {
+  std::set<std::string> keys, texts;
+  for (int i = 0; i <= int(StopReason::Alternating); ++i) {
+    keys.insert(stopReasonKey(StopReason(i)));
+    texts.insert(toString(StopReason(i)));
+  }
+  EXPECT_EQ(keys.size(), std::size_t(StopReason::Alternating) + 1);
+  EXPECT_EQ(texts.size(), keys.size());
+  EXPECT_EQ(keys.count("unknown") + texts.count("unknown"), 0u);
+  EXPECT_EQ(stopReasonKey(StopReason::NotEnoughCorrespondences), "not_enough_correspondences");
+  EXPECT_EQ(stopReasonKey(StopReason(99)), "unknown");
 }
 
 }  // namespace

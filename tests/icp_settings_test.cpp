@@ -93,7 +93,8 @@ TEST(IcpSettings, BadSettingsAreNamedAndLeaveNothingHalfSet) {
       {[](IcpSettings& s) { s.normals.radius = -1; }, "normal radius"},
       {[](IcpSettings& s) { s.huber = -1; }, "Huber"},
       {[](IcpSettings& s) { s.anderson = 17; }, "Anderson"},
-      {[](IcpSettings& s) { s.gicp.neighbors = 2; }, "GICP needs at least 3 neighbours"},
+      {[](IcpSettings& s) { s.gicp.neighbors = 2; }, "GICP needs 3 to 1000 neighbours"},
+      {[](IcpSettings& s) { s.gicp.neighbors = 1001; }, "GICP needs 3 to 1000 neighbours"},  // the CLI's bound too
       {[](IcpSettings& s) { s.gicp.epsilon = 0; }, "GICP epsilon"}};
   for (const auto& [spoil, name] : bad) {
     IcpSettings s;

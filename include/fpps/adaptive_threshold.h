@@ -16,12 +16,16 @@
 
 namespace fpps {
 
+// KISS-ICP's defaults: the sigma before any motion (m) and the least motion
+// a frame must show to count (m); the class's and odometry's.
+constexpr double kAdaptiveInitialSigma = 2.0, kAdaptiveMinMotion = 0.1;
+
 class AdaptiveThreshold {
  public:
   // `window` > 0: the RMS over the latest `window` samples only (the
   // prediction's error as it is now); 0: over all, as KISS-ICP.
-  AdaptiveThreshold(double initial_sigma = 2.0, double min_motion = 0.1, double max_range = 100.0,
-                    std::size_t window = 0);
+  AdaptiveThreshold(double initial_sigma = kAdaptiveInitialSigma, double min_motion = kAdaptiveMinMotion,
+                    double max_range = 100.0, std::size_t window = 0);
   // The deviation of one frame: prediction^-1 * registered pose; `range`
   // (m, > 0) is the lever arm for its rotation where max_range is 0.
   void update(const Pose& model_deviation, double range = 0);

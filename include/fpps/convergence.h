@@ -17,7 +17,8 @@ enum class StopReason {
   Alternating,               // the last two increments undo each other (a 2-cycle; where asked for)
 };
 
-std::string toString(StopReason r);
+std::string toString(StopReason r);       // prose: "transformation epsilon reached"
+std::string stopReasonKey(StopReason r);  // snake_case, Python's and files': "transformation"
 
 // The rotation test's cosine: PCL 1.13's (icp.hpp L159-162), where a rotation
 // epsilon of 0 means 1 - transformation epsilon.

@@ -22,6 +22,9 @@ namespace fpps {
 // 1, 1, epsilon: C = I - (1 - epsilon) n n^T about its normal n; identity
 // where the neighbours span no plane), residuals weighted by
 // (C_t + R C_s R^T)^-1.
+// The neighbourhoods a covariance may come from (the setter's and the CLI's bounds).
+constexpr int kMinGicpNeighbors = 3, kMaxGicpNeighbors = 1000;
+
 struct GicpOptions {
   int neighbors = 20;            // PCL's correspondence randomness, fast_gicp's and small_gicp's k
   double epsilon = 1e-3;         // PCL's gicp_epsilon

@@ -17,6 +17,9 @@ namespace fpps {
 // of odometry, localization, the bench and the demo alike.
 constexpr std::size_t kPaperSample = 4096;
 
+// Anderson acceleration remembers at most this many steps.
+constexpr int kMaxAndersonHistory = 16;
+
 struct IcpSettings {
   double max_correspondence_distance = 1.0;  // m; farther correspondences are rejected
   int max_iterations = 50;

@@ -36,7 +36,7 @@ struct OdometryOptions {
   // that counts, and the range its rotation is measured at (0: from each
   // scan, its 95th percentile range for the adaptive threshold, its median
   // for the coarse stage; KISS-ICP: 100).
-  double initial_sigma = 2.0, min_motion = 0.1, max_range = 0.0;
+  double initial_sigma = kAdaptiveInitialSigma, min_motion = kAdaptiveMinMotion, max_range = 0.0;
   // Where the prediction's recent error (3 sigma of the model deviation over
   // the latest kPredictionWindow frames) exceeds the max correspondence
   // distance, a first alignment at 3 sigma brings the scan within it (a

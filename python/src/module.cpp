@@ -108,31 +108,6 @@ Trajectory toTrajectory(const py::handle& obj, const char* what) {
   return t;
 }
 
-// Python-style names of the stop reasons (C++'s toString is prose).
-std::string stopName(StopReason r) {
-  switch (r) {
-    case StopReason::NotStarted:
-      return "not_started";
-    case StopReason::NotConverged:
-      return "not_converged";
-    case StopReason::MaxIterations:
-      return "max_iterations";
-    case StopReason::Transformation:
-      return "transformation";
-    case StopReason::AbsoluteMse:
-      return "absolute_mse";
-    case StopReason::RelativeMse:
-      return "relative_mse";
-    case StopReason::NotEnoughCorrespondences:
-      return "not_enough_correspondences";
-    case StopReason::Degenerate:
-      return "degenerate";
-    case StopReason::Alternating:
-      return "alternating";
-  }
-  return "unknown";
-}
-
 using Settings = IcpSettings;  // fpps.Settings: its defaults are the Python ones
 
 class Icp;
@@ -179,7 +154,7 @@ class Icp : public std::enable_shared_from_this<Icp> {
     return {T.cast<double>(),
             icp_.hasConverged(),
             icp_.getIterations(),
-            stopName(icp_.getStopReason()),
+            stopReasonKey(icp_.getStopReason()),
             std::sqrt(icp_.getFitnessScore(max_distance_ * max_distance_)),
             ms,
             shared_from_this(),

@@ -243,7 +243,7 @@ def test_opencl_is_in_the_wheel_where_data_is_required():
     (dict(normal_radius=-0.5, method="point-to-plane"), "normal radius|normal_radius"),
     (dict(huber=-1, method="point-to-plane"), "Huber|huber"),
     (dict(normal_neighbors=2, method="point-to-plane"), "normal neighbors"),
-    (dict(gicp_neighbors=2, method="gicp"), "GICP needs at least 3 neighbours"),
+    (dict(gicp_neighbors=2, method="gicp"), "GICP needs 3 to 1000 neighbours"),
 ])
 def test_more_bad_settings_raise_value_error(kwargs, match):
     with pytest.raises(ValueError, match=match):

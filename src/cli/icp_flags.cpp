@@ -32,12 +32,12 @@ void IcpFlags::add(CLI::App& app) {
                  "point-to-plane: target normals from this many nearest points instead (0: the radius; >= 3)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--gicp-neighbors", gicp.neighbors, "gicp: each point's covariance from this many nearest points")
-      ->check(CLI::Range(3, 1000));
+      ->check(CLI::Range(kMinGicpNeighbors, kMaxGicpNeighbors));
   app.add_option("--huber", huber, "point-to-plane: Huber robust threshold on residuals (m; 0: none)")
       ->check(NonNegative);
   app.add_option("--anderson", anderson,
                  "Anderson acceleration over this many steps (0: off, PCL's iterations; fewer iterations when on)")
-      ->check(CLI::Range(0, 16));
+      ->check(CLI::Range(0, kMaxAndersonHistory));
   app.add_option("--max-iterations", max_iterations, "maximum ICP iterations")->check(Positive);
   app.add_option("--max-correspondence-distance", max_correspondence_distance,
                  "reject correspondences farther than this (m)")

@@ -1,31 +1,46 @@
 #include "fpps/convergence.h"
 
 #include <cmath>
+#include <iterator>
 
 namespace fpps {
 
+namespace {
+
+// Each stop reason's key (snake_case, for Python and files) and its prose, in the enum's order.
+struct StopReasonNames {
+  const char* key;
+  const char* text;
+};
+constexpr StopReasonNames kStopReasons[] = {
+    {"not_started", "not started"},
+    {"not_converged", "not converged"},
+    {"max_iterations", "maximum iterations reached"},
+    {"transformation", "transformation epsilon reached"},
+    {"absolute_mse", "absolute MSE change below 1e-12"},
+    {"relative_mse", "relative MSE change below euclidean fitness epsilon"},
+    {"not_enough_correspondences", "fewer than 3 correspondences"},
+    {"degenerate", "degenerate correspondences (collinear or coincident)"},
+    {"alternating", "alternating between two poses"},
+};
+
+static_assert(std::size(kStopReasons) == std::size_t(StopReason::Alternating) + 1, "a stop reason without its names");
+
+const StopReasonNames* namesOf(StopReason r) {
+  const auto i = std::size_t(r);
+  return i < std::size(kStopReasons) ? &kStopReasons[i] : nullptr;
+}
+
+}  // namespace
+
 std::string toString(StopReason r) {
-  switch (r) {
-    case StopReason::NotStarted:
-      return "not started";
-    case StopReason::NotConverged:
-      return "not converged";
-    case StopReason::MaxIterations:
-      return "maximum iterations reached";
-    case StopReason::Transformation:
-      return "transformation epsilon reached";
-    case StopReason::AbsoluteMse:
-      return "absolute MSE change below 1e-12";
-    case StopReason::RelativeMse:
-      return "relative MSE change below euclidean fitness epsilon";
-    case StopReason::NotEnoughCorrespondences:
-      return "fewer than 3 correspondences";
-    case StopReason::Degenerate:
-      return "degenerate correspondences (collinear or coincident)";
-    case StopReason::Alternating:
-      return "alternating between two poses";
-  }
-  return "unknown";
+  const StopReasonNames* n = namesOf(r);
+  return n ? n->text : "unknown";
+}
+
+std::string stopReasonKey(StopReason r) {
+  const StopReasonNames* n = namesOf(r);
+  return n ? n->key : "unknown";
 }
 
 bool isConverged(StopReason r) {

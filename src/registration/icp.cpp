@@ -140,8 +140,9 @@ void IterativeClosestPoint::setMethod(Method m) {
 }
 
 void IterativeClosestPoint::setGicpOptions(const GicpOptions& o) {
-  if (o.neighbors < 3)
-    throw std::invalid_argument("fpps: GICP needs at least 3 neighbours per covariance (got " +
+  if (o.neighbors < kMinGicpNeighbors || o.neighbors > kMaxGicpNeighbors)
+    throw std::invalid_argument("fpps: GICP needs " + std::to_string(kMinGicpNeighbors) + " to " +
+                                std::to_string(kMaxGicpNeighbors) + " neighbours per covariance (got " +
                                 std::to_string(o.neighbors) + ")");
   if (!(o.epsilon > 0 && o.epsilon <= 1)) throw std::invalid_argument("fpps: GICP epsilon must be in (0, 1]");
   if (o.optimizer_iterations < 1) throw std::invalid_argument("fpps: GICP optimizer iterations must be at least 1");
@@ -171,9 +172,9 @@ void IterativeClosestPoint::setTransformationRotationEpsilon(double c) {
 }
 
 void IterativeClosestPoint::setAndersonAcceleration(int history) {
-  if (history < 0 || history > 16)
-    throw std::invalid_argument("fpps: Anderson acceleration history must be 0 (off) to 16 (got " +
-                                std::to_string(history) + ")");
+  if (history < 0 || history > kMaxAndersonHistory)
+    throw std::invalid_argument("fpps: Anderson acceleration history must be 0 (off) to " +
+                                std::to_string(kMaxAndersonHistory) + " (got " + std::to_string(history) + ")");
   settings_.anderson = history;
 }
 
