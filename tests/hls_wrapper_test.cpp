@@ -130,7 +130,8 @@ TEST(FPPS_HLS_SUITE, WhatThePeArrayCallsIsInlinedUnderSynthesis) {
   }
   const std::string pe = read("fpps_pe_array.h");
   EXPECT_NE(pe.find("fpps_record_point("), std::string::npos);
-  EXPECT_EQ(pe.find("fpps_record("), std::string::npos) << "the PE array passes a null normals pointer";
+  EXPECT_EQ(pe.find("fpps_record("), std::string::npos)
+      << "the PE array records point-to-point moments only (fpps_record_point)";
 }
 
 // The scalars are values, not pointers: XRT's set_arg copies the host's 16

@@ -70,13 +70,18 @@ FPPS_FN void fpps_record_point(fpps_i64* acc, fpps_u32 i, const float* s, int at
   fpps_add(acc, s, t, d2, o, k);
 }
 
-/* The same, or with target normals (indexed by reported index, 4 floats
- * each; null: point-to-point) its 30 plane sums. */
+/* The fused passes by id (the host's FusedCost): point-to-point's moments,
+ * point-to-plane's system. */
+#define FPPS_COST_MOMENTS 0
+#define FPPS_COST_PLANE 1
+
+/* The same for the pass `cost` names: FPPS_COST_PLANE adds its 30 plane sums
+ * with target normals (indexed by reported index, 4 floats each). */
 FPPS_FN void fpps_record(fpps_i64* acc, fpps_u32 i, const float* s, int at, int reported, float d2,
                          FPPS_GLOBAL const float* tx, FPPS_GLOBAL const float* ty, FPPS_GLOBAL const float* tz,
                          const float* o, const float* k, float max_d2, FPPS_GLOBAL int* best_index,
-                         FPPS_GLOBAL float* best_dist, FPPS_GLOBAL const float* normals) {
-  if (!normals) {
+                         FPPS_GLOBAL float* best_dist, int cost, FPPS_GLOBAL const float* normals) {
+  if (cost != FPPS_COST_PLANE) {
     fpps_record_point(acc, i, s, at, reported, d2, tx, ty, tz, o, k, max_d2, best_index, best_dist);
     return;
   }

@@ -75,7 +75,7 @@ __kernel void nn_accumulate(FPPS_ARGS) {
         best_d2 = d[l];
         best = idx[l];
       }
-    fpps_record(acc, first + r, s[r], best, best, best_d2, tx, ty, tz, o, k, max_d2, best_index, best_dist, 0);
+    fpps_record_point(acc, first + r, s[r], best, best, best_d2, tx, ty, tz, o, k, max_d2, best_index, best_dist);
   }
   for (int j = 0; j < FPPS_SLOTS; ++j) partials[item * FPPS_SLOTS + j] = acc[j];
 }

@@ -145,9 +145,9 @@ FixedPointSums CpuGridBackend::search(const Eigen::Matrix4f& T, double max_squar
       collected += (how & FPPS_BY_COLLECT) != 0;
       scanned += candidates;
       hints_[std::size_t(q)] = best;
-      kernel::fpps_record(acc.data(), std::uint32_t(q), s, best, best == FPPS_NO_INDEX ? best : g.original[best], d2,
-                          g.x.data(), g.y.data(), g.z.data(), k.origin.data(), scales, limit, nearest_.data(),
-                          distances_.data(), nullptr);
+      kernel::fpps_record_point(acc.data(), std::uint32_t(q), s, best, best == FPPS_NO_INDEX ? best : g.original[best],
+                                d2, g.x.data(), g.y.data(), g.z.data(), k.origin.data(), scales, limit, nearest_.data(),
+                                distances_.data());
     }
 #pragma omp critical
     for (int j = 0; j < kMomentSlots; ++j) total[j] += acc[j];

@@ -65,10 +65,14 @@ void bindGrid(ocl::KernelArgs& args, const TargetGrid& g, int reach, const Devic
 
 }  // namespace
 
+static_assert(FPPS_COST_MOMENTS == int(FusedCost::Moments) && FPPS_COST_PLANE == int(FusedCost::PointToPlane),
+              "the kernels' pass ids are FusedCost's");
+
 // One pass's per-call arguments, as the kernels take them.
 struct OpenClBackend::PassArgs {
   cl_float4 rows[3], origin, scales;
-  const cl::Buffer* normals;  // point-to-plane's; null: point-to-point
+  cl_uint cost;               // the fused pass: FPPS_COST_MOMENTS or FPPS_COST_PLANE
+  const cl::Buffer* normals;  // point-to-plane's (null for the other pass)
   float huber;
 };
 
@@ -77,7 +81,7 @@ void OpenClBackend::bindGridAccumulate(ocl::KernelArgs& args, const PassArgs& p,
                                        const DeviceGrid& d) const {
   args << source_ << cl_uint(n_source_);
   bindGrid(args, g, g.reach, d);
-  args << p.rows[0] << p.rows[1] << p.rows[2] << p.origin << p.scales;
+  args << p.rows[0] << p.rows[1] << p.rows[2] << p.origin << p.scales << p.cost;
   if (p.normals)
     args << *p.normals;
   else
@@ -269,6 +273,7 @@ FixedPointScales OpenClBackend::run(const Eigen::Matrix4f& T, double max_squared
                       cl_float4{{k.origin.x(), k.origin.y(), k.origin.z(), 0.0f}},
                       plane ? cl_float4{{plane->quadratic, plane->linear, plane->squared, limit}}
                             : cl_float4{{k.linear, k.product, k.squared, limit}},
+                      plane ? cl_uint(FPPS_COST_PLANE) : cl_uint(FPPS_COST_MOMENTS),
                       plane ? &plane_normals_ : nullptr,
                       plane ? plane->huber : 0.0f};
   ocl::guarded("running the " + last_search_ + " kernel", [&] {
