@@ -22,6 +22,16 @@ FPPS_FN void fpps_add(fpps_i64* acc, const float* s, const float* t, float d2, c
   acc[16] += FPPS_FIXED(d2 * k[2]);
 }
 
+/* A 6-parameter system's sums, laid out once (point-to-plane's here, GICP's
+ * on the host, and their readers): the count, the upper triangle of a
+ * symmetric 6x6 by rows, a 6-vector, then the cost's scalars (GICP appends a
+ * second triangle after its two). */
+#define FPPS_SLOT_COUNT 0
+#define FPPS_SLOT_MATRIX 1
+#define FPPS_TRIANGLE_SLOTS 21
+#define FPPS_SLOT_VECTOR (FPPS_SLOT_MATRIX + FPPS_TRIANGLE_SLOTS)
+#define FPPS_SLOT_SCALARS (FPPS_SLOT_VECTOR + 6)
+
 /* Point-to-plane (PCL's TransformationEstimationPointToPlaneLLS): for a
  * correspondence s -> t with target normal n, the row of the linear system
  * j = (s x n, n) (with PCL's sign convention: a = nz sy - ny sz, ...) and
@@ -32,15 +42,15 @@ FPPS_FN void fpps_add(fpps_i64* acc, const float* s, const float* t, float d2, c
  * k: scales (j j^T, j d, squared distances) and the Huber threshold k[3]:
  * with k[3] > 0 a residual beyond it weighs w = k[3] / |d| (iteratively
  * reweighted least squares; 0: w = 1, PCL's plain least squares). */
-#define FPPS_PLANE_SLOTS 30
+#define FPPS_PLANE_SLOTS (FPPS_SLOT_SCALARS + 2)
 FPPS_FN void fpps_add_plane(fpps_i64* acc, const float* s, const float* t, const float* n, float d2, const float* k) {
   FPPS_HLS(INLINE)
   const float a = n[2] * s[1] - n[1] * s[2], b = n[0] * s[2] - n[2] * s[0], c = n[1] * s[0] - n[0] * s[1];
   const float d = n[0] * t[0] + n[1] * t[1] + n[2] * t[2] - n[0] * s[0] - n[1] * s[1] - n[2] * s[2];
   const float j[6] = {a, b, c, n[0], n[1], n[2]};
   const float w = k[3] > 0 && FPPS_ABS(d) > k[3] ? k[3] / FPPS_ABS(d) : 1.0f, wd = w * d;
-  int slot = 1;
-  acc[0] += 1;
+  int slot = FPPS_SLOT_MATRIX;
+  acc[FPPS_SLOT_COUNT] += 1;
   for (int r = 0; r < 6; ++r)
     for (int q = r; q < 6; ++q) {
       const float p = (w * j[r]) * j[q];
@@ -48,11 +58,11 @@ FPPS_FN void fpps_add_plane(fpps_i64* acc, const float* s, const float* t, const
     }
   for (int r = 0; r < 6; ++r) {
     const float p = j[r] * wd;
-    acc[22 + r] += FPPS_FIXED(p * k[1]);
+    acc[FPPS_SLOT_VECTOR + r] += FPPS_FIXED(p * k[1]);
   }
-  acc[28] += FPPS_FIXED(d2 * k[2]);
+  acc[FPPS_SLOT_SCALARS] += FPPS_FIXED(d2 * k[2]);
   const float dd = d * d;
-  acc[29] += FPPS_FIXED(dd * k[2]);
+  acc[FPPS_SLOT_SCALARS + 1] += FPPS_FIXED(dd * k[2]);
 }
 
 /* Records the match of source point i (sorted target `at`, reported as

@@ -5,6 +5,7 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#include "estimation/system_slots.h"
 #include "fpps/fixed_point_moments.h"
 #include "fpps/plane_system.h"
 
@@ -40,6 +41,10 @@ GicpScales GicpScales::choose(double magnitude, double max_squared, std::size_t 
 }
 
 namespace {
+// GICP's second triangle, sum g g^T, after its two scalars.
+constexpr int kSpreadSlot = FPPS_SLOT_SCALARS + 2;
+static_assert(std::tuple_size<GicpSums>::value == kSpreadSlot + FPPS_TRIANGLE_SLOTS, "GicpSums is addGicp's layout");
+
 std::int64_t fixed(double value, float scale) {
   return std::int64_t(std::nearbyint(value * double(scale)));
 }
@@ -59,31 +64,22 @@ void addGicp(GicpSums& sums, const GicpScales& k, const Eigen::Matrix3d& R, cons
   const Eigen::Matrix<double, 6, 3> JtM = J.transpose() * M;
   const Eigen::Matrix<double, 6, 6> H = JtM * J;
   const Eigen::Matrix<double, 6, 1> b = JtM * d;
-  sums[0] += 1;
-  int slot = 1;
-  for (int r = 0; r < 6; ++r)
-    for (int q = r; q < 6; ++q) sums[std::size_t(slot++)] += fixed(H(r, q), k.quadratic);
-  for (int r = 0; r < 6; ++r) sums[std::size_t(22 + r)] += fixed(b(r), k.linear);
-  sums[28] += fixed(double(df.squaredNorm()), k.squared);
-  sums[29] += fixed(d.dot(M * d), k.weighted);
-  slot = 30;
-  for (int r = 0; r < 6; ++r)
-    for (int q = r; q < 6; ++q) sums[std::size_t(slot++)] += fixed(b(r) * b(q), k.spread);
+  sums[FPPS_SLOT_COUNT] += 1;
+  addTriangle(sums.data() + FPPS_SLOT_MATRIX, H, [&](double v) { return fixed(v, k.quadratic); });
+  for (int r = 0; r < 6; ++r) sums[std::size_t(FPPS_SLOT_VECTOR + r)] += fixed(b(r), k.linear);
+  sums[FPPS_SLOT_SCALARS] += fixed(double(df.squaredNorm()), k.squared);
+  sums[FPPS_SLOT_SCALARS + 1] += fixed(d.dot(M * d), k.weighted);
+  addTriangle(sums.data() + kSpreadSlot, b * b.transpose(), [&](double v) { return fixed(v, k.spread); });
 }
 
 GicpSystem toGicpSystem(const GicpSums& sums, const GicpScales& k) {
   GicpSystem g;
-  g.count = std::uint64_t(sums[0]);
-  int slot = 1;
-  for (int r = 0; r < 6; ++r)
-    for (int q = r; q < 6; ++q) g.H(r, q) = g.H(q, r) = double(sums[std::size_t(slot++)]) / k.quadratic;
-  for (int r = 0; r < 6; ++r) g.b(r) = double(sums[std::size_t(22 + r)]) / k.linear;
-  g.sum_squared_distance = double(sums[28]) / k.squared;
-  g.sum_weighted = double(sums[29]) / k.weighted;
-  slot = 30;
-  for (int r = 0; r < 6; ++r)
-    for (int q = r; q < 6; ++q)
-      g.gradient_spread(r, q) = g.gradient_spread(q, r) = double(sums[std::size_t(slot++)]) / k.spread;
+  g.count = std::uint64_t(sums[FPPS_SLOT_COUNT]);
+  g.H = readTriangle(sums.data() + FPPS_SLOT_MATRIX, k.quadratic);
+  g.b = readVector(sums.data() + FPPS_SLOT_VECTOR, k.linear);
+  g.sum_squared_distance = double(sums[FPPS_SLOT_SCALARS]) / k.squared;
+  g.sum_weighted = double(sums[FPPS_SLOT_SCALARS + 1]) / k.weighted;
+  g.gradient_spread = readTriangle(sums.data() + kSpreadSlot, k.spread);
   return g;
 }
 

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "cloud/kernel_math.h"
+#include "estimation/system_slots.h"
 #include "fpps/plane_system.h"
 
 namespace fpps {
@@ -22,15 +23,15 @@ void addPlane(PlaneSums& sums, const PlaneScales& k, const float* s, const float
   kernel::fpps_add_plane(sums.data(), s, t, n, d2, scales);
 }
 
+static_assert(std::tuple_size<PlaneSums>::value == FPPS_PLANE_SLOTS, "PlaneSums is fpps_add_plane's layout");
+
 PlaneSystem toPlaneSystem(const PlaneSums& sums, const PlaneScales& k) {
   PlaneSystem p;
-  p.count = std::uint64_t(sums[0]);
-  int slot = 1;
-  for (int r = 0; r < 6; ++r)
-    for (int q = r; q < 6; ++q) p.AtA(r, q) = p.AtA(q, r) = double(sums[std::size_t(slot++)]) / k.quadratic;
-  for (int r = 0; r < 6; ++r) p.Atb(r) = double(sums[std::size_t(22 + r)]) / k.linear;
-  p.sum_squared_distance = double(sums[28]) / k.squared;
-  p.sum_squared_residual = double(sums[29]) / k.squared;
+  p.count = std::uint64_t(sums[FPPS_SLOT_COUNT]);
+  p.AtA = readTriangle(sums.data() + FPPS_SLOT_MATRIX, k.quadratic);
+  p.Atb = readVector(sums.data() + FPPS_SLOT_VECTOR, k.linear);
+  p.sum_squared_distance = double(sums[FPPS_SLOT_SCALARS]) / k.squared;
+  p.sum_squared_residual = double(sums[FPPS_SLOT_SCALARS + 1]) / k.squared;
   return p;
 }
 
