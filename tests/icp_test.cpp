@@ -326,6 +326,32 @@ TEST(Backends, UnknownNamesListTheAvailableOnes) {
   EXPECT_EQ(IterativeClosestPoint().backend().name(), "cpu") << "the default: the exact grid";
 }
 
+// One check of the named options, whatever the backend: each bad value is
+// refused with its choices.
+TEST(Backends, UnknownOptionChoicesAreNamedOnEveryBackend) {
+  const auto message = [](const std::string& backend, const BackendOptions& o) {
+    try {
+      makeBackend(backend, o);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  for (const std::string& backend : test::runnableBackends()) {
+    BackendOptions search, variant, fused;
+    search.search = "kd";
+    variant.variant = "systolic";
+    fused.fused_plane = "yes";
+    EXPECT_NE(message(backend, search).find("unknown search 'kd' (grid or brute"), std::string::npos) << backend;
+    EXPECT_NE(message(backend, variant).find("variant 'systolic' (ndrange or task"), std::string::npos) << backend;
+    EXPECT_NE(message(backend, fused).find("setting 'yes' (on or off"), std::string::npos) << backend;
+    BackendOptions good;
+    good.search = searchChoices().back();
+    good.variant = variantChoices().front();
+    EXPECT_EQ(message(backend, good), "accepted") << backend;
+  }
+}
+
 TEST(Backends, FloatThresholdMatchesPclsDoubleComparison) {
   EXPECT_LE(double(floatThreshold(0.1)), 0.1);
   EXPECT_GT(double(std::nextafter(floatThreshold(0.1), 1.0f)), 0.1);

@@ -66,6 +66,15 @@ class Backend {
   virtual std::string description() const { return name(); }
 };
 
+// What BackendOptions' named choices may be (empty: the default, always),
+// checked in one place: makeBackend and the opencl backend call
+// checkBackendOptions (std::invalid_argument naming the choices).
+const std::vector<std::string>& searchChoices();      // "grid", "brute"
+const std::vector<std::string>& variantChoices();     // "ndrange", "task"
+const std::vector<std::string>& fusedPlaneChoices();  // "on", "off"
+void checkChoice(const std::string& value, const std::vector<std::string>& choices, const std::string& what);
+void checkBackendOptions(const BackendOptions& options);
+
 // The names this build knows ("flann", "opencl", ...).
 std::vector<std::string> availableBackends();
 // FPPS_BACKEND if set, otherwise "cpu" (the exact grid on all cores; the same results as "flann").

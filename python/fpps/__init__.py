@@ -66,9 +66,7 @@ def _backend_options(device, search, threads, kernel_dir=None):
     if device is not None:
         o.device = device
     if search is not None:
-        if search not in ("grid", "brute"):
-            raise ValueError(f"fpps: search must be 'grid' or 'brute', got {search!r}")
-        o.search = search
+        o.search = search  # checked by the C++ (checkBackendOptions) with the other choices
     if threads is not None:
         if int(threads) < 1:
             raise ValueError("fpps: threads must be >= 1")

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -45,7 +46,35 @@ std::string defaultBackendName() {
   return (env && *env) ? env : "cpu";  // the fastest exact search without a device; results equal flann's
 }
 
+const std::vector<std::string>& searchChoices() {
+  static const std::vector<std::string> c = {"grid", "brute"};
+  return c;
+}
+const std::vector<std::string>& variantChoices() {
+  static const std::vector<std::string> c = {"ndrange", "task"};
+  return c;
+}
+const std::vector<std::string>& fusedPlaneChoices() {
+  static const std::vector<std::string> c = {"on", "off"};
+  return c;
+}
+
+void checkChoice(const std::string& value, const std::vector<std::string>& choices, const std::string& what) {
+  if (value.empty() || std::find(choices.begin(), choices.end(), value) != choices.end()) return;
+  std::string list;
+  for (std::size_t i = 0; i < choices.size(); ++i)
+    list += (i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ") + choices[i];
+  throw std::invalid_argument("fpps: unknown " + what + " '" + value + "' (" + list + "; empty: the default)");
+}
+
+void checkBackendOptions(const BackendOptions& o) {
+  checkChoice(o.search, searchChoices(), "search");
+  checkChoice(o.variant, variantChoices(), "OpenCL kernel variant");
+  checkChoice(o.fused_plane, fusedPlaneChoices(), "fused point-to-plane setting");
+}
+
 std::unique_ptr<Backend> makeBackend(const std::string& name, const BackendOptions& options) {
+  checkBackendOptions(options);
   if (name == "flann") return std::make_unique<FlannBackend>(options);
   if (name == "cpu") return std::make_unique<CpuGridBackend>(options);
 #ifdef FPPS_HAVE_OPENCL

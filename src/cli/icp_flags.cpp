@@ -8,13 +8,14 @@ namespace fpps::cli {
 void IcpFlags::add(CLI::App& app) {
   app.add_option("--backend", backend, "backend: flann, cpu, opencl, xrt (or FPPS_BACKEND)");
   app.add_option("--device", options.device, "OpenCL platform/device name or substring (or FPPS_OPENCL_DEVICE)");
-  app.add_option("--kernel-variant", options.variant, "OpenCL kernel structure: ndrange or task");
+  app.add_option("--kernel-variant", options.variant, "OpenCL kernel structure: ndrange or task")
+      ->check(CLI::IsMember(variantChoices()));
   app.add_option("--work-group-size", options.work_group_size, "OpenCL work-group size (0 = per device)");
   app.add_option("--kernel-dir", options.kernel_dir, "load OpenCL kernel sources from this directory");
   app.add_option("--xclbin", options.binary,
                  "prebuilt program: an .xclbin for the xrt backend (or for opencl on Xilinx's platform)");
   app.add_option("--search", options.search, "opencl search: grid (exact within the max distance) or brute")
-      ->check(CLI::IsMember({"grid", "brute"}));
+      ->check(CLI::IsMember(searchChoices()));
   app.add_option("--threads", options.threads, "CPU threads (flann: 1 by default, as PCL; cpu: all cores)")
       ->check(Positive);
   std::map<std::string, Method> methods;

@@ -28,7 +28,7 @@ std::string searchMode(const BackendOptions& o) {
     if (const char* env = std::getenv("FPPS_SEARCH")) s = env;
   // A prebuilt program (an .xclbin on Xilinx's platform) holds the brute-force task kernel.
   if (s.empty()) s = o.binary.empty() ? "grid" : "brute";
-  if (s != "grid" && s != "brute") throw std::invalid_argument("fpps: unknown search '" + s + "' (grid or brute)");
+  checkChoice(s, searchChoices(), "search");
   return s;
 }
 
@@ -96,11 +96,7 @@ void OpenClBackend::bindNnAccumulate(ocl::KernelArgs& args, const PassArgs& p, s
 }
 
 OpenClBackend::OpenClBackend(const BackendOptions& options) : options_(options) {
-  if (!options_.variant.empty() && options_.variant != "ndrange" && options_.variant != "task")
-    throw std::invalid_argument("fpps: unknown OpenCL kernel variant '" + options_.variant + "' (ndrange or task)");
-  if (!options_.fused_plane.empty() && options_.fused_plane != "on" && options_.fused_plane != "off")
-    throw std::invalid_argument("fpps: unknown fused point-to-plane setting '" + options_.fused_plane +
-                                "' (on, off, or empty: per device)");
+  checkBackendOptions(options_);
   options_.search = searchMode(options_);
 }
 
