@@ -132,6 +132,10 @@ rm -rf '${probe}_v' && ${xclbin_configure} -B '${probe}_v' -DFPPS_XCLBIN_CU=5 2>
 rm -rf '${probe}_v' && FPPS_FAKE_VPP_VERSION=2022.2 ${xclbin_configure} -B '${probe}_v' 2>&1 | grep -q 'OpenCL C kernel' && \
 echo language-ok")
 set_tests_properties(XclbinKernelLanguageFollowsTheVitisRelease PROPERTIES PASS_REGULAR_EXPRESSION "language-ok")
+# Both write the stand-in v++ and read its log at one path in /tmp: one at a
+# time (ctest -j2 ran them together, and one removed the log the other read).
+set_tests_properties(XclbinBuildGraphWithAStandInVpp XclbinKernelLanguageFollowsTheVitisRelease
+                     PROPERTIES RESOURCE_LOCK fpps_fake_vpp)
 # After the link, the kernel clock is read back from the xclbin (a stand-in
 # xclbinutil printing a lowered clock): said when it is below the one asked.
 add_test(NAME XclbinClockIsReadBackAfterTheLink
