@@ -66,9 +66,10 @@ struct GicpSystem {
 };
 
 // One correspondence's terms: s moved, t its match, their planes, R the
-// rotation that moved s.
+// rotation that moved s. `spread`: also sum g g^T (only the covariance reads
+// it; the optimiser's steps leave it zero).
 void addGicp(GicpSums& sums, const GicpScales& k, const Eigen::Matrix3d& R, const float* s, const float* t,
-             const float* source_plane, const float* target_plane, double epsilon);
+             const float* source_plane, const float* target_plane, double epsilon, bool spread = true);
 GicpSystem toGicpSystem(const GicpSums& sums, const GicpScales& k);
 
 struct GicpEstimate {

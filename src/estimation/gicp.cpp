@@ -4,6 +4,9 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <cmath>
+#if defined(__x86_64__)
+#include <emmintrin.h>
+#endif
 
 #include "estimation/system_slots.h"
 #include "fpps/fixed_point_moments.h"
@@ -45,13 +48,20 @@ namespace {
 constexpr int kSpreadSlot = FPPS_SLOT_SCALARS + 2;
 static_assert(std::tuple_size<GicpSums>::value == kSpreadSlot + FPPS_TRIANGLE_SLOTS, "GicpSums is addGicp's layout");
 
+// value * scale rounded to the nearest integer, ties to even: one
+// cvtsd2si in the default rounding mode where there is SSE2 (the same
+// integer as nearbyint's, without its call: 50 a correspondence).
 std::int64_t fixed(double value, float scale) {
+#if defined(__x86_64__)
+  return std::int64_t(_mm_cvtsd_si64(_mm_set_sd(value * double(scale))));
+#else
   return std::int64_t(std::nearbyint(value * double(scale)));
+#endif
 }
 }  // namespace
 
 void addGicp(GicpSums& sums, const GicpScales& k, const Eigen::Matrix3d& R, const float* s, const float* t,
-             const float* source_plane, const float* target_plane, double epsilon) {
+             const float* source_plane, const float* target_plane, double epsilon, bool spread) {
   const Eigen::Matrix3d C =
       gicpCovariance(target_plane, epsilon) + R * gicpCovariance(source_plane, epsilon) * R.transpose();
   const Eigen::Matrix3d M = C.inverse();
@@ -69,7 +79,7 @@ void addGicp(GicpSums& sums, const GicpScales& k, const Eigen::Matrix3d& R, cons
   for (int r = 0; r < 6; ++r) sums[std::size_t(FPPS_SLOT_VECTOR + r)] += fixed(b(r), k.linear);
   sums[FPPS_SLOT_SCALARS] += fixed(double(df.squaredNorm()), k.squared);
   sums[FPPS_SLOT_SCALARS + 1] += fixed(d.dot(M * d), k.weighted);
-  addTriangle(sums.data() + kSpreadSlot, b * b.transpose(), [&](double v) { return fixed(v, k.spread); });
+  if (spread) addTriangle(sums.data() + kSpreadSlot, b * b.transpose(), [&](double v) { return fixed(v, k.spread); });
 }
 
 GicpSystem toGicpSystem(const GicpSums& sums, const GicpScales& k) {

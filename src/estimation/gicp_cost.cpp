@@ -44,7 +44,7 @@ class GicpCost final : public Cost {
   EstimateCovariance covariance(const CostInputs& in, const Eigen::Matrix4d& T, double max_sq) override {
     const Correspondences matches = in.backend.correspondences(T.cast<float>(), max_sq);
     requireAt(*target_planes_, matches);
-    const GicpSystem g = system(in, matches, T, max_sq);
+    const GicpSystem g = system(in, matches, T, max_sq, true);
     return sandwichCovarianceOf(g.H, g.gradient_spread, g.sum_weighted, 3 * g.count);
   }
 
@@ -54,7 +54,7 @@ class GicpCost final : public Cost {
     requireAt(*target_planes_, matches);
     Eigen::Matrix4d at = T;
     for (int k = 0; k < in.settings.gicp.optimizer_iterations; ++k) {
-      const GicpSystem s = system(in, matches, at, max_sq);
+      const GicpSystem s = system(in, matches, at, max_sq, false);
       const GicpEstimate d = solveGicp(s);
       if (k == 0) {
         step.mse = s.meanSquaredDistance();
@@ -72,9 +72,10 @@ class GicpCost final : public Cost {
     step.increment = at * T.inverse();
   }
 
-  // The GICP system of `matches` with the source moved by T.
-  GicpSystem system(const CostInputs& in, const Correspondences& matches, const Eigen::Matrix4d& T,
-                    double max_sq) const {
+  // The GICP system of `matches` with the source moved by T (`spread`: with
+  // sum g g^T, for the covariance).
+  GicpSystem system(const CostInputs& in, const Correspondences& matches, const Eigen::Matrix4d& T, double max_sq,
+                    bool spread) const {
     const Eigen::Matrix4f Tf = T.cast<float>();
     const Eigen::Matrix3d R = Tf.topLeftCorner<3, 3>().cast<double>();
     const double epsilon = in.settings.gicp.epsilon;
@@ -87,7 +88,7 @@ class GicpCost final : public Cost {
                                                    [&](GicpSums& part, const float* s, const Correspondence& c) {
                                                      addGicp(part, k, R, s, target + 4 * c.target_index,
                                                              source_planes_.nxyz.data() + 4 * c.source_index,
-                                                             target_planes_->normal(c.target_index), epsilon);
+                                                             target_planes_->normal(c.target_index), epsilon, spread);
                                                    });
     return toGicpSystem(sums, k);
   }
