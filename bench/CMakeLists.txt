@@ -22,3 +22,8 @@ endif()
 add_executable(fpps_align_call align_call.cpp)
 target_link_libraries(fpps_align_call PRIVATE fpps)
 set_target_properties(fpps_align_call PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+add_executable(fpps_knn_bench knn_bench.cpp)
+target_link_libraries(fpps_knn_bench PRIVATE fpps OpenMP::OpenMP_CXX)
+target_include_directories(fpps_knn_bench PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/kernels/cl)
+set_target_properties(fpps_knn_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

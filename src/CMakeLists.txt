@@ -4,7 +4,7 @@
 # folder includes only the ones before it.
 add_library(fpps
   io/file_bytes.cpp io/text_lines.cpp io/kitti_bin.cpp io/pcd.cpp io/lzf.cpp io/ply.cpp io/cloud_io.cpp io/sequence_io.cpp io/frame_stream.cpp
-  cloud/point_cloud.cpp cloud/point_box.cpp cloud/distinct_points.cpp cloud/finite_cloud.cpp cloud/sampling.cpp cloud/radix_sort.cpp cloud/spatial_order.cpp cloud/synthetic.cpp cloud/synthetic_lidar.cpp cloud/normals.cpp cloud/scan_range.cpp cloud/target_grid.cpp
+  cloud/point_cloud.cpp cloud/point_box.cpp cloud/distinct_points.cpp cloud/finite_cloud.cpp cloud/sampling.cpp cloud/radix_sort.cpp cloud/spatial_order.cpp cloud/synthetic.cpp cloud/synthetic_lidar.cpp cloud/normals.cpp cloud/scan_range.cpp cloud/target_grid.cpp cloud/k_nearest.cpp
   backend/moments.cpp backend/fixed_point_moments.cpp backend/registry.cpp backend/flann_backend.cpp backend/cpu_grid_backend.cpp
   estimation/umeyama.cpp estimation/point_to_plane.cpp estimation/covariance.cpp estimation/gicp.cpp estimation/target_normals.cpp estimation/cost_registry.cpp estimation/method.cpp estimation/point_to_point_cost.cpp estimation/point_to_plane_cost.cpp estimation/gicp_cost.cpp estimation/symmetric_cost.cpp
   convergence/convergence.cpp

@@ -372,7 +372,7 @@ TEST(BitIdentity, TheSyntheticScansAndAnswersAreTheSameBitsOnEveryCpu) {
     const Eigen::Matrix4f T = icp.align();
     answers = fnv1a(T.data(), sizeof(float) * 16, answers);
   }
-  EXPECT_EQ(answers, 0x3aece2ad18c95a25ull) << std::hex << answers;
+  EXPECT_EQ(answers, 0xf8ada2f287e51178ull) << std::hex << answers;
 }
 
 }  // namespace

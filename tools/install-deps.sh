@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libflann-dev liblz4-dev
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo
   libcli11-dev nlohmann-json3-dev libfmt-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev
   libxrt-dev uuid-dev
   clang-14 libfuzzer-14-dev libclang-rt-14-dev
 )

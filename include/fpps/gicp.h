@@ -31,8 +31,8 @@ struct GicpOptions {
   int optimizer_iterations = 1;  // Gauss-Newton steps per correspondence search (PCL's inner optimiser: 20)
 };
 
-// Each point's plane from its k nearest points (the point included, an exact
-// k-d tree): the normal of their covariance's smallest eigenvalue (w = 1), or
+// Each point's plane from its k nearest points (the point included, fpps's
+// exact k-nearest search): the normal of their covariance's smallest eigenvalue (w = 1), or
 // none (w = 0) where they span no plane.
 Normals gicpPlanes(const PointCloud& cloud, const GicpOptions& options, int threads = 0);
 // The normal estimation that gives them (for a NormalField: planes on demand).

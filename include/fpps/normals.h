@@ -3,7 +3,8 @@
 // (PCL's NormalEstimation: the eigenvector of the smallest eigenvalue of the
 // neighbours' covariance, flipped towards the viewpoint). The neighbourhood is
 // every point within a radius, found with the exact grid search, or the k
-// nearest points (small_gicp's and fast_gicp's, from an exact k-d tree). A
+// nearest points (small_gicp's and fast_gicp's), from fpps's exact k-nearest
+// search (ties to the lower index: the same on every backend). A
 // neighbourhood with too few points has no normal: it is flagged (zero
 // vector, w = 0) and excluded from the estimate, never NaN.
 #include <Eigen/Core>
@@ -16,7 +17,7 @@
 namespace fpps {
 
 struct TargetGrid;
-struct NearestNeighbors;  // normals.cpp: the k-d tree of the k-nearest normals
+struct NearestNeighbors;  // normals.cpp: the exact k-nearest search of the k-nearest normals
 
 struct NormalOptions {
   double radius = 0.5;                                  // neighbours within this distance (m), the query point included

@@ -68,7 +68,7 @@ FPPS_FN int fpps_cell_coord(float x, float origin, float inv_cell) {
   float v = (x - origin) * inv_cell;
   v = v >= -2.0f ? v : -2.0f; /* selects, not branches: NaN too gives -2 */
   v = v < 4194304.0f ? v : 4194304.0f;
-  const int i = (int)v; /* toward zero; floor is one less for negative non-integers */
+  const int i = (int)v;              /* toward zero; floor is one less for negative non-integers */
   return i - ((float)i > v ? 1 : 0); /* (not a select of i - 1 or i: GCC vectorises this one with AVX2) */
 }
 
@@ -116,18 +116,12 @@ FPPS_FN void fpps_segment_span(const fpps_grid* g, int iy, int iz, int block, in
   *end = g->span_start[run + (fpps_u32)i1];
 }
 
-/* The nearest target to s among the points [begin, end), folded into *best
- * (ties to the lowest original index), the least key (distance bits,
- * original index), which orders exactly as (distance, index). Two passes
- * that vectorise: the least distance's bits (non-negative floats order as
- * their bits), then, only when that can beat the best so far, the lowest
- * original index at that distance and where its point lies. */
-FPPS_SPAN_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, int* best,
-                                 float* best_d2, int* best_original) {
+/* The least squared distance's bits (non-negative floats order as their
+ * bits) from s to the points [begin, end), in a loop that vectorises. */
+FPPS_FN fpps_u32 fpps_span_least_bits(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end) {
   FPPS_GLOBAL const float* rx = g->tx + begin;
   FPPS_GLOBAL const float* ry = g->ty + begin;
   FPPS_GLOBAL const float* rz = g->tz + begin;
-  FPPS_GLOBAL const int* ro = g->original + begin;
   const float sx = s[0], sy = s[1], sz = s[2];
   const int count = (int)(end - begin);
   fpps_u32 least = 0xffffffffu;
@@ -136,6 +130,24 @@ FPPS_SPAN_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 be
     const fpps_u32 bits = FPPS_FLOAT_BITS(dx * dx + dy * dy + dz * dz); /* as fpps_distance2 */
     least = bits < least ? bits : least;
   }
+  return least;
+}
+
+/* The nearest target to s among the points [begin, end), folded into *best
+ * (ties to the lowest original index), the least key (distance bits,
+ * original index), which orders exactly as (distance, index). Two passes
+ * that vectorise: the least distance's bits (fpps_span_least_bits), then,
+ * only when that can beat the best so far, the lowest original index at that
+ * distance and where its point lies. */
+FPPS_SPAN_FN void fpps_scan_span(const float* s, const fpps_grid* g, fpps_u32 begin, fpps_u32 end, int* best,
+                                 float* best_d2, int* best_original) {
+  FPPS_GLOBAL const float* rx = g->tx + begin;
+  FPPS_GLOBAL const float* ry = g->ty + begin;
+  FPPS_GLOBAL const float* rz = g->tz + begin;
+  FPPS_GLOBAL const int* ro = g->original + begin;
+  const float sx = s[0], sy = s[1], sz = s[2];
+  const int count = (int)(end - begin);
+  const fpps_u32 least = fpps_span_least_bits(s, g, begin, end);
   const fpps_u32 before = FPPS_FLOAT_BITS(*best_d2);
   if (least > before) return;
   /* At the least distance: the lowest original, the best's own if it ties. */

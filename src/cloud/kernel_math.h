@@ -19,6 +19,7 @@
 namespace fpps::kernel {
 #include "fpps_common.h"
 #include "fpps_grid_search.h"
+#include "fpps_grid_knearest.h"
 #include "fpps_match_cache.h"
 #include "fpps_moments.h"
 #include "fpps_normals.h"

@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <flann/flann.hpp>
 #include <stdexcept>
 
+#include "cloud/k_nearest.h"
 #include "cloud/kernel_math.h"
 #include "cloud/normal_grid.h"
 #include "cloud/thread_count.h"
@@ -12,49 +12,18 @@
 namespace fpps {
 
 struct NearestNeighbors {
-  explicit NearestNeighbors(const PointCloud& cloud)
-      : index(flann::Matrix<float>(const_cast<float*>(cloud.data()), cloud.size(), 3, 4 * sizeof(float)),
-              flann::KDTreeSingleIndexParams(15)) {
-    index.buildIndex();
-  }
-  flann::Index<flann::L2_Simple<float>> index;
+  KNearestSearch search;
 };
 
 namespace {
 
-// The k nearest points of each of `indices` (rows of k), by one batched
-// exact search over `threads` cores: FLANN's per-query call costs as much
-// as the search itself at k = 20.
-std::vector<std::size_t> nearest(const PointCloud& cloud, NearestNeighbors& knn,
-                                 const std::vector<std::uint32_t>& indices, std::size_t k, int threads,
-                                 std::vector<float>& dist) {
-  std::vector<float> queries(3 * indices.size());
-  for (std::size_t q = 0; q < indices.size(); ++q)
-    for (int a = 0; a < 3; ++a) queries[3 * q + std::size_t(a)] = cloud.data()[4 * indices[q] + std::size_t(a)];
-  std::vector<std::size_t> index(k * indices.size());
-  dist.resize(index.size());
-  flann::Matrix<std::size_t> found(index.data(), indices.size(), k);
-  flann::Matrix<float> distances(dist.data(), indices.size(), k), query(queries.data(), indices.size(), 3);
-  flann::SearchParams exact(flann::FLANN_CHECKS_UNLIMITED, 0.0f, false);  // knnNormal orders them
-  exact.cores = threads;
-  knn.index.knnSearch(query, found, distances, k, exact);
-  return index;
-}
-
-// The normal of point p from its k nearest points (index, dist: k each),
-// summed nearest first (ties by index): the same bits whatever order the
-// tree returns them in.
-void knnNormal(const PointCloud& cloud, const float* p, const std::size_t* index, const float* dist, std::size_t k,
+// The normal of point p from its k nearest points (rows of k, nearest first,
+// ties by index, as the search gives them): the same bits whatever searched.
+void knnNormal(const PointCloud& cloud, const float* p, const std::uint32_t* index, std::size_t k,
                const NormalOptions& o, float* out) {
-  std::size_t order[64];
-  std::vector<std::size_t> spill(k > 64 ? k : 0);
-  std::size_t* by = k > 64 ? spill.data() : order;
-  for (std::size_t j = 0; j < k; ++j) by[j] = j;
-  std::sort(by, by + k,
-            [&](std::size_t a, std::size_t b) { return dist[a] != dist[b] ? dist[a] < dist[b] : index[a] < index[b]; });
   float sum[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, float(k)};
-  for (std::size_t jj = 0; jj < k; ++jj) {
-    const float* t = cloud.data() + 4 * index[by[jj]];
+  for (std::size_t j = 0; j < k; ++j) {
+    const float* t = cloud.data() + 4 * index[j];
     const float q[3] = {t[0] - p[0], t[1] - p[1], t[2] - p[2]};
     for (int a = 0; a < 3; ++a) sum[a] += q[a];
     sum[3] += q[0] * q[0], sum[4] += q[0] * q[1], sum[5] += q[0] * q[2];
@@ -85,7 +54,7 @@ void NormalField::reset(const PointCloud& cloud, const NormalOptions& o, std::sh
   known_.assign(cloud.size(), 0);
   if (cloud.empty()) return;
   if (o.neighbors > 0) {
-    knn_ = std::make_unique<NearestNeighbors>(cloud);
+    knn_ = std::make_unique<NearestNeighbors>(NearestNeighbors{KNearestSearch(cloud, o.neighbors)});
     return;
   }
   const bool shared = search && search->givenPoints() == cloud.size() && sameGrid(*search, o.radius, kNormalGridReach);
@@ -106,14 +75,15 @@ void NormalField::require(const std::vector<std::uint32_t>& indices) {
   std::size_t valid = 0;
   const long n = long(todo.size());
   if (knn_) {
-    const std::size_t k = std::min<std::size_t>(std::size_t(options_.neighbors), cloud_->size());
+    const std::size_t k = knn_->search.k();
+    std::vector<std::uint32_t> index;
     std::vector<float> dist;
-    const std::vector<std::size_t> index = nearest(*cloud_, *knn_, todo, k, threads, dist);
+    knn_->search.search(todo, threads, index, dist);
 #pragma omp parallel for schedule(static) num_threads(threads) reduction(+ : valid) if (n > 256)
     for (long t = 0; t < n; ++t) {
       const std::size_t i = todo[std::size_t(t)], row = std::size_t(t) * k;
       float* out = normals_.nxyz.data() + 4 * i;
-      knnNormal(*cloud_, cloud_->data() + 4 * i, index.data() + row, dist.data() + row, k, options_, out);
+      knnNormal(*cloud_, cloud_->data() + 4 * i, index.data() + row, k, options_, out);
       valid += out[3] > 0;
     }
     normals_.valid += valid;
