@@ -461,5 +461,34 @@ TEST(Odometry, LocalMapBeatsFrameToFrameOnTheSyntheticDrive) {
   EXPECT_LT(map, 0.5 * frame);
 }
 
+// The narrow-field sensor swung +-4 degrees a frame: the frames that take the
+// coarse-to-fine routes align every fourth source point at the coarse stage
+// (the whole source at the fine one), and the run stays within 10 cm.
+TEST(Odometry, TheCoarseStageAlignsAQuarterOfTheSource) {
+  SyntheticLidarOptions s;
+  s.frames = 12;
+  s.sensor = SyntheticSensor::Rosette;
+  s.heading_swing_deg = 4;
+  const SyntheticSequence seq = simulateLidarSequence(s);
+  IterativeClosestPoint icp("cpu");
+  icp.setSettings(IcpSettings::odometry());
+  Odometry odometry(icp);
+  for (const PointCloud& scan : seq.scans) odometry.registerFrame(scan);
+  int routed = 0;
+  for (const FrameResult& f : odometry.frames()) {
+    SCOPED_TRACE("frame " + std::to_string(f.frame));
+    ASSERT_GE(f.source_points, 4 * kCoarsePoints);
+    if (f.aligns < 4) {
+      EXPECT_EQ(f.coarse_points, 0u);
+      continue;
+    }
+    ++routed;
+    EXPECT_EQ(f.coarse_points, (f.source_points + kCoarseStride - 1) / kCoarseStride);
+    EXPECT_TRUE(f.registered);
+  }
+  EXPECT_GE(routed, 6) << "frames by the two coarse-to-fine routes";
+  EXPECT_LT(absoluteTrajectoryError(odometry.poses(), seq.velodyne_poses), 0.1);
+}
+
 }  // namespace
 }  // namespace fpps

@@ -70,6 +70,12 @@ constexpr std::size_t kPredictionWindow = 10;
 // route, straight from the prediction, is skipped.
 constexpr double kRoutesAgree = 0.01;
 
+// The coarse stage aligns every kCoarseStride-th source point, as long as
+// that leaves kCoarsePoints (fewer: a smaller stride, down to every point): it
+// needs the basin, not the precision the fine stage brings.
+constexpr std::size_t kCoarseStride = 4;
+constexpr std::size_t kCoarsePoints = 64;
+
 struct FrameResult {
   std::size_t frame;  // the frame
   // False: registration failed (StopReason in `stop`: too few or degenerate
@@ -81,6 +87,8 @@ struct FrameResult {
   double map_ms;      // of it: the map's update and the target's setting, beside the source's (0 frame to frame)
   int iterations;     // of the frame's last align
   int aligns = 0;     // the aligns it took: one, or the coarse-to-fine routes'
+  std::size_t source_points = 0;  // aligned: the sampled source
+  std::size_t coarse_points = 0;  // of them, the coarse stage's (0: no coarse stage)
   bool converged;
   double fitness;                      // PCL's getFitnessScore()
   double rmse;                         // inlier RMSE within the max correspondence distance (the paper's RMSE)
@@ -156,7 +164,8 @@ class Odometry {
   std::size_t source_points_ = 0;                // this frame's
   int aligns_ = 0;                               // this frame's
   PointCloud last_scan_world_;
-  std::shared_ptr<PointCloud> target_, spare_target_;  // the map's points: this frame's target, the last one's
+  std::shared_ptr<const PointCloud> source_, coarse_source_;  // this frame's, and its share for the coarse stage
+  std::shared_ptr<PointCloud> target_, spare_target_;         // the map's points: this frame's target, the last one's
 };
 
 struct OdometryResult {

@@ -119,7 +119,8 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
         map_ms += msSince(t);
       });
   source_points_ = source.size();
-  icp_.setInputSource(std::move(source));
+  source_ = std::make_shared<const PointCloud>(std::move(source));
+  icp_.setInputSource(source_);
   // Register: against the map in world coordinates, or the previous scan;
   // failing every route, the frame is posed by the prediction.
   const Pose prediction = local ? Pose(last * guess) : guess;
@@ -156,6 +157,8 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   r.stop = why;
   r.iterations = icp_.getIterations();
   r.aligns = aligns_;
+  r.source_points = source_points_;
+  r.coarse_points = coarse_source_ ? coarse_source_->size() : 0;
   r.converged = ok && icp_.hasConverged();
   r.fitness = ok && o_.fitness ? icp_.getFitnessScore() : nan;
   r.rmse = ok ? std::sqrt(icp_.getFitnessScore(distance * distance)) : nan;
@@ -201,7 +204,19 @@ std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& stil
     const double epsilon;
     ~EpsilonKept() { icp.setTransformationEpsilon(epsilon); }
   } kept{icp_, icp_.getTransformationEpsilon()};
+  const double coarse = 3.0 * prediction_error_.sigma();
+  const bool poor = o_.coarse_to_fine && prediction_error_.samples() > 0 && coarse > distance;
+  const std::size_t stride = std::clamp<std::size_t>(source_points_ / kCoarsePoints, 1, kCoarseStride);
+  coarse_source_.reset();
+  if (poor && stride > 1) {
+    auto share = std::make_shared<PointCloud>();
+    for (std::size_t i = 0; i < source_->size(); i += stride) share->push_back(source_->point(i));
+    coarse_source_ = std::move(share);
+  }
+  const PointCloud* aligned = source_.get();  // what the ICP holds
   auto alignAt = [&](const Pose& from, double d) {
+    const std::shared_ptr<const PointCloud>& points = coarse_source_ && d != distance ? coarse_source_ : source_;
+    if (points.get() != aligned) icp_.setInputSource(points), aligned = points.get();
     icp_.setMaxCorrespondenceDistance(d);
     icp_.setTransformationEpsilon(kept.epsilon * (d / distance) * (d / distance));
     icp_.setTransformationMatrix(from.cast<float>());
@@ -217,8 +232,6 @@ std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& stil
   // from the prediction (a coarse pass may slide on its large threshold) unless the first two agree.
   // Else straight from the prediction, and from the last pose only should that fail (the prediction
   // may be what failed).
-  const double coarse = 3.0 * prediction_error_.sigma();
-  const bool poor = o_.coarse_to_fine && prediction_error_.samples() > 0 && coarse > distance;
   const bool moved = !prediction.isApprox(still, 0);
   std::vector<Route> routes;
   if (poor) routes.push_back({prediction, true});
@@ -250,6 +263,7 @@ std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& stil
     if (failed() || !again.allFinite()) return std::nullopt;
     best = again;
   }
+  if (aligned != source_.get()) icp_.setInputSource(source_);  // every route failed in its coarse stage
   return best;
 }
 
