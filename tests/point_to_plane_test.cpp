@@ -280,6 +280,33 @@ TEST(PointToPlane, KNearestNormalsGiveTheSameBitsOnEveryBackend) {
   }
 }
 
+// On the host, k-nearest normals come on demand, as radius normals do: after
+// an align only the matched target points have one (a map's 60k points would
+// cost every frame their whole search), each the bits the whole estimate gives.
+TEST(PointToPlane, KNearestNormalsComeOnDemandWithTheWholeEstimatesBits) {
+  const PointCloud target = sampleStreetScene(30000, 4, 1),
+                   source = transformed(sampleStreetScene(2000, 4, 2), rigidMotion(0.01, 0, 0, {0.2, 0, 0}));
+  IterativeClosestPoint icp = planeIcp("cpu");
+  NormalOptions n;
+  n.neighbors = 20;
+  icp.setNormalOptions(n);
+  icp.setInputSource(source);
+  icp.setInputTarget(target);
+  icp.align();
+  const Normals& known = icp.getTargetNormals();
+  const Normals whole = estimateNormals(target, n);
+  ASSERT_EQ(known.nxyz.size(), whole.nxyz.size());
+  EXPECT_GT(known.valid, 500u);
+  EXPECT_LT(known.valid, target.size() / 4) << "normals of every point, not of the matched ones";
+  std::size_t compared = 0;
+  for (std::size_t i = 0; i < target.size(); ++i) {
+    if (known.nxyz[4 * i + 3] == 0) continue;
+    ++compared;
+    for (int a = 0; a < 4; ++a) ASSERT_EQ(known.nxyz[4 * i + a], whole.nxyz[4 * i + a]) << "point " << i;
+  }
+  EXPECT_EQ(compared, known.valid);
+}
+
 // A Huber kernel against gross outliers (a quarter of the source moved by
 // 0.3-0.8 m, still within the max distance): plain least squares is pulled
 // off, Huber stays close; every backend gives the same bits.

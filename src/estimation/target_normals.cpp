@@ -36,12 +36,9 @@ void TargetNormals::prepare(const FiniteCloud& target, const NormalOptions& opti
   cloud_ = &target.finite();
   options_ = options;
   normals_ = Normals();
-  if (!given_.empty())
-    normals_ = finiteNormals(given_, target);
-  else if (options.neighbors > 0)
-    normals_ = estimateNormals(*cloud_, options);  // from the host's k-d tree, for every backend
+  if (!given_.empty()) normals_ = finiteNormals(given_, target);
   // A backend that fuses the cost takes these, or estimates its own; else
-  // the host's come on demand.
+  // the host's come on demand (radius or k nearest alike).
   model.normals = whole() ? &normals_ : nullptr;
   model.normal_options = options;
   dirty_ = false;

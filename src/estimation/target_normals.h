@@ -1,9 +1,9 @@
 #pragma once
 // Point-to-plane's target normals, however they come: the user's (one per
-// given point), estimated on the host from the k nearest points (the same
-// for every backend), estimated by the backend for its own fused pass, or
-// on demand on the host where the host adapter's correspondences need them
-// (radius normals, on the target model's grid where it serves).
+// given point), estimated by the backend for its own fused pass, or on
+// demand on the host where the host adapter's correspondences need them
+// (radius normals on the target model's grid where it serves, or the k
+// nearest points': the same bits as a backend's, point by point).
 #include <Eigen/Core>
 #include <memory>
 #include <vector>
@@ -32,14 +32,14 @@ class TargetNormals {
   const Normals& known(Backend& backend);
 
  private:
-  // Ones the host holds whole: the user's or the k nearest points'.
-  bool whole() const { return !given_.empty() || options_.neighbors > 0; }
+  // Ones the host holds whole: the user's.
+  bool whole() const { return !given_.empty(); }
   void startField(const TargetModel& model);
 
   const PointCloud* cloud_ = nullptr;  // the target's finite points
   NormalOptions options_;
   std::vector<Eigen::Vector3f> given_;
-  Normals normals_;                     // whole() ones, or read back from the backend
+  Normals normals_;                     // the user's, or read back from the backend
   std::unique_ptr<NormalField> field_;  // on demand
   std::unique_ptr<NormalField> spare_;  // the last target's, for its memory
   bool dirty_ = true;

@@ -320,6 +320,10 @@ Correspondences OpenClBackend::correspondences(const Eigen::Matrix4f& T, double 
 
 void OpenClBackend::estimatePlaneNormals() {
   const std::size_t n = target_.size(), bytes = 4 * n * sizeof(float);
+  // The k nearest points' normals come from the host's search, as the host
+  // adapter's do: the same bits on every backend.
+  if (given_normals_.empty() && normal_options_.neighbors > 0)
+    given_normals_ = estimateNormals(target_, normal_options_).nxyz;
   if (!given_normals_.empty()) {
     plane_normals_ = upload(given_normals_.data(), bytes, "target normals");
     return;
