@@ -190,6 +190,23 @@ TEST(Grid, DenseTargetsGetFinerCellsAndTheSameAnswers) {
   EXPECT_EQ(cpu.grid()->reach, kDefaultReach) << "the next, sparse, target";
 }
 
+// Odometry's coarse and fine grids over one map take turns: a grid for one
+// distance guessed from the other's density is built once, at the reach it keeps.
+TEST(Grid, TheReachGuessedFromAnotherDistancesGridIsTheOneItKeeps) {
+  const TargetGrid none;
+  for (const PointCloud& cloud : {plane(4, 0.025f), plane(12, 0.125f), plane(12, 0.3f), plane(40, 0.1f)})
+    for (double from : {1.0, 3.0, 9.0})
+      for (double to : {1.0, 2.5, 4.0, 9.0}) {
+        const TargetGrid other = buildDensityGrid(cloud, from);
+        const int guess = reachGuess(to, none, &other);
+        EXPECT_EQ(buildDensityGrid(cloud, to, guess).reach, guess)
+            << cloud.size() << " points, from " << from << " m to " << to << " m";
+      }
+  const TargetGrid same = buildDensityGrid(plane(4, 0.025f), 1.0), coarse = buildDensityGrid(plane(4, 0.025f), 9.0);
+  EXPECT_EQ(reachGuess(1.0, same, &coarse), same.reach) << "the last grid for this distance";
+  EXPECT_EQ(reachGuess(1.0, none, nullptr), kDefaultReach);
+}
+
 TEST(Grid, ResultsDoNotDependOnThreadCount) {
   const PointCloud target = sampleStreetScene(20000, 3, 1), source = sampleStreetScene(2000, 3, 2);
   Moments m[3];

@@ -453,6 +453,16 @@ bool sameGrid(const TargetGrid& g, double radius, int reach) {
   return g.radius > 0 && g.repeats.empty() && g.cell == gridCell(radius, reach, g.extent());
 }
 
+int reachGuess(double radius, const TargetGrid& same, const TargetGrid* other) {
+  if (same.radius == radius && same.reach > 0) return same.reach;
+  if (!other || !(other->cell > 0) || other->occupied_cells == 0) return kDefaultReach;
+  // densityReach's choice from the points other's cubes hold, scaled to these cells.
+  const double crowd = double(other->original.size()) / double(other->occupied_cells);
+  int r = kDefaultReach;
+  while (r < kMaxReach && crowd * std::pow(radius / r / other->cell, 2) > kCrowdedCell) ++r;
+  return r;
+}
+
 std::shared_ptr<const TargetGrid> searchGridFor(const PointCloud& target, double max_squared_distance, int reach,
                                                 TargetGrid memory, std::string& why) {
   if (!std::isfinite(max_squared_distance) || max_squared_distance >= 1e300) {

@@ -100,6 +100,14 @@ float gridCell(double radius, int reach, double extent);
 // would build from that cloud for (radius, reach) (not one without repeats).
 bool sameGrid(const TargetGrid& grid, double radius, int reach);
 
+// The first reach to build a grid for `radius` at: that of `same`, the
+// last grid for this radius (a recycled one keeps its radius and reach),
+// else the one densityReach would choose from the points `other`'s cells
+// hold (a grid of the same target or the last, at another distance), else
+// kDefaultReach. Odometry's coarse and fine grids take turns: each guessed
+// from the other's reach was built twice.
+int reachGuess(double radius, const TargetGrid& same, const TargetGrid* other);
+
 // A target model's grid (TargetModel::grid): for an exact search within
 // sqrt(max_squared_distance) of `target`, at `reach` first (the last
 // target's density, a guess), in `memory`'s arrays; null with `why` set

@@ -240,7 +240,7 @@ void IterativeClosestPoint::buildModelGrid(double max_sq) {
   TargetGrid memory = recycle(spare_grid_);
   spare_grid_ = std::move(model_.grid);
   if (!backend_->searchesGrid()) return;
-  const int reach = spare_grid_ ? spare_grid_->reach : kDefaultReach;  // the last target's density, a first guess
+  const int reach = reachGuess(std::sqrt(max_sq), memory, spare_grid_.get());
   std::string why;  // the backend meets it again, falls back and reports it
   model_.grid = searchGridFor(target_->finite(), max_sq, reach, std::move(memory), why);
 }
