@@ -101,8 +101,6 @@ TEST(Normals, FromTheKNearestNeighbours) {
   EXPECT_THROW(estimateNormals(street, knn), std::invalid_argument);
 }
 
-// The shared Jacobi eigen-solver (host and devices) against Eigen's, on
-// covariances of random flattened neighbourhoods.
 // A search grid of cell r / 2 = the normal radius is the normals' own grid:
 // the field uses it (no second build of a large map) with the same normals;
 // any other grid is passed over.
@@ -135,6 +133,48 @@ TEST(Normals, ReuseASearchGridOnlyWhenItIsTheirGrid) {
       << "the model, the backend (as its model's and as the one it searches) and the normal field";
 }
 
+// Odometry's frame: the fine grid built before any align (beside the
+// source's preparation), then the coarse stage, then the fine. The coarse
+// stage's normals take the fine grid (theirs: cells of r / 2), the fine
+// align takes it as built, and the poses are the bits of an ICP that builds
+// each grid at its align.
+TEST(Normals, TheCoarseStageTakesTheFineGridBuiltBeforeIt) {
+  const PointCloud target = sampleStreetScene(30000, 5, 1), source = sampleStreetScene(2000, 5, 2);
+  const Eigen::Matrix4f start = rigidMotion(0.02, 0, 0.01, {0.3, -0.2, 0});
+  auto frame = [&](bool prepared) {
+    IterativeClosestPoint icp = planeIcp("cpu");
+    icp.setInputTarget(target);
+    icp.setInputSource(source);
+    if (prepared) icp.prepareTargetGrid(1.0);
+    const TargetGrid* fine = icp.targetModel().grid.get();
+    EXPECT_EQ(fine != nullptr, prepared);
+    icp.setMaxCorrespondenceDistance(3.0);
+    PointCloud moved;
+    const Eigen::Matrix4f coarse = icp.align(moved, start);
+    if (prepared) {
+      EXPECT_EQ(icp.targetModel().other_grid.get(), fine);
+      EXPECT_EQ(icp.targetModel().other_grid.use_count(), 3) << "the spare, the model's other grid and the normals";
+    }
+    icp.setMaxCorrespondenceDistance(1.0);
+    const Eigen::Matrix4f result = icp.align(moved, coarse);
+    if (prepared) EXPECT_EQ(icp.targetModel().grid.get(), fine) << "not rebuilt";
+    return std::make_pair(coarse, result);
+  };
+  const auto built_at_align = frame(false), prepared = frame(true);
+  EXPECT_EQ(prepared.first, built_at_align.first);
+  EXPECT_EQ(prepared.second, built_at_align.second);
+  // No coarse stage (KITTI's frames): the first align takes the grid as built.
+  IterativeClosestPoint icp = planeIcp("cpu");
+  icp.setInputTarget(target);
+  icp.setInputSource(source);
+  icp.prepareTargetGrid(1.0);
+  const TargetGrid* fine = icp.targetModel().grid.get();
+  icp.align();
+  EXPECT_EQ(icp.targetModel().grid.get(), fine);
+}
+
+// The shared Jacobi eigen-solver (host and devices) against Eigen's, on
+// covariances of random flattened neighbourhoods.
 TEST(Normals, JacobiEigenvectorsEqualEigens) {
   std::mt19937 rng(11);
   std::normal_distribution<float> g(0, 1);

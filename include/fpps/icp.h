@@ -152,6 +152,12 @@ class IterativeClosestPoint {
   std::size_t getSkippedSourcePoints() const { return source_->skipped(); }
   std::size_t getSkippedTargetPoints() const { return target_->skipped(); }
 
+  // Builds the target's search grid for this max correspondence distance
+  // now, where the backend searches one, rather than at the next align()'s
+  // start (odometry builds it beside the source's preparation). Only the
+  // target is read: nothing else may use this ICP meanwhile.
+  void prepareTargetGrid(double max_correspondence_distance);
+
   // Milliseconds the last align() spent preparing the clouds (uploads, tree or
   // grid builds) before its first iteration; 0 when nothing had changed.
   double getLastPreparationMs() const { return profile_.preparationMs(); }
@@ -186,6 +192,7 @@ class IterativeClosestPoint {
   TargetModel model_;                              // handed to the backend whole
   std::shared_ptr<const TargetGrid> spare_grid_;   // the last target's, for its memory
   bool spare_holds_target_ = false;                // ... or this target's at another distance
+  bool grid_current_ = false;                      // model_.grid (where any) is this target's
   std::unique_ptr<TargetNormals> target_normals_;  // the target's, for the costs that use them
   std::unique_ptr<Cost> cost_;                     // the method's (makeCost)
   bool source_dirty_ = false, target_dirty_ = false, have_source_ = false, have_target_ = false;

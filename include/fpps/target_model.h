@@ -25,6 +25,9 @@ struct TargetModel {
   std::shared_ptr<const TargetGrid> grid;
   double max_squared_distance = 0;      // what `grid` was asked for (0: not known)
   FusedCost cost = FusedCost::Moments;  // the fused pass the passes will ask for
+  // The same points' grid for another distance (odometry's coarse and fine
+  // passes in turn), or null: for the host's normals where it is theirs.
+  std::shared_ptr<const TargetGrid> other_grid;
   // Point-to-plane: one normal per point (4 floats, w = 0 where none), or
   // null: a backend that fuses the cost estimates them with normal_options
   // (its own pass, while setTarget runs: preparation).

@@ -57,7 +57,7 @@ void NormalField::reset(const PointCloud& cloud, const NormalOptions& o, std::sh
     knn_ = std::make_unique<NearestNeighbors>(NearestNeighbors{KNearestSearch(cloud, o.neighbors)});
     return;
   }
-  const bool shared = search && search->givenPoints() == cloud.size() && sameGrid(*search, o.radius, kNormalGridReach);
+  const bool shared = search && gridServesNormals(*search, cloud, o);
   grid_ = shared ? std::move(search) : std::make_shared<const TargetGrid>(buildNormalGrid(cloud, o));
 }
 
@@ -101,6 +101,10 @@ void NormalField::require(const std::vector<std::uint32_t>& indices) {
     valid += out[3] > 0;
   }
   normals_.valid += valid;
+}
+
+bool gridServesNormals(const TargetGrid& grid, const PointCloud& cloud, const NormalOptions& o) {
+  return o.neighbors == 0 && grid.givenPoints() == cloud.size() && sameGrid(grid, o.radius, kNormalGridReach);
 }
 
 TargetGrid buildNormalGrid(const PointCloud& cloud, const NormalOptions& o) {

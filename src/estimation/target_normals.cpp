@@ -45,11 +45,13 @@ void TargetNormals::prepare(const FiniteCloud& target, const NormalOptions& opti
 }
 
 void TargetNormals::startField(const TargetModel& model) {
+  const bool other = model.other_grid && !(model.grid && gridServesNormals(*model.grid, *cloud_, options_));
+  const std::shared_ptr<const TargetGrid>& grid = other ? model.other_grid : model.grid;
   if (!spare_) {
-    field_ = std::make_unique<NormalField>(*cloud_, options_, model.grid);
+    field_ = std::make_unique<NormalField>(*cloud_, options_, grid);
     return;
   }
-  spare_->reset(*cloud_, options_, model.grid);
+  spare_->reset(*cloud_, options_, grid);
   field_ = std::move(spare_);
 }
 

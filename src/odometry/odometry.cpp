@@ -95,7 +95,7 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   // Independent preparations, one per core: the source (a voxel grid first
   // spreads it evenly, as far points constrain rotation; then the sample)
   // and the scan's share of the map; the target (the map's points, in world
-  // coordinates).
+  // coordinates, and their search grid).
   double map_ms = 0;
   PointCloud source;
   bothAtOnce(
@@ -116,6 +116,7 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
         for (std::size_t i = 0; o_.with_last_scan && i < last_scan_world_.size(); ++i)
           target_->push_back(last_scan_world_.point(i));
         icp_.setInputTarget(std::shared_ptr<const PointCloud>(target_));
+        icp_.prepareTargetGrid(distance);
         map_ms += msSince(t);
       });
   source_points_ = source.size();

@@ -58,6 +58,7 @@ void IterativeClosestPoint::hardwareInitialize(const std::string& binary_path) {
   initialized_ = false;
   source_dirty_ = have_source_;
   target_dirty_ = have_target_;
+  grid_current_ = false;
   hardwareInitialize();
 }
 
@@ -69,6 +70,7 @@ void IterativeClosestPoint::setInputTarget(const PointCloud& cloud) {
   target_->set(cloud, "target");
   target_normals_->invalidate();
   have_target_ = target_dirty_ = true;
+  grid_current_ = false;
 }
 
 void IterativeClosestPoint::setInputSource(PointCloud&& cloud) {
@@ -80,6 +82,7 @@ void IterativeClosestPoint::setInputTarget(PointCloud&& cloud) {
   target_->set(std::move(cloud), "target");
   target_normals_->invalidate();
   have_target_ = target_dirty_ = true;
+  grid_current_ = false;
 }
 
 void IterativeClosestPoint::setInputSource(std::shared_ptr<const PointCloud> cloud) {
@@ -91,6 +94,7 @@ void IterativeClosestPoint::setInputTarget(std::shared_ptr<const PointCloud> clo
   target_->set(std::move(cloud), "target");
   target_normals_->invalidate();
   have_target_ = target_dirty_ = true;
+  grid_current_ = false;
 }
 
 void IterativeClosestPoint::setTargetNormals(const std::vector<Eigen::Vector3f>& normals) {
@@ -206,7 +210,7 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
   // the target, handed to the backend whole.
   const double max_sq = settings_.max_correspondence_distance * settings_.max_correspondence_distance;
   bool model_changed = target_dirty_ || model_.cost != cost_->fusedPass();
-  if (target_dirty_ || (backend_->searchesGrid() && model_.max_squared_distance != max_sq)) {
+  if (!grid_current_ || (backend_->searchesGrid() && model_.max_squared_distance != max_sq)) {
     buildModelGrid(max_sq);
     into.search_prep_ms = clock.lap();
     model_changed = true;
@@ -226,23 +230,32 @@ void IterativeClosestPoint::prepare(AlignProfile& into) {
   target_dirty_ = source_dirty_ = false;
 }
 
+void IterativeClosestPoint::prepareTargetGrid(double max_correspondence_distance) {
+  if (grid_current_ || !have_target_ || target_->finite().empty()) return;
+  hardwareInitialize();
+  if (backend_->searchesGrid()) buildModelGrid(max_correspondence_distance * max_correspondence_distance);
+}
+
 void IterativeClosestPoint::buildModelGrid(double max_sq) {
   model_.points = &target_->finite();
+  model_.other_grid.reset();  // (not to hold the spare's memory)
   // The same target again at the distance the spare grid was built for (odometry's coarse and fine
   // passes in turn): that grid, the same bits a rebuild would give.
-  if (!target_dirty_ && spare_grid_ && spare_grid_->radius == std::sqrt(max_sq) && spare_holds_target_) {
+  if (grid_current_ && spare_grid_ && spare_grid_->radius == std::sqrt(max_sq) && spare_holds_target_) {
     std::swap(model_.grid, spare_grid_);
-    model_.max_squared_distance = max_sq;
-    return;
+  } else {
+    spare_holds_target_ = grid_current_ && model_.grid;  // the grid about to be the spare is this target's
+    TargetGrid memory = recycle(spare_grid_);
+    spare_grid_ = std::move(model_.grid);
+    if (backend_->searchesGrid()) {
+      const int reach = reachGuess(std::sqrt(max_sq), memory, spare_grid_.get());
+      std::string why;  // the backend meets it again, falls back and reports it
+      model_.grid = searchGridFor(target_->finite(), max_sq, reach, std::move(memory), why);
+    }
   }
-  spare_holds_target_ = !target_dirty_ && model_.grid;  // the grid about to be the spare is this target's
   model_.max_squared_distance = max_sq;
-  TargetGrid memory = recycle(spare_grid_);
-  spare_grid_ = std::move(model_.grid);
-  if (!backend_->searchesGrid()) return;
-  const int reach = reachGuess(std::sqrt(max_sq), memory, spare_grid_.get());
-  std::string why;  // the backend meets it again, falls back and reports it
-  model_.grid = searchGridFor(target_->finite(), max_sq, reach, std::move(memory), why);
+  if (spare_holds_target_) model_.other_grid = spare_grid_;
+  grid_current_ = true;
 }
 
 Eigen::Matrix4f IterativeClosestPoint::align() {
