@@ -35,13 +35,13 @@ struct Normals {
 // Normals of every point.
 Normals estimateNormals(const PointCloud& cloud, const NormalOptions& options = {});
 
-// Normals on demand: ICP needs them only at target points that become
-// correspondences, a few thousand of a scan's 120k. Each point's normal is
-// computed once, the same whenever it is asked for.
 // Whether `grid` (a search grid over `cloud`) is the very grid radius
 // normals of `cloud` need with `options`: one grid serves both.
 bool gridServesNormals(const TargetGrid& grid, const PointCloud& cloud, const NormalOptions& options);
 
+// Normals on demand: ICP needs them only at target points that become
+// correspondences, a few thousand of a scan's 120k. Each point's normal is
+// computed once, the same whenever it is asked for.
 class NormalField {
  public:
   // `search`: a grid over the same cloud (a backend's), used instead of a

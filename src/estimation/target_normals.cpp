@@ -45,8 +45,8 @@ void TargetNormals::prepare(const FiniteCloud& target, const NormalOptions& opti
 }
 
 void TargetNormals::startField(const TargetModel& model) {
-  const bool other = model.other_grid && !(model.grid && gridServesNormals(*model.grid, *cloud_, options_));
-  const std::shared_ptr<const TargetGrid>& grid = other ? model.other_grid : model.grid;
+  const bool own = model.grid && gridServesNormals(*model.grid, *cloud_, options_);
+  const std::shared_ptr<const TargetGrid>& grid = own ? model.grid : model.other_grid;  // (the field checks it)
   if (!spare_) {
     field_ = std::make_unique<NormalField>(*cloud_, options_, grid);
     return;
