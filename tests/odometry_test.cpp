@@ -7,7 +7,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <array>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <random>
 
 #include "fpps/adaptive_threshold.h"
@@ -80,6 +83,34 @@ TEST(LocalMap, VoxelDownsampleKeepsOnePointPerVoxel) {
   for (std::size_t i = 0; i < d.size(); ++i)
     for (std::size_t j = i + 1; j < d.size(); ++j)
       ASSERT_FALSE((d.point(i).array().floor() == d.point(j).array().floor()).all());
+}
+
+// Against the definition, point by point: a voxel's first finite point in
+// input order, voxels floored (not truncated: -0.2 and 0.2 are apart) and
+// clamped at +-2^20, across the filter's blocks of points.
+TEST(LocalMap, VoxelDownsampleKeepsEachVoxelsFirstFinitePoint) {
+  std::mt19937 draw(7);
+  std::uniform_real_distribution<float> near(-3, 3);
+  PointCloud c;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int i = 0; i < 3000; ++i) {
+    if (i % 97 == 0) c.push_back(nan, near(draw), 0);
+    if (i % 401 == 0) c.push_back(float(i) * 1e5f, -2e6f, 1e7f);  // beyond the clamp: one voxel in z
+    c.push_back(near(draw), near(draw), near(draw));
+  }
+  const double size = 0.5;
+  std::map<std::array<long, 3>, bool> seen;
+  PointCloud expected;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (!c.isFinite(i)) continue;
+    std::array<long, 3> key;
+    for (int a = 0; a < 3; ++a)
+      key[std::size_t(a)] = std::clamp(long(std::floor(double(c.point(i)(a)) / size)), -(1L << 20), (1L << 20) - 1);
+    if (seen.emplace(key, true).second) expected.push_back(c.point(i));
+  }
+  const PointCloud d = voxelDownsample(c, size);
+  ASSERT_EQ(d.size(), expected.size());
+  for (std::size_t i = 0; i < d.size(); ++i) ASSERT_EQ(d.point(i), expected.point(i)) << "point " << i;
 }
 
 // A scan taken while the sensor moves by M over one turn: the point seen at

@@ -42,7 +42,7 @@ class LocalMap {
 
  private:
   using Key = std::uint64_t;  // three 21-bit voxel coordinates
-  Key key(const Eigen::Vector3f& p) const;
+  Key key(const float* p) const;
   void eraseVoxel(std::size_t v);
   LocalMapOptions o_;
   // Voxels stored densely (points() is one linear pass): voxel v's points are

@@ -10,22 +10,40 @@
 namespace fpps {
 
 namespace {
-// std::floor without a libm call (x86-64's baseline has no roundsd); the
-// same value for |v| < 2^62, clamped below anyway.
-std::int64_t floorToInt(double v) {
-  const double c = std::clamp(v, -4e18, 4e18);
-  const auto i = static_cast<std::int64_t>(c);  // towards zero
-  return i - (double(i) > c ? 1 : 0);
-}
-
 // Voxel coordinates packed in 21 bits each (offset by 2^20): +-1e6 voxels.
-std::uint64_t packVoxel(const Eigen::Vector3f& p, double inv) {
+// Branch-free, so that a block of keys vectorises: each coordinate is clamped
+// before its floor to a range whose floor fits 32 bits (the same key as
+// clamping after), and floored without a libm call (x86-64's baseline has no
+// roundsd).
+inline std::uint64_t packVoxel(const float* p, double inv) {
   std::uint64_t k = 0;
   for (int a = 0; a < 3; ++a) {
-    const auto c = floorToInt(double(p(a)) * inv) + (std::int64_t(1) << 20);
-    k = (k << 21) | (std::uint64_t(std::clamp<std::int64_t>(c, 0, (1 << 21) - 1)));
+    double c = double(p[a]) * inv;
+    c = c < -1048577.0 ? -1048577.0 : c;
+    c = c > 1048576.0 ? 1048576.0 : c;
+    const auto towards_zero = static_cast<std::int32_t>(c);
+    std::int32_t v = towards_zero - (double(towards_zero) > c ? 1 : 0) + (1 << 20);
+    v = v < 0 ? 0 : v;
+    v = v > (1 << 21) - 1 ? (1 << 21) - 1 : v;
+    k = (k << 21) | std::uint64_t(v);
   }
   return k;
+}
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(FPPS_NO_CLONES)
+#define FPPS_VOXEL_KEYS_FN __attribute__((target_clones("avx2", "default")))
+#else
+#define FPPS_VOXEL_KEYS_FN
+#endif
+
+// The keys of n points (kEmpty for a non-finite one): the same IEEE
+// operations in either clone, so the same keys.
+FPPS_VOXEL_KEYS_FN void voxelKeys(const float* xyzw, std::size_t n, double inv, std::uint64_t* keys) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* p = xyzw + 4 * i;
+    const bool finite = std::isfinite(p[0]) & std::isfinite(p[1]) & std::isfinite(p[2]);
+    keys[i] = finite ? packVoxel(p, inv) : VoxelIndex::kEmpty;
+  }
 }
 }  // namespace
 
@@ -38,7 +56,7 @@ LocalMap::~LocalMap() = default;
 LocalMap::LocalMap(LocalMap&&) noexcept = default;
 LocalMap& LocalMap::operator=(LocalMap&&) noexcept = default;
 
-LocalMap::Key LocalMap::key(const Eigen::Vector3f& p) const {
+LocalMap::Key LocalMap::key(const float* p) const {
   return packVoxel(p, 1.0 / o_.voxel_size);
 }
 
@@ -51,7 +69,7 @@ void LocalMap::update(const PointCloud& world, const Eigen::Vector3d& position) 
   for (std::size_t i = 0; i < world.size(); ++i) {
     if (!world.isFinite(i)) continue;
     const float* p = world.data() + 4 * i;
-    const Key k = key(world.point(i));
+    const Key k = key(p);
     const auto [slot, added] = index_->insert(k, std::uint32_t(keys_.size()));
     if (added) {
       keys_.push_back(k);
@@ -113,11 +131,16 @@ PointCloud voxelDownsample(const PointCloud& cloud, double size) {
   out.reserve(cloud.size() / 4);
   const double inv = 1.0 / size;
   VoxelIndex::Key last = VoxelIndex::kEmpty;  // a scan's next point often shares its voxel: no lookup then
-  for (std::size_t i = 0; i < cloud.size(); ++i) {
-    if (!cloud.isFinite(i)) continue;
-    const VoxelIndex::Key key = packVoxel(cloud.point(i), inv);
-    if (key != last && seen.insert(key, 0).second) out.push_back(cloud.point(i));
-    last = key;
+  constexpr std::size_t kBlock = 256;
+  VoxelIndex::Key keys[kBlock];
+  for (std::size_t begin = 0; begin < cloud.size(); begin += kBlock) {
+    const std::size_t n = std::min(kBlock, cloud.size() - begin);
+    voxelKeys(cloud.data() + 4 * begin, n, inv, keys);
+    for (std::size_t j = 0; j < n; ++j) {
+      if (keys[j] == VoxelIndex::kEmpty) continue;
+      if (keys[j] != last && seen.insert(keys[j], 0).second) out.push_back(cloud.point(begin + j));
+      last = keys[j];
+    }
   }
   return out;
 }

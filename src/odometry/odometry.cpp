@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -93,17 +94,22 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   }
   const double distance = o_.adaptive_threshold ? 3.0 * threshold_.sigma() : fixed_distance_;
   // Independent preparations, one per core: the source (a voxel grid first
-  // spreads it evenly, as far points constrain rotation; then the sample)
-  // and the scan's share of the map; the target (the map's points, in world
-  // coordinates, and their search grid).
+  // spreads it evenly, as far points constrain rotation; then the sample);
+  // the target (the map's points, in world coordinates, and their search
+  // grid). The scan's share of the map, a second pass over a dense scan's
+  // points, goes to the side done first.
   double map_ms = 0;
   PointCloud source;
+  std::atomic<bool> thinning{false};
+  auto thinOnce = [&] {
+    if (local && !thinning.exchange(true)) thinned = voxelDownsample(scan, o_.map_voxel);
+  };
   bothAtOnce(
       [&] {
         const double voxel = o_.source_voxel >= 0 ? o_.source_voxel : (local ? 1.0 : 0.0);
         const PointCloud spread = voxel > 0 ? voxelDownsample(scan, voxel) : scan;
         source = o_.sample ? randomSample(spread, o_.sample, index) : spread;
-        if (local) thinned = voxelDownsample(scan, o_.map_voxel);
+        thinOnce();
       },
       [&] {
         if (!local) return;
@@ -118,6 +124,7 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
         icp_.setInputTarget(std::shared_ptr<const PointCloud>(target_));
         icp_.prepareTargetGrid(distance);
         map_ms += msSince(t);
+        thinOnce();
       });
   source_points_ = source.size();
   source_ = std::make_shared<const PointCloud>(std::move(source));
