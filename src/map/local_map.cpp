@@ -11,23 +11,23 @@ namespace fpps {
 
 namespace {
 // Voxel coordinates packed in 21 bits each (offset by 2^20): +-1e6 voxels.
-// Branch-free, so that a block of keys vectorises: each coordinate is clamped
+// Branch-free (a block of keys without mispredictions): each coordinate is clamped
 // before its floor to a range whose floor fits 32 bits (the same key as
 // clamping after), and floored without a libm call (x86-64's baseline has no
 // roundsd).
+inline std::uint64_t voxelCoordinate(float x, double inv) {
+  double c = double(x) * inv;
+  c = c > -1048577.0 ? c : -1048577.0;  // NaN too: no conversion of one below
+  c = c < 1048576.0 ? c : 1048576.0;
+  const auto towards_zero = static_cast<std::int32_t>(c);
+  std::int32_t v = towards_zero - (double(towards_zero) > c ? 1 : 0) + (1 << 20);
+  v = v < 0 ? 0 : v;
+  v = v > (1 << 21) - 1 ? (1 << 21) - 1 : v;
+  return std::uint64_t(v);
+}
+
 inline std::uint64_t packVoxel(const float* p, double inv) {
-  std::uint64_t k = 0;
-  for (int a = 0; a < 3; ++a) {
-    double c = double(p[a]) * inv;
-    c = c < -1048577.0 ? -1048577.0 : c;
-    c = c > 1048576.0 ? 1048576.0 : c;
-    const auto towards_zero = static_cast<std::int32_t>(c);
-    std::int32_t v = towards_zero - (double(towards_zero) > c ? 1 : 0) + (1 << 20);
-    v = v < 0 ? 0 : v;
-    v = v > (1 << 21) - 1 ? (1 << 21) - 1 : v;
-    k = (k << 21) | std::uint64_t(v);
-  }
-  return k;
+  return voxelCoordinate(p[0], inv) << 42 | voxelCoordinate(p[1], inv) << 21 | voxelCoordinate(p[2], inv);
 }
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(FPPS_NO_CLONES)
@@ -42,7 +42,7 @@ FPPS_VOXEL_KEYS_FN void voxelKeys(const float* xyzw, std::size_t n, double inv, 
   for (std::size_t i = 0; i < n; ++i) {
     const float* p = xyzw + 4 * i;
     const bool finite = std::isfinite(p[0]) & std::isfinite(p[1]) & std::isfinite(p[2]);
-    keys[i] = finite ? packVoxel(p, inv) : VoxelIndex::kEmpty;
+    keys[i] = packVoxel(p, inv) | (std::uint64_t(0) - std::uint64_t(!finite));  // kEmpty: all ones
   }
 }
 }  // namespace
