@@ -10,8 +10,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <random>
+#include <set>
 
 #include "fpps/adaptive_threshold.h"
 #include "fpps/deskew.h"
@@ -99,14 +99,14 @@ TEST(LocalMap, VoxelDownsampleKeepsEachVoxelsFirstFinitePoint) {
     c.push_back(near(draw), near(draw), near(draw));
   }
   const double size = 0.5;
-  std::map<std::array<long, 3>, bool> seen;
+  std::set<std::array<long, 3>> seen;
   PointCloud expected;
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (!c.isFinite(i)) continue;
     std::array<long, 3> key;
     for (int a = 0; a < 3; ++a)
       key[std::size_t(a)] = std::clamp(long(std::floor(double(c.point(i)(a)) / size)), -(1L << 20), (1L << 20) - 1);
-    if (seen.emplace(key, true).second) expected.push_back(c.point(i));
+    if (seen.insert(key).second) expected.push_back(c.point(i));
   }
   const PointCloud d = voxelDownsample(c, size);
   ASSERT_EQ(d.size(), expected.size());

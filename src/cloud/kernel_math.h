@@ -9,17 +9,16 @@
 #include <xmmintrin.h>
 #define FPPS_HOST_SSE 1  // fpps_round_even: cvtss2si
 #endif
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SYNTHESIS__) && !defined(FPPS_NO_CLONES)
-// The candidate scans, compiled twice (AVX2 where the CPU has it, else the
-// baseline), chosen once at load time: the same IEEE operations lane by
-// lane (contraction is off), so the same bits either way.
-#define FPPS_SPAN_FN __attribute__((target_clones("avx2", "default"))) inline
+
+#include "cloud/host_clones.h"
+#ifdef FPPS_HOST_CLONES_ON
+#define FPPS_SPAN_FN FPPS_HOST_CLONES inline  // the candidate scans
 #endif
 
 namespace fpps::kernel {
 #include "fpps_common.h"
-#include "fpps_grid_search.h"
 #include "fpps_grid_knearest.h"
+#include "fpps_grid_search.h"
 #include "fpps_match_cache.h"
 #include "fpps_moments.h"
 #include "fpps_normals.h"

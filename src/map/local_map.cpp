@@ -5,6 +5,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "cloud/host_clones.h"
 #include "map/voxel_index.h"
 
 namespace fpps {
@@ -30,15 +31,9 @@ inline std::uint64_t packVoxel(const float* p, double inv) {
   return voxelCoordinate(p[0], inv) << 42 | voxelCoordinate(p[1], inv) << 21 | voxelCoordinate(p[2], inv);
 }
 
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(FPPS_NO_CLONES)
-#define FPPS_VOXEL_KEYS_FN __attribute__((target_clones("avx2", "default")))
-#else
-#define FPPS_VOXEL_KEYS_FN
-#endif
-
 // The keys of n points (kEmpty for a non-finite one): the same IEEE
 // operations in either clone, so the same keys.
-FPPS_VOXEL_KEYS_FN void voxelKeys(const float* xyzw, std::size_t n, double inv, std::uint64_t* keys) {
+FPPS_HOST_CLONES void voxelKeys(const float* xyzw, std::size_t n, double inv, std::uint64_t* keys) {
   for (std::size_t i = 0; i < n; ++i) {
     const float* p = xyzw + 4 * i;
     const bool finite = std::isfinite(p[0]) & std::isfinite(p[1]) & std::isfinite(p[2]);
