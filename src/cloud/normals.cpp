@@ -92,7 +92,7 @@ void NormalField::require(const std::vector<std::uint32_t>& indices) {
   const TargetGrid& g = *grid_;
   const kernel::fpps_grid view = g.view();
   const float r2 = float(options_.radius * options_.radius);
-#pragma omp parallel for schedule(dynamic, 64) num_threads(threads) reduction(+ : valid) if (n > 256)
+#pragma omp parallel for schedule(dynamic, 8) num_threads(threads) reduction(+ : valid) if (n > 16)
   for (long t = 0; t < n; ++t) {
     const std::size_t i = todo[std::size_t(t)];
     float* out = normals_.nxyz.data() + 4 * i;
