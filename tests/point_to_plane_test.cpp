@@ -134,35 +134,44 @@ TEST(Normals, ReuseASearchGridOnlyWhenItIsTheirGrid) {
 }
 
 // Odometry's frame: the fine grid built before any align (beside the
-// source's preparation), then the coarse stage, then the fine. The coarse
-// stage's normals take the fine grid (theirs: cells of r / 2), the fine
-// align takes it as built, and the poses are the bits of an ICP that builds
-// each grid at its align.
+// source's preparation), or both grids at once, then the coarse stage, then
+// the fine. The coarse stage's normals take the fine grid (theirs: cells of
+// r / 2), each align takes its grid as built, and the poses are the bits of
+// an ICP that builds each grid at its align, on a second frame too (the grids
+// in the last frame's memory).
 TEST(Normals, TheCoarseStageTakesTheFineGridBuiltBeforeIt) {
   const PointCloud target = sampleStreetScene(30000, 5, 1), source = sampleStreetScene(2000, 5, 2);
+  const PointCloud next_target = sampleStreetScene(25000, 5, 3);
   const Eigen::Matrix4f start = rigidMotion(0.02, 0, 0.01, {0.3, -0.2, 0});
-  auto frame = [&](bool prepared) {
+  enum Built { AtAlign, Fine, Both };
+  auto frames = [&](Built built) {
     IterativeClosestPoint icp = planeIcp("cpu");
-    icp.setInputTarget(target);
-    icp.setInputSource(source);
-    if (prepared) icp.prepareTargetGrid(1.0);
-    const TargetGrid* fine = icp.targetModel().grid.get();
-    EXPECT_EQ(fine != nullptr, prepared);
-    icp.setMaxCorrespondenceDistance(3.0);
-    PointCloud moved;
-    const Eigen::Matrix4f coarse = icp.align(moved, start);
-    if (prepared) {
-      EXPECT_EQ(icp.targetModel().other_grid.get(), fine);
-      EXPECT_EQ(icp.targetModel().other_grid.use_count(), 3) << "the spare, the model's other grid and the normals";
+    std::vector<Eigen::Matrix4f> poses;
+    for (const PointCloud* t : {&target, &next_target}) {
+      icp.setInputTarget(*t);
+      icp.setInputSource(source);
+      if (built == Fine) icp.prepareTargetGrid(1.0);
+      if (built == Both) icp.prepareTargetGrids(3.0, 1.0);
+      const TargetGrid* first = icp.targetModel().grid.get();
+      if (t == &target) EXPECT_EQ(first != nullptr, built != AtAlign);
+      const TargetGrid* fine = built == Both ? icp.targetModel().other_grid.get() : first;
+      icp.setMaxCorrespondenceDistance(3.0);
+      PointCloud moved;
+      poses.push_back(icp.align(moved, start));
+      if (built == Both) EXPECT_EQ(icp.targetModel().grid.get(), first) << "not rebuilt";
+      if (built != AtAlign) {
+        EXPECT_EQ(icp.targetModel().other_grid.get(), fine);
+        EXPECT_EQ(icp.targetModel().other_grid.use_count(), 3) << "the spare, the model's other grid and the normals";
+      }
+      icp.setMaxCorrespondenceDistance(1.0);
+      poses.push_back(icp.align(moved, poses.back()));
+      if (built != AtAlign) EXPECT_EQ(icp.targetModel().grid.get(), fine) << "not rebuilt";
     }
-    icp.setMaxCorrespondenceDistance(1.0);
-    const Eigen::Matrix4f result = icp.align(moved, coarse);
-    if (prepared) EXPECT_EQ(icp.targetModel().grid.get(), fine) << "not rebuilt";
-    return std::make_pair(coarse, result);
+    return poses;
   };
-  const auto built_at_align = frame(false), prepared = frame(true);
-  EXPECT_EQ(prepared.first, built_at_align.first);
-  EXPECT_EQ(prepared.second, built_at_align.second);
+  const std::vector<Eigen::Matrix4f> built_at_align = frames(AtAlign);
+  EXPECT_EQ(frames(Fine), built_at_align);
+  EXPECT_EQ(frames(Both), built_at_align);
   // No coarse stage (KITTI's frames): the first align takes the grid as built.
   IterativeClosestPoint icp = planeIcp("cpu");
   icp.setInputTarget(target);

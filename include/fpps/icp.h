@@ -157,6 +157,10 @@ class IterativeClosestPoint {
   // start (odometry builds it beside the source's preparation). Only the
   // target is read: nothing else may use this ICP meanwhile.
   void prepareTargetGrid(double max_correspondence_distance);
+  // The same for two distances at once, one grid a thread (odometry's coarse
+  // and fine stages); the next align() at either takes its grid, `first`'s
+  // first. The same answers as grids built in turn.
+  void prepareTargetGrids(double first, double second);
 
   // Milliseconds the last align() spent preparing the clouds (uploads, tree or
   // grid builds) before its first iteration; 0 when nothing had changed.

@@ -136,6 +136,8 @@ class Odometry {
   // `lever`: the scan's median range, where routes are compared.
   std::optional<Pose> bestRoute(const Pose& prediction, const Pose& still, double distance, double lever,
                                 StopReason& why);
+  // The coarse stage's distance where the prediction's measured error calls for one.
+  std::optional<double> coarseDistance(double distance) const;
   // The ICP's final pose scored as a truncated square: each source point's
   // squared distance to its nearest target point, at most distance^2.
   double truncatedFit(double distance);

@@ -5,11 +5,11 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
+#include "cloud/both_at_once.h"
 #include "fpps/deskew.h"
 #include "fpps/io.h"
 #include "fpps/sampling.h"
@@ -30,29 +30,6 @@ bool sameWithin(const Pose& a, const Pose& b, double length, double lever) {
   return d.topRightCorner<3, 1>().norm() + std::acos(cosine) * std::max(lever, 0.0) <= length;
 }
 
-// Runs a and b on two threads (one after the other without OpenMP); an
-// exception of either comes out here.
-template <class A, class B>
-void bothAtOnce(A&& a, B&& b) {
-  std::exception_ptr failed[2];
-#pragma omp parallel sections num_threads(2)
-  {
-#pragma omp section
-    try {
-      a();
-    } catch (...) {
-      failed[0] = std::current_exception();
-    }
-#pragma omp section
-    try {
-      b();
-    } catch (...) {
-      failed[1] = std::current_exception();
-    }
-  }
-  for (const std::exception_ptr& e : failed)
-    if (e) std::rethrow_exception(e);
-}
 }  // namespace
 
 Odometry::Odometry(IterativeClosestPoint& icp, const OdometryOptions& o)
@@ -93,6 +70,7 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
     return poses_.back();
   }
   const double distance = o_.adaptive_threshold ? 3.0 * threshold_.sigma() : fixed_distance_;
+  const std::optional<double> coarse = coarseDistance(distance);
   // Independent preparations, one per core: the source (a voxel grid first
   // spreads it evenly, as far points constrain rotation; then the sample);
   // the target (the map's points, in world coordinates, and their search
@@ -122,10 +100,15 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
         for (std::size_t i = 0; o_.with_last_scan && i < last_scan_world_.size(); ++i)
           target_->push_back(last_scan_world_.point(i));
         icp_.setInputTarget(std::shared_ptr<const PointCloud>(target_));
-        icp_.prepareTargetGrid(distance);
+        if (!coarse) icp_.prepareTargetGrid(distance);
         map_ms += msSince(t);
         thinOnce();
       });
+  if (local && coarse) {  // the coarse and fine stages' grids, one a thread
+    const auto t = std::chrono::steady_clock::now();
+    icp_.prepareTargetGrids(*coarse, distance);
+    map_ms += msSince(t);
+  }
   source_points_ = source.size();
   source_ = std::make_shared<const PointCloud>(std::move(source));
   icp_.setInputSource(source_);
@@ -212,8 +195,9 @@ std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& stil
     const double epsilon;
     ~EpsilonKept() { icp.setTransformationEpsilon(epsilon); }
   } kept{icp_, icp_.getTransformationEpsilon()};
-  const double coarse = 3.0 * prediction_error_.sigma();
-  const bool poor = o_.coarse_to_fine && prediction_error_.samples() > 0 && coarse > distance;
+  const std::optional<double> coarse_distance = coarseDistance(distance);
+  const bool poor = coarse_distance.has_value();
+  const double coarse = coarse_distance.value_or(distance);
   const std::size_t stride = std::clamp<std::size_t>(source_points_ / kCoarsePoints, 1, kCoarseStride);
   coarse_source_.reset();
   if (poor && stride > 1) {
@@ -273,6 +257,12 @@ std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& stil
   }
   if (aligned != source_.get()) icp_.setInputSource(source_);  // every route failed in its coarse stage
   return best;
+}
+
+std::optional<double> Odometry::coarseDistance(double distance) const {
+  const double coarse = 3.0 * prediction_error_.sigma();
+  if (o_.coarse_to_fine && prediction_error_.samples() > 0 && coarse > distance) return coarse;
+  return std::nullopt;
 }
 
 double Odometry::truncatedFit(double distance) {

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cloud/both_at_once.h"
 #include "cloud/target_grid.h"
 #include "estimation/cost.h"
 #include "estimation/target_normals.h"
@@ -234,6 +235,36 @@ void IterativeClosestPoint::prepareTargetGrid(double max_correspondence_distance
   if (grid_current_ || !have_target_ || target_->finite().empty()) return;
   hardwareInitialize();
   if (backend_->searchesGrid()) buildModelGrid(max_correspondence_distance * max_correspondence_distance);
+}
+
+void IterativeClosestPoint::prepareTargetGrids(double first, double second) {
+  if (first == second) return prepareTargetGrid(first);
+  if (grid_current_ || !have_target_ || target_->finite().empty()) return;
+  hardwareInitialize();
+  if (!backend_->searchesGrid()) return;
+  const double squared[2] = {first * first, second * second};
+  // Each distance in the memory of the last target's grid for it, where there
+  // is one; both reaches guessed from the last grids before either is taken.
+  model_.points = &target_->finite();
+  model_.other_grid.reset();
+  std::shared_ptr<const TargetGrid> last[2] = {std::move(model_.grid), std::move(spare_grid_)};
+  if (last[1] && last[1]->radius == std::sqrt(squared[0])) std::swap(last[0], last[1]);
+  int reach[2];
+  for (int i = 0; i < 2; ++i)
+    reach[i] = reachGuess(std::sqrt(squared[i]), last[i] ? *last[i] : TargetGrid{}, last[1 - i].get());
+  TargetGrid memory[2] = {recycle(last[0]), recycle(last[1])};
+  std::shared_ptr<const TargetGrid> built[2];
+  auto build = [&](int i) {
+    std::string why;  // the backend meets it again, falls back and reports it
+    built[i] = searchGridFor(target_->finite(), squared[i], reach[i], std::move(memory[i]), why);
+  };
+  bothAtOnce([&] { build(0); }, [&] { build(1); });
+  model_.grid = std::move(built[0]);
+  model_.max_squared_distance = squared[0];
+  spare_grid_ = std::move(built[1]);
+  spare_holds_target_ = true;
+  model_.other_grid = spare_grid_;
+  grid_current_ = true;
 }
 
 void IterativeClosestPoint::buildModelGrid(double max_sq) {
