@@ -67,19 +67,24 @@ class VoxelIndex {
     while (slots < 2 * n) slots <<= 1;
     return slots;
   }
-  std::size_t slot(Key key) const { return std::size_t((key * 0x9E3779B97F4A7C15ull) >> 29) & mask_; }
+  // Fibonacci hashing: the product's top bits, which every bit of the key
+  // reaches (a slot of its bits from 29 up would not see x, the key's top 21
+  // bits, in a table under 2^14 slots: a corridor's voxels along x collide).
+  std::size_t slot(Key key) const { return std::size_t((key * 0x9E3779B97F4A7C15ull) >> shift_); }
   void grow() { rehash(keys_.empty() ? 16 : 2 * keys_.size()); }
   void rehash(std::size_t slots) {
     std::vector<Key> keys(slots, kEmpty);
     std::vector<std::uint32_t> values(slots);
     keys.swap(keys_), values.swap(values_);
-    mask_ = slots - 1, size_ = 0;
+    mask_ = slots - 1, size_ = 0, shift_ = 64;
+    for (std::size_t s = slots; s > 1; s >>= 1) --shift_;
     for (std::size_t i = 0; i < keys.size(); ++i)
       if (keys[i] != kEmpty) insert(keys[i], values[i]);
   }
   std::vector<Key> keys_;
   std::vector<std::uint32_t> values_;
   std::size_t mask_ = 0, size_ = 0;
+  int shift_ = 64;
 };
 
 }  // namespace fpps
