@@ -21,6 +21,7 @@
 #include "fpps/sampling.h"
 #include "fpps/synthetic.h"
 #include "fpps/synthetic_lidar.h"
+#include "map/voxel_parts.h"
 #include "test_data.h"
 
 namespace fpps {
@@ -88,7 +89,8 @@ TEST(LocalMap, VoxelDownsampleKeepsOnePointPerVoxel) {
 // Against the definition, point by point: a voxel's first finite point in
 // input order, voxels floored (not truncated: -0.2 and 0.2 are apart) and
 // clamped at +-2^20, across the filter's blocks of points.
-TEST(LocalMap, VoxelDownsampleKeepsEachVoxelsFirstFinitePoint) {
+// Points in a few voxels' range, NaNs among them, some beyond the keys' clamp.
+PointCloud voxelFilterCloud() {
   std::mt19937 draw(7);
   std::uniform_real_distribution<float> near(-3, 3);
   PointCloud c;
@@ -98,6 +100,11 @@ TEST(LocalMap, VoxelDownsampleKeepsEachVoxelsFirstFinitePoint) {
     if (i % 401 == 0) c.push_back(float(i) * 1e5f, -2e6f, 1e7f);  // beyond the clamp: one voxel in z
     c.push_back(near(draw), near(draw), near(draw));
   }
+  return c;
+}
+
+TEST(LocalMap, VoxelDownsampleKeepsEachVoxelsFirstFinitePoint) {
+  const PointCloud c = voxelFilterCloud();
   const double size = 0.5;
   std::set<std::array<long, 3>> seen;
   PointCloud expected;
@@ -111,6 +118,28 @@ TEST(LocalMap, VoxelDownsampleKeepsEachVoxelsFirstFinitePoint) {
   const PointCloud d = voxelDownsample(c, size);
   ASSERT_EQ(d.size(), expected.size());
   for (std::size_t i = 0; i < d.size(); ++i) ASSERT_EQ(d.point(i), expected.point(i)) << "point " << i;
+}
+
+// The filter in parts, each on its own, joined: the very cloud of one pass,
+// wherever the parts split the cloud (inside a run of one voxel's points, empty parts),
+// in the memory of the last parts.
+TEST(LocalMap, VoxelPartsJoinToTheOnePassFilter) {
+  PointCloud c;
+  const PointCloud spread = voxelFilterCloud();
+  for (std::size_t i = 0; i < spread.size(); ++i)
+    for (std::size_t k = 0; k < 1 + i % 3; ++k) c.push_back(spread.point(i));  // runs of one voxel
+  const double size = 0.5;
+  const PointCloud whole = voxelDownsample(c, size);
+  const std::size_t n = c.size();
+  std::vector<VoxelPart> parts;
+  for (const std::vector<std::size_t>& splits : std::vector<std::vector<std::size_t>>{
+           {0, n}, {0, n / 2, n}, {0, n / 2 + 1, n}, {0, 0, 7, n, n}, {0, 100, 2000, 2001, 5000, n}}) {
+    parts.resize(splits.size() - 1);
+    for (std::size_t p = 0; p + 1 < splits.size(); ++p) filterPart(c, splits[p], splits[p + 1], size, parts[p]);
+    const PointCloud joined = joinVoxelParts(parts);
+    ASSERT_EQ(joined.size(), whole.size()) << splits.size() - 1 << " parts";
+    for (std::size_t i = 0; i < whole.size(); ++i) ASSERT_EQ(joined.point(i), whole.point(i)) << "point " << i;
+  }
 }
 
 // A scan taken while the sensor moves by M over one turn: the point seen at

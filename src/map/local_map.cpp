@@ -7,6 +7,7 @@
 
 #include "cloud/host_clones.h"
 #include "map/voxel_index.h"
+#include "map/voxel_parts.h"
 
 namespace fpps {
 
@@ -118,25 +119,62 @@ std::size_t LocalMap::size() const {
   return total;
 }
 
-PointCloud voxelDownsample(const PointCloud& cloud, double size) {
+namespace {
+// The filter's table, its memory kept from scan to scan.
+VoxelIndex& filterIndex(std::size_t points) {
+  thread_local VoxelIndex seen;
+  seen.clearFor(points / 4);
+  return seen;
+}
+
+// Appends to `out` the first point of each voxel in [from, to) that `seen`
+// does not hold yet (and its key to `keys`, where given).
+void firstInVoxels(const PointCloud& cloud, std::size_t from, std::size_t to, double size, VoxelIndex& seen,
+                   PointCloud& out, std::vector<std::uint64_t>* keys) {
   if (!(size > 0)) throw std::invalid_argument("fpps: voxel size must be > 0");
-  thread_local VoxelIndex seen;  // its memory, from scan to scan
-  seen.clearFor(cloud.size() / 4);
-  PointCloud out;
-  out.reserve(cloud.size() / 4);
   const double inv = 1.0 / size;
   VoxelIndex::Key last = VoxelIndex::kEmpty;  // a scan's next point often shares its voxel: no lookup then
   constexpr std::size_t kBlock = 256;
-  VoxelIndex::Key keys[kBlock];
-  for (std::size_t begin = 0; begin < cloud.size(); begin += kBlock) {
-    const std::size_t n = std::min(kBlock, cloud.size() - begin);
-    voxelKeys(cloud.data() + 4 * begin, n, inv, keys);
+  VoxelIndex::Key block[kBlock];
+  for (std::size_t begin = from; begin < to; begin += kBlock) {
+    const std::size_t n = std::min(kBlock, to - begin);
+    voxelKeys(cloud.data() + 4 * begin, n, inv, block);
     for (std::size_t j = 0; j < n; ++j) {
-      if (keys[j] == VoxelIndex::kEmpty) continue;
-      if (keys[j] != last && seen.insert(keys[j], 0).second) out.push_back(cloud.point(begin + j));
-      last = keys[j];
+      if (block[j] == VoxelIndex::kEmpty) continue;
+      if (block[j] != last && seen.insert(block[j], 0).second) {
+        out.push_back(cloud.point(begin + j));
+        if (keys) keys->push_back(block[j]);
+      }
+      last = block[j];
     }
   }
+}
+}  // namespace
+
+PointCloud voxelDownsample(const PointCloud& cloud, double size) {
+  PointCloud out;
+  out.reserve(cloud.size() / 4);
+  firstInVoxels(cloud, 0, cloud.size(), size, filterIndex(cloud.size()), out, nullptr);
+  return out;
+}
+
+void filterPart(const PointCloud& cloud, std::size_t from, std::size_t to, double size, VoxelPart& part) {
+  part.points.resize(0);
+  part.points.reserve((to - from) / 4);
+  part.keys.clear();
+  part.seen.clearFor((to - from) / 4);
+  firstInVoxels(cloud, from, to, size, part.seen, part.points, &part.keys);
+}
+
+PointCloud joinVoxelParts(std::vector<VoxelPart>& parts) {
+  if (parts.empty()) return PointCloud();
+  PointCloud out = std::move(parts[0].points);
+  for (std::size_t p = 1; p < parts.size(); ++p)
+    for (std::size_t j = 0; j < parts[p].keys.size(); ++j) {
+      bool earlier = false;
+      for (std::size_t q = 0; q < p && !earlier; ++q) earlier = parts[q].seen.find(parts[p].keys[j]) != nullptr;
+      if (!earlier) out.push_back(parts[p].points.point(j));
+    }
   return out;
 }
 

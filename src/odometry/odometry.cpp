@@ -14,6 +14,7 @@
 #include "fpps/io.h"
 #include "fpps/sampling.h"
 #include "fpps/scan_range.h"
+#include "map/voxel_parts.h"
 
 namespace fpps {
 
@@ -75,19 +76,22 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   // spreads it evenly, as far points constrain rotation; then the sample);
   // the target (the map's points, in world coordinates, and their search
   // grid). The scan's share of the map, a second pass over a dense scan's
-  // points, goes to the side done first.
+  // points, in two halves, each to the side free first.
   double map_ms = 0;
   PointCloud source;
-  std::atomic<bool> thinning{false};
-  auto thinOnce = [&] {
-    if (local && !thinning.exchange(true)) thinned = voxelDownsample(scan, o_.map_voxel);
+  thread_local std::vector<VoxelPart> kept_halves(2);  // their memory, from scan to scan
+  std::vector<VoxelPart>& halves = kept_halves;        // (by name a worker would see its own)
+  std::atomic<std::size_t> next_half{local ? 0u : 2u};
+  auto thinHalves = [&] {
+    for (std::size_t h; (h = next_half++) < 2;)
+      filterPart(scan, h * scan.size() / 2, (h + 1) * scan.size() / 2, o_.map_voxel, halves[h]);
   };
   bothAtOnce(
       [&] {
         const double voxel = o_.source_voxel >= 0 ? o_.source_voxel : (local ? 1.0 : 0.0);
         const PointCloud spread = voxel > 0 ? voxelDownsample(scan, voxel) : scan;
         source = o_.sample ? randomSample(spread, o_.sample, index) : spread;
-        thinOnce();
+        thinHalves();
       },
       [&] {
         if (!local) return;
@@ -102,8 +106,9 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
         icp_.setInputTarget(std::shared_ptr<const PointCloud>(target_));
         if (!coarse) icp_.prepareTargetGrid(distance);
         map_ms += msSince(t);
-        thinOnce();
+        thinHalves();
       });
+  if (local) thinned = joinVoxelParts(halves);
   if (local && coarse) {  // the coarse and fine stages' grids, one a thread
     const auto t = std::chrono::steady_clock::now();
     icp_.prepareTargetGrids(*coarse, distance);
