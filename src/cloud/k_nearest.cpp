@@ -228,7 +228,7 @@ void KNearestSearch::search(const std::vector<std::uint32_t>& queries, int threa
     if (cells[r] != cells[r - 1]) runs.push_back(r);
   runs.push_back(order.size());
   const long n = long(runs.size()) - 1;
-#pragma omp parallel num_threads(threads) if (order.size() > 256)
+#pragma omp parallel num_threads(threads) if (order.size() > 64)
   {
     Block block;
     LastQuery last;

@@ -79,7 +79,7 @@ void NormalField::require(const std::vector<std::uint32_t>& indices) {
     std::vector<std::uint32_t> index;
     std::vector<float> dist;
     knn_->search.search(todo, threads, index, dist);
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(+ : valid) if (n > 256)
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(+ : valid) if (n > 64)
     for (long t = 0; t < n; ++t) {
       const std::size_t i = todo[std::size_t(t)], row = std::size_t(t) * k;
       float* out = normals_.nxyz.data() + 4 * i;
