@@ -185,6 +185,8 @@ class IterativeClosestPoint {
   // The target model's grid for this distance, where the backend searches
   // one, in the memory of the grid two targets back (no one holds it now).
   void buildModelGrid(double max_sq);
+  // The target's search grid for this distance at `reach`, in `memory`'s arrays (null where none can be built).
+  std::shared_ptr<const TargetGrid> targetGridFor(double max_sq, int reach, TargetGrid memory) const;
 
   std::unique_ptr<Backend> backend_;
   BackendOptions backend_options_;  // as given (a backend passed whole: the defaults)

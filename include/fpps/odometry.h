@@ -133,9 +133,10 @@ class Odometry {
   // pose `still`, coarse then fine or straight) the prediction's measured
   // error calls for and returns the best fit's pose; none when every route
   // failed (`why` says how).
+  // `coarse_distance`: the coarse stage's, where one runs (coarseDistance);
   // `lever`: the scan's median range, where routes are compared.
-  std::optional<Pose> bestRoute(const Pose& prediction, const Pose& still, double distance, double lever,
-                                StopReason& why);
+  std::optional<Pose> bestRoute(const Pose& prediction, const Pose& still, double distance,
+                                std::optional<double> coarse_distance, double lever, StopReason& why);
   // The coarse stage's distance where the prediction's measured error calls for one.
   std::optional<double> coarseDistance(double distance) const;
   // The ICP's final pose scored as a truncated square: each source point's

@@ -124,7 +124,7 @@ Pose Odometry::registerFrame(const PointCloud& raw, const std::vector<float>& ti
   aligns_ = 0;
   const double median_range = o_.max_range > 0 ? o_.max_range : rangeQuantile(scan, 0.5);
   const std::optional<Pose> aligned =
-      bestRoute(prediction, local ? last : Pose(Pose::Identity()), distance, median_range, why);
+      bestRoute(prediction, local ? last : Pose(Pose::Identity()), distance, coarse, median_range, why);
   const bool ok = aligned.has_value();
   const Pose registered = ok ? *aligned : prediction;
   map_ms += local ? icp_.getLastPreparationMs() : 0;  // the map's grid build
@@ -186,8 +186,8 @@ Pose Odometry::predictedMotion(std::optional<double> stamp) const {
   return scaledMotion(velocity_, std::max(ratio, 0.0));
 }
 
-std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& still, double distance, double lever,
-                                        StopReason& why) {
+std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& still, double distance,
+                                        std::optional<double> coarse_distance, double lever, StopReason& why) {
   auto failed = [&] {
     why = icp_.getStopReason();
     return why == StopReason::NotEnoughCorrespondences || why == StopReason::Degenerate;
@@ -200,7 +200,6 @@ std::optional<Pose> Odometry::bestRoute(const Pose& prediction, const Pose& stil
     const double epsilon;
     ~EpsilonKept() { icp.setTransformationEpsilon(epsilon); }
   } kept{icp_, icp_.getTransformationEpsilon()};
-  const std::optional<double> coarse_distance = coarseDistance(distance);
   const bool poor = coarse_distance.has_value();
   const double coarse = coarse_distance.value_or(distance);
   const std::size_t stride = std::clamp<std::size_t>(source_points_ / kCoarsePoints, 1, kCoarseStride);

@@ -237,6 +237,12 @@ void IterativeClosestPoint::prepareTargetGrid(double max_correspondence_distance
   if (backend_->searchesGrid()) buildModelGrid(max_correspondence_distance * max_correspondence_distance);
 }
 
+std::shared_ptr<const TargetGrid> IterativeClosestPoint::targetGridFor(double max_sq, int reach,
+                                                                       TargetGrid memory) const {
+  std::string why;  // the backend meets it again, falls back and reports it
+  return searchGridFor(target_->finite(), max_sq, reach, std::move(memory), why);
+}
+
 void IterativeClosestPoint::prepareTargetGrids(double first, double second) {
   if (first == second) return prepareTargetGrid(first);
   if (grid_current_ || !have_target_ || target_->finite().empty()) return;
@@ -248,16 +254,14 @@ void IterativeClosestPoint::prepareTargetGrids(double first, double second) {
   model_.points = &target_->finite();
   model_.other_grid.reset();
   std::shared_ptr<const TargetGrid> last[2] = {std::move(model_.grid), std::move(spare_grid_)};
-  if (last[1] && last[1]->radius == std::sqrt(squared[0])) std::swap(last[0], last[1]);
+  auto holds = [&](int i, int distance) { return last[i] && last[i]->radius == std::sqrt(squared[distance]); };
+  if (holds(1, 0) || holds(0, 1)) std::swap(last[0], last[1]);
   int reach[2];
   for (int i = 0; i < 2; ++i)
     reach[i] = reachGuess(std::sqrt(squared[i]), last[i] ? *last[i] : TargetGrid{}, last[1 - i].get());
   TargetGrid memory[2] = {recycle(last[0]), recycle(last[1])};
   std::shared_ptr<const TargetGrid> built[2];
-  auto build = [&](int i) {
-    std::string why;  // the backend meets it again, falls back and reports it
-    built[i] = searchGridFor(target_->finite(), squared[i], reach[i], std::move(memory[i]), why);
-  };
+  auto build = [&](int i) { built[i] = targetGridFor(squared[i], reach[i], std::move(memory[i])); };
   bothAtOnce([&] { build(0); }, [&] { build(1); });
   model_.grid = std::move(built[0]);
   model_.max_squared_distance = squared[0];
@@ -280,8 +284,7 @@ void IterativeClosestPoint::buildModelGrid(double max_sq) {
     spare_grid_ = std::move(model_.grid);
     if (backend_->searchesGrid()) {
       const int reach = reachGuess(std::sqrt(max_sq), memory, spare_grid_.get());
-      std::string why;  // the backend meets it again, falls back and reports it
-      model_.grid = searchGridFor(target_->finite(), max_sq, reach, std::move(memory), why);
+      model_.grid = targetGridFor(max_sq, reach, std::move(memory));
     }
   }
   model_.max_squared_distance = max_sq;
